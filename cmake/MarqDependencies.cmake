@@ -1,0 +1,53 @@
+# Every dependency is found on the system (Debian packages, or the Yocto
+# sysroot); nothing is downloaded. Optional backends get one option each, ON
+# by default when their package is found.
+find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3.9 REQUIRED)
+find_package(PNG REQUIRED)
+
+set(_marq_summary "")
+macro(_marq_note what state why)
+  string(APPEND _marq_summary "  ${what}: ${state} (${why})\n")
+endmacro()
+
+# libapriltag: its CMake package hard-codes the build architecture (breaks the
+# Debian multiarch cross build), so find the header and library directly.
+find_path(APRILTAG_INCLUDE_DIR apriltag/apriltag.h)
+find_library(APRILTAG_LIBRARY NAMES apriltag libapriltag.so.3)
+if(NOT APRILTAG_INCLUDE_DIR OR NOT APRILTAG_LIBRARY)
+  message(FATAL_ERROR "libapriltag not found: install libapriltag-dev (scripts/setup does)")
+endif()
+add_library(marq_apriltag_external INTERFACE)
+target_include_directories(marq_apriltag_external SYSTEM INTERFACE ${APRILTAG_INCLUDE_DIR})
+target_link_libraries(marq_apriltag_external INTERFACE ${APRILTAG_LIBRARY} Threads::Threads m)
+add_library(Apriltag::apriltag ALIAS marq_apriltag_external)
+
+# libsystemd: sd_notify/watchdog for marqd and journal logging.
+pkg_check_modules(LIBSYSTEMD IMPORTED_TARGET libsystemd)
+if(LIBSYSTEMD_FOUND)
+  option(MARQ_WITH_SYSTEMD "sd_notify readiness and watchdog in marqd" ON)
+else()
+  option(MARQ_WITH_SYSTEMD "sd_notify readiness and watchdog in marqd" OFF)
+endif()
+if(MARQ_WITH_SYSTEMD AND NOT LIBSYSTEMD_FOUND)
+  message(FATAL_ERROR "MARQ_WITH_SYSTEMD=ON but libsystemd was not found (libsystemd-dev)")
+endif()
+if(MARQ_WITH_SYSTEMD)
+  _marq_note("systemd notify" ON "libsystemd ${LIBSYSTEMD_VERSION} found")
+elseif(LIBSYSTEMD_FOUND)
+  _marq_note("systemd notify" OFF "disabled by MARQ_WITH_SYSTEMD=OFF")
+else()
+  _marq_note("systemd notify" OFF "libsystemd not found")
+endif()
+
+function(marq_print_summary)
+  message(STATUS "marq ${PROJECT_VERSION} configuration:\n"
+    "  build type: ${CMAKE_BUILD_TYPE}\n"
+    "  tests: ${BUILD_TESTING}\n"
+    "  tracker backends: apriltag (libapriltag ${APRILTAG_LIBRARY})\n"
+    "  compositor backends: software (always)\n"
+    "${_marq_summary}")
+endfunction()

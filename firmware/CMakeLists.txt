@@ -1,0 +1,9 @@
+# The device program's rooms, in data-flow order. Each room is one static
+# library; rooms see each other only through include/marq/<room>/ headers.
+add_subdirectory(base)
+add_subdirectory(capture)
+add_subdirectory(track)
+add_subdirectory(gfx)
+add_subdirectory(synth)
+add_subdirectory(hal)
+add_subdirectory(app)

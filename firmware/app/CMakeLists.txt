@@ -1,0 +1,14 @@
+# The main loop and the programs built on it.
+marq_add_room(app
+  SOURCES src/config.cpp src/frame_loop.cpp src/stats.cpp src/pipeline.cpp src/cli.cpp
+  PUBLIC_DEPS marq::capture marq::track marq::gfx
+  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
+
+add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_track.cpp
+                    src/command_synth.cpp)
+target_link_libraries(marq PRIVATE marq::app marq::synth nlohmann_json::nlohmann_json)
+
+add_executable(marqd src/marqd_main.cpp)
+target_link_libraries(marqd PRIVATE marq::app marq::hal)
+
+install(TARGETS marq marqd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

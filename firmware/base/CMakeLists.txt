@@ -1,0 +1,4 @@
+marq_add_room(base
+  SOURCES src/error.cpp src/log.cpp src/camera_model.cpp src/calibration.cpp
+  PUBLIC_DEPS Eigen3::Eigen
+  PRIVATE_DEPS yaml-cpp)

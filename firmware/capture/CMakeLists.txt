@@ -1,0 +1,3 @@
+marq_add_room(capture
+  SOURCES frame.cpp replay/y4m_source.cpp replay/y4m_writer.cpp replay/still_image.cpp
+  PUBLIC_DEPS marq::base)

@@ -1,0 +1,38 @@
+#pragma once
+/// \file
+/// A captured frame: a non-owning view of planes that live in the source's
+/// memory (a mapped file, a driver buffer). No pixel is copied to make one.
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+namespace marq::capture {
+
+enum class PixelFormat {
+    Grey,    ///< one 8-bit luminance plane
+    Yuv420,  ///< I420: Y plane, then Cb and Cr planes at half resolution
+};
+
+std::string_view pixelFormatName(PixelFormat format);
+
+struct Plane {
+    const std::uint8_t* data = nullptr;
+    int stride = 0;  ///< bytes from one row to the next
+};
+
+/// Valid until the source that produced it delivers the next frame or is
+/// destroyed (the "borrowed for the call" rule).
+struct Frame {
+    std::uint64_t sequence = 0;      ///< 0-based index in the stream
+    std::int64_t timestampNs = 0;    ///< presentation time from stream start
+    int width = 0;
+    int height = 0;
+    PixelFormat format = PixelFormat::Grey;
+    std::array<Plane, 3> planes{};   ///< planes[0] is always luminance
+    int planeCount = 0;
+
+    const Plane& luma() const { return planes[0]; }
+};
+
+}  // namespace marq::capture

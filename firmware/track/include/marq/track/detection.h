@@ -1,0 +1,31 @@
+#pragma once
+/// \file
+/// What tracking produces per marker and frame.
+
+#include <string_view>
+
+#include "marq/base/geometry.h"
+
+namespace marq::track {
+
+enum class MarkerFamily { Tag36h11 };
+
+std::string_view familyName(MarkerFamily family);
+/// "tag36h11" -> Tag36h11; throws marq::Error naming the known families otherwise.
+MarkerFamily parseFamily(std::string_view name);
+
+struct Detection {
+    MarkerFamily family = MarkerFamily::Tag36h11;
+    int id = -1;
+    /// Image corners in marq's order and pixel convention (see geometry.h).
+    Quad corners{};
+    int bitErrors = 0;           ///< bits corrected while decoding
+    double decisionMargin = 0;   ///< decoder confidence, larger is better
+    /// Marker pose in the camera frame; valid when hasPose (a calibration and
+    /// a marker size were configured).
+    bool hasPose = false;
+    Pose markerToCamera;
+    double reprojectionErrorPx = 0;  ///< RMS over the four corners, with hasPose
+};
+
+}  // namespace marq::track

@@ -1,0 +1,19 @@
+#pragma once
+/// \file
+/// The tracker's only input: luminance samples read in place from a frame.
+
+#include <cstdint>
+
+namespace marq::track {
+
+struct LumaView {
+    const std::uint8_t* pixels = nullptr;  ///< sample (0,0)
+    int width = 0;
+    int height = 0;
+    int stride = 0;     ///< bytes between rows
+    int pixelStep = 1;  ///< bytes between horizontally adjacent samples (2 for YUYV)
+
+    std::uint8_t at(int x, int y) const { return pixels[y * stride + x * pixelStep]; }
+};
+
+}  // namespace marq::track

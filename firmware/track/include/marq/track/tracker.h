@@ -1,0 +1,42 @@
+#pragma once
+/// \file
+/// The tracking room's interface: a luminance view in, detections out.
+/// Backends are chosen by name; "apriltag" wraps libapriltag.
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "marq/base/camera_model.h"
+#include "marq/track/detection.h"
+#include "marq/track/luma_view.h"
+
+namespace marq::track {
+
+struct TrackerConfig {
+    std::string backend = "apriltag";
+    std::vector<MarkerFamily> families{MarkerFamily::Tag36h11};
+    int maxBitErrors = 2;
+    /// Edge length of the marker's black square, metres; poses need it and a camera.
+    std::optional<double> markerSizeM;
+    std::optional<CameraModel> camera;
+    float decimate = 1.0f;  ///< quad search on a decimated image (speed vs. small markers)
+    int threads = 1;
+};
+
+class Tracker {
+public:
+    virtual ~Tracker() = default;
+    virtual std::string_view name() const = 0;
+    /// Detections for this view, valid until the next call. Throws marq::Error
+    /// if the view is one the backend cannot read.
+    virtual std::span<const Detection> detect(const LumaView& view) = 0;
+};
+
+/// Throws marq::Error for an unknown backend or invalid configuration.
+std::unique_ptr<Tracker> createTracker(const TrackerConfig& config);
+
+}  // namespace marq::track

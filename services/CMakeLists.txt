@@ -1,0 +1,2 @@
+install(FILES marqd.service DESTINATION ${MARQ_SYSTEMD_UNITDIR})
+install(FILES marqd.yaml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/marq)

@@ -1,0 +1,39 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+set(MARQ_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+set(MARQ_GENERATED_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated")
+# Public test images from peers (read-only, beside the checkout); tests that
+# use them skip when it is absent.
+get_filename_component(MARQ_SHARED_TESTDATA "${PROJECT_SOURCE_DIR}/../shared/testdata" ABSOLUTE)
+
+# marq_add_test(NAME SOURCES ... LIBS ... [FIXTURES ...] [LABELS ...])
+function(marq_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;FIXTURES;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
+  target_compile_definitions(${name} PRIVATE
+    MARQ_TEST_DATA_DIR="${MARQ_TEST_DATA_DIR}"
+    MARQ_GENERATED_DIR="${MARQ_GENERATED_DIR}"
+    MARQ_SHARED_TESTDATA="${MARQ_SHARED_TESTDATA}"
+    MARQ_BINARY="$<TARGET_FILE:marq>")
+  set(props LABELS "unit;${ARG_LABELS}")
+  if(ARG_FIXTURES)
+    list(APPEND props FIXTURES_REQUIRED "${ARG_FIXTURES}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
+endfunction()
+
+# Videos rendered by `marq synth` once per test run (nothing large is committed).
+add_test(NAME generate_test_videos
+  COMMAND ${CMAKE_COMMAND} -DMARQ=$<TARGET_FILE:marq> -DOUT=${MARQ_GENERATED_DIR}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/generate_videos.cmake)
+set_tests_properties(generate_test_videos PROPERTIES FIXTURES_SETUP synth_videos LABELS unit)
+
+add_subdirectory(base)
+add_subdirectory(capture)
+add_subdirectory(track)
+add_subdirectory(gfx)
+add_subdirectory(synth)
+add_subdirectory(app)

@@ -1,0 +1,17 @@
+# Renders the videos the tests read. Deterministic (fixed seeds), so the same
+# files come out every time; skipped when up to date with the marq binary.
+file(MAKE_DIRECTORY "${OUT}")
+function(render name)
+  set(target "${OUT}/${name}.y4m")
+  if(EXISTS "${target}" AND EXISTS "${target}.done" AND "${target}.done" IS_NEWER_THAN "${MARQ}")
+    return()
+  endif()
+  execute_process(COMMAND "${MARQ}" synth --out "${target}" ${ARGN} RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "marq synth for ${name} failed (${rc})")
+  endif()
+  file(TOUCH "${target}.done")
+endfunction()
+render(small --width 320 --height 240 --frames 24 --seed 7)
+render(small_mono --width 320 --height 240 --frames 6 --mono --seed 8)
+render(hard --width 320 --height 240 --frames 12 --noise 4 --blur 0.8 --low-light 0.5 --vignetting 0.4 --seed 9)
