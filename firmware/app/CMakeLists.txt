@@ -1,12 +1,14 @@
 # The main loop and the programs built on it.
 marq_add_room(app
   SOURCES src/config.cpp src/frame_loop.cpp src/stats.cpp src/pipeline.cpp src/cli.cpp
+          src/json_output.cpp src/run.cpp
   PUBLIC_DEPS marq::capture marq::track marq::gfx
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 
 add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_track.cpp
                     src/command_synth.cpp)
 target_link_libraries(marq PRIVATE marq::app marq::synth nlohmann_json::nlohmann_json)
+target_compile_definitions(marq PRIVATE MARQ_VERSION="${PROJECT_VERSION}")
 
 add_executable(marqd src/marqd_main.cpp)
 target_link_libraries(marqd PRIVATE marq::app marq::hal)

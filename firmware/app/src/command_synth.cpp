@@ -1,0 +1,117 @@
+#include <cstdio>
+#include <cstdlib>
+#include <unistd.h>
+
+#include <functional>
+#include <memory>
+
+#include "commands.h"
+#include "marq/app/cli.h"
+#include "marq/base/clock.h"
+#include "marq/base/error.h"
+#include "marq/base/log.h"
+#include "marq/synth/recorder.h"
+
+namespace marq::app {
+namespace {
+
+synth::SynthOptions demoOptions() {
+    synth::SynthOptions options;  // 640x480, 150 frames at 30 fps, 4:2:0
+    options.seed = 2026;
+    options.effects.noiseSigma = 1.5;
+    options.effects.vignetting = 0.15;
+    return options;
+}
+
+std::function<void(int, int)> progressPrinter() {
+    auto last = std::make_shared<std::int64_t>(0);
+    const bool tty = ::isatty(STDERR_FILENO) != 0;
+    return [last, tty](int done, int total) {
+        const std::int64_t now = monotonicNs();
+        if (done != total && now - *last < 1'000'000'000) return;
+        *last = now;
+        if (tty) {
+            std::fprintf(stderr, "\rmarq synth: frame %d/%d%s", done, total, done == total ? "\n" : "");
+        } else {
+            std::fprintf(stderr, "marq synth: frame %d/%d\n", done, total);
+        }
+    };
+}
+
+std::filesystem::path demoDirectory() {
+    if (const char* dir = std::getenv("MARQ_DEMO_DIR"); dir && *dir) return dir;
+    if (const char* cache = std::getenv("XDG_CACHE_HOME"); cache && *cache)
+        return std::filesystem::path(cache) / "marq";
+    if (const char* home = std::getenv("HOME"); home && *home)
+        return std::filesystem::path(home) / ".cache" / "marq";
+    return std::filesystem::temp_directory_path() / "marq";
+}
+
+}  // namespace
+
+double demoMarkerSizeM() { return demoOptions().markerSizeM; }
+
+std::filesystem::path ensureDemoVideo() {
+    // The name carries a version: change it whenever demoOptions() changes.
+    const std::filesystem::path video = demoDirectory() / "demo-v1.y4m";
+    const synth::SynthOutputs outputs = synth::synthOutputsFor(video);
+    if (std::filesystem::exists(outputs.video) && std::filesystem::exists(outputs.groundTruth) &&
+        std::filesystem::exists(outputs.calibration)) {
+        return video;
+    }
+    MARQ_LOG(Notice) << "rendering the demo video into " << video << " (once)";
+    synth::recordSynthetic(demoOptions(), video, progressPrinter());
+    return video;
+}
+
+int commandSynth(int argc, char** argv) {
+    ArgParser args("marq synth",
+                   "Renders a Y4M video of tag36h11 markers on a board seen by a moving pinhole\n"
+                   "camera, and writes the ground truth beside it: OUT.json (per frame: ids,\n"
+                   "image corners, marker poses, visibility; the camera) and OUT.calib.yaml\n"
+                   "(the intrinsics in OpenCV's calibration format). Deterministic for a seed.");
+    args.option("out", "FILE.y4m", "the video to write (required unless --demo)");
+    args.flag("demo", "render the built-in demo video into the cache directory and print its path");
+    args.option("width", "PX", "image width (default 640)");
+    args.option("height", "PX", "image height (default 480)");
+    args.option("frames", "N", "number of frames (default 150)");
+    args.option("fps", "N", "frame rate (default 30)");
+    args.flag("mono", "write a mono (Cmono) video instead of 4:2:0");
+    args.option("marker-size", "METRES", "edge of each marker's black square (default 0.08)");
+    args.option("focal", "SCALE", "focal length as a multiple of the width (default 0.9)");
+    args.option("supersampling", "N", "anti-aliasing: N x N samples per pixel (default 4)");
+    args.option("noise", "SIGMA", "Gaussian noise in grey levels (default 0)");
+    args.option("blur", "SIGMA", "Gaussian blur in pixels (default 0)");
+    args.option("low-light", "GAIN", "brightness gain in (0,1], e.g. 0.3 for a dim room (default 1)");
+    args.option("vignetting", "STRENGTH", "brightness lost at the corners, 0..1 (default 0)");
+    args.option("seed", "N", "noise seed (default 1)");
+    if (!args.parse(argc, argv)) return 0;
+
+    if (args.has("demo")) {
+        std::puts(ensureDemoVideo().c_str());
+        return 0;
+    }
+    const auto out = args.value("out");
+    if (!out) throw Error("marq synth: --out FILE.y4m is required (see 'marq synth --help')");
+
+    synth::SynthOptions options;
+    options.width = static_cast<int>(args.integer("width", options.width));
+    options.height = static_cast<int>(args.integer("height", options.height));
+    options.frames = static_cast<int>(args.integer("frames", options.frames));
+    options.fpsNumerator = static_cast<int>(args.integer("fps", options.fpsNumerator));
+    options.mono = args.has("mono");
+    options.markerSizeM = args.number("marker-size", options.markerSizeM);
+    options.focalScale = args.number("focal", options.focalScale);
+    options.supersampling = static_cast<int>(args.integer("supersampling", options.supersampling));
+    options.effects.noiseSigma = args.number("noise", 0);
+    options.effects.blurSigma = args.number("blur", 0);
+    options.effects.lightGain = args.number("low-light", 1);
+    options.effects.vignetting = args.number("vignetting", 0);
+    options.seed = static_cast<std::uint64_t>(args.integer("seed", 1));
+    const synth::SynthOutputs outputs = synth::recordSynthetic(options, *out, progressPrinter());
+    MARQ_LOG(Notice) << "wrote " << outputs.video.string() << ", " << outputs.groundTruth.string()
+                     << ", " << outputs.calibration.string();
+    return 0;
+}
+
+}  // namespace marq::app

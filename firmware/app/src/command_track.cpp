@@ -1,0 +1,114 @@
+#include <cstdio>
+#include <string>
+
+#include "commands.h"
+#include "marq/app/cli.h"
+#include "marq/app/json_output.h"
+#include "marq/app/pipeline.h"
+#include "marq/base/calibration.h"
+#include "marq/base/clock.h"
+#include "marq/base/error.h"
+#include "marq/capture/still_image.h"
+#include "marq/capture/y4m_source.h"
+#include "marq/track/tracker.h"
+
+namespace marq::app {
+namespace {
+
+class TrackCommand {
+public:
+    TrackCommand(track::TrackerConfig config, std::optional<CameraModel> calibration, bool json)
+        : config_(std::move(config)), calibration_(std::move(calibration)), json_(json) {}
+
+    void run(const std::string& input) {
+        const std::filesystem::path path(input);
+        if (path.extension() == ".y4m") {
+            capture::Y4mSource source(path);
+            capture::Frame frame;
+            while (source.next(frame)) report(input, frame);
+        } else if (path.extension() == ".pgm") {
+            const capture::StillImage image = capture::StillImage::loadPgm(path);
+            report(input, image.frame());
+        } else {
+            throw Error(input + ": unsupported input (expected a .pgm image or a .y4m video)");
+        }
+    }
+
+private:
+    track::Tracker& trackerFor(int width, int height) {
+        if (!tracker_ || width != width_ || height != height_) {
+            track::TrackerConfig config = config_;
+            if (calibration_) config.camera = cameraForVideo(*calibration_, width, height);
+            tracker_ = track::createTracker(config);
+            width_ = width;
+            height_ = height;
+        }
+        return *tracker_;
+    }
+
+    void report(const std::string& input, const capture::Frame& frame) {
+        track::Tracker& tracker = trackerFor(frame.width, frame.height);
+        const std::int64_t start = monotonicNs();
+        const auto found = tracker.detect(
+            {frame.luma().data, frame.width, frame.height, frame.luma().stride, 1});
+        const double ms = static_cast<double>(monotonicNs() - start) * 1e-6;
+        if (json_) {
+            std::puts(detectionsJsonLine(input, static_cast<long>(frame.sequence), frame.width,
+                                         frame.height, ms, found)
+                          .c_str());
+            return;
+        }
+        std::printf("%s frame %llu: %zu markers (%.2f ms)\n", input.c_str(),
+                    static_cast<unsigned long long>(frame.sequence), found.size(), ms);
+        for (const track::Detection& d : found) {
+            std::printf("  %s id %d corners", std::string(track::familyName(d.family)).c_str(), d.id);
+            for (const Vec2& c : d.corners) std::printf(" (%.2f, %.2f)", c.x(), c.y());
+            if (d.hasPose)
+                std::printf(" t (%.4f, %.4f, %.4f) m, err %.3f px", d.markerToCamera.t.x(),
+                            d.markerToCamera.t.y(), d.markerToCamera.t.z(), d.reprojectionErrorPx);
+            std::printf("\n");
+        }
+    }
+
+    track::TrackerConfig config_;
+    std::optional<CameraModel> calibration_;
+    bool json_;
+    std::unique_ptr<track::Tracker> tracker_;
+    int width_ = 0, height_ = 0;
+};
+
+}  // namespace
+
+int commandTrack(int argc, char** argv) {
+    ArgParser args("marq track",
+                   "Detects markers in each image or video frame. With --json, prints one JSON\n"
+                   "object per line: {\"image\",\"frame\",\"width\",\"height\",\"ms\",\"markers\":[{\"family\",\n"
+                   "\"id\",\"corners\",\"R\",\"t\",\"err\"}]}; corners have pixel centres at integer\n"
+                   "coordinates; R/t (marker in camera frame, metres) need --calib and --size.");
+    args.positional("IMAGE.pgm|VIDEO.y4m", "inputs, processed in order", true, true);
+    args.flag("json", "print JSON lines instead of text");
+    args.option("calib", "FILE", "camera calibration (OpenCV or ROS YAML)");
+    args.option("size", "METRES", "marker edge (black square) for poses");
+    args.option("family", "NAME", "marker family (default tag36h11)");
+    args.option("max-bit-errors", "N", "bits the decoder may correct, 0..3 (default 2)");
+    args.option("decimate", "F", "quad search on an image decimated by F (default 1)");
+    args.option("threads", "N", "tracker threads (default 1)");
+    if (!args.parse(argc, argv)) return 0;
+
+    track::TrackerConfig config;
+    if (const auto family = args.value("family")) config.families = {track::parseFamily(*family)};
+    if (args.has("size")) config.markerSizeM = args.number("size", 0);
+    config.maxBitErrors = static_cast<int>(args.integer("max-bit-errors", config.maxBitErrors));
+    config.decimate = static_cast<float>(args.number("decimate", config.decimate));
+    config.threads = static_cast<int>(args.integer("threads", config.threads));
+    std::optional<CameraModel> calibration;
+    if (const auto calib = args.value("calib")) calibration = loadCalibration(*calib);
+    track::createTracker(config);  // validate options before the first input
+
+    TrackCommand command(config, calibration, args.has("json"));
+    for (const std::string& input : args.positionals()) command.run(input);
+    std::fflush(stdout);
+    return 0;
+}
+
+}  // namespace marq::app

@@ -1,0 +1,134 @@
+#include "marq/app/config.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+
+#include "marq/base/error.h"
+
+namespace marq::app {
+namespace {
+
+class Reader {
+public:
+    explicit Reader(std::filesystem::path file) : file_(std::move(file)) {}
+
+    [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
+        const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
+        throw Error::atLine(file_, line, message);
+    }
+
+    void onlyKeys(const YAML::Node& map, const std::string& where,
+                  const std::set<std::string>& known) const {
+        if (!map.IsMap()) fail(map, "'" + where + "' must be a mapping");
+        for (const auto& entry : map) {
+            const std::string key = entry.first.as<std::string>();
+            if (known.count(key) == 0) {
+                std::string list;
+                for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+                fail(entry.first, "unknown key '" + key + "' in " + where + " (known: " + list + ")");
+            }
+        }
+    }
+
+    template <typename T>
+    T scalar(const YAML::Node& node, const std::string& key, const std::string& expected) const {
+        try {
+            return node.as<T>();
+        } catch (const YAML::Exception&) {
+            fail(node, "'" + key + "' must be " + expected);
+        }
+    }
+
+    std::filesystem::path path(const YAML::Node& node, const std::string& key) const {
+        const std::filesystem::path p = scalar<std::string>(node, key, "a path");
+        return p.is_absolute() ? p : file_.parent_path() / p;
+    }
+
+private:
+    std::filesystem::path file_;
+};
+
+}  // namespace
+
+PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
+    YAML::Node root;
+    try {
+        root = YAML::LoadFile(file.string());
+    } catch (const YAML::BadFile&) {
+        throw Error::inFile(file, "cannot open configuration file");
+    } catch (const YAML::ParserException& e) {
+        throw Error::atLine(file, e.mark.line + 1, "YAML syntax error: " + e.msg);
+    }
+    const Reader r(file);
+    PipelineConfig config;
+    if (root.IsNull()) return config;
+    r.onlyKeys(root, "the configuration",
+               {"source", "camera", "tracker", "compositor", "output", "stats", "detections",
+                "max_frames", "log_level"});
+
+    if (const YAML::Node source = root["source"]) {
+        r.onlyKeys(source, "source", {"type", "path", "pacing", "loop"});
+        if (source["type"]) {
+            config.source.type = r.scalar<std::string>(source["type"], "source.type", "a string");
+            if (config.source.type != "y4m")
+                r.fail(source["type"], "source.type '" + config.source.type + "' is not known (known: y4m)");
+        }
+        if (source["path"]) config.source.path = r.path(source["path"], "source.path");
+        if (source["pacing"]) {
+            const auto pacing = r.scalar<std::string>(source["pacing"], "source.pacing", "a string");
+            if (pacing == "realtime") config.source.pacing = capture::Pacing::RealTime;
+            else if (pacing == "fast") config.source.pacing = capture::Pacing::AsFastAsPossible;
+            else r.fail(source["pacing"], "source.pacing must be 'realtime' or 'fast', got '" + pacing + "'");
+        }
+        if (source["loop"]) config.source.loop = r.scalar<bool>(source["loop"], "source.loop", "true or false");
+    }
+    if (const YAML::Node camera = root["camera"]) {
+        r.onlyKeys(camera, "camera", {"calibration"});
+        if (camera["calibration"]) config.calibration = r.path(camera["calibration"], "camera.calibration");
+    }
+    if (const YAML::Node tracker = root["tracker"]) {
+        r.onlyKeys(tracker, "tracker",
+                   {"backend", "families", "marker_size", "max_bit_errors", "decimate", "threads"});
+        auto& t = config.tracker;
+        if (tracker["backend"]) t.backend = r.scalar<std::string>(tracker["backend"], "tracker.backend", "a string");
+        if (const YAML::Node families = tracker["families"]) {
+            if (!families.IsSequence()) r.fail(families, "tracker.families must be a list, e.g. [tag36h11]");
+            t.families.clear();
+            for (const auto& f : families) {
+                try {
+                    t.families.push_back(track::parseFamily(r.scalar<std::string>(f, "tracker.families", "a family name")));
+                } catch (const Error& e) {
+                    r.fail(f, e.what());
+                }
+            }
+        }
+        if (tracker["marker_size"]) {
+            const double size = r.scalar<double>(tracker["marker_size"], "tracker.marker_size", "a length in metres");
+            if (!(size > 0)) r.fail(tracker["marker_size"], "tracker.marker_size must be positive (metres)");
+            t.markerSizeM = size;
+        }
+        if (tracker["max_bit_errors"]) t.maxBitErrors = r.scalar<int>(tracker["max_bit_errors"], "tracker.max_bit_errors", "an integer 0..3");
+        if (tracker["decimate"]) t.decimate = r.scalar<float>(tracker["decimate"], "tracker.decimate", "a number 1..8");
+        if (tracker["threads"]) t.threads = r.scalar<int>(tracker["threads"], "tracker.threads", "an integer");
+    }
+    if (const YAML::Node compositor = root["compositor"]) {
+        r.onlyKeys(compositor, "compositor", {"backend", "enabled"});
+        if (compositor["backend"]) config.compositorBackend = r.scalar<std::string>(compositor["backend"], "compositor.backend", "a string");
+        if (compositor["enabled"]) config.compose = r.scalar<bool>(compositor["enabled"], "compositor.enabled", "true or false");
+    }
+    if (root["output"]) config.output = r.path(root["output"], "output");
+    if (root["stats"]) config.statsFile = r.path(root["stats"], "stats");
+    if (root["detections"]) config.detectionsFile = r.path(root["detections"], "detections");
+    if (root["max_frames"]) config.maxFrames = r.scalar<long>(root["max_frames"], "max_frames", "an integer");
+    if (root["log_level"]) {
+        try {
+            config.logLevel = parseLogLevel(r.scalar<std::string>(root["log_level"], "log_level", "a level name"));
+        } catch (const Error& e) {
+            r.fail(root["log_level"], e.what());
+        }
+    }
+    return config;
+}
+
+}  // namespace marq::app

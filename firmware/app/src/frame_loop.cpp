@@ -1,0 +1,61 @@
+#include "marq/app/frame_loop.h"
+
+#include "marq/base/clock.h"
+
+namespace marq::app {
+namespace {
+
+track::LumaView lumaOf(const capture::Frame& frame) {
+    return {frame.luma().data, frame.width, frame.height, frame.luma().stride, 1};
+}
+
+}  // namespace
+
+FrameLoop::FrameLoop(capture::FrameSource& source, track::Tracker& tracker,
+                     gfx::Compositor* compositor, gfx::FrameSink* sink, RunStats& stats)
+    : source_(source), tracker_(tracker), compositor_(compositor), sink_(sink), stats_(stats) {}
+
+bool FrameLoop::runFrame() {
+    // Update profiler and timings: one time base for the whole frame.
+    const std::int64_t frameStart = monotonicNs();
+
+    // Application update and network requests belong here once they exist.
+
+    // Retrieve video.
+    if (!source_.next(frame_)) return false;
+    std::int64_t t = monotonicNs();
+    stats_.recordStage(Stage::Video, t - frameStart);
+
+    // Update tracking.
+    const std::span<const track::Detection> detections = tracker_.detect(lumaOf(frame_));
+    std::int64_t now = monotonicNs();
+    stats_.recordStage(Stage::Tracking, now - t);
+    t = now;
+    if (observer_) observer_(frame_, detections);
+
+    if (compositor_ != nullptr) {
+        // Render: video background, then the 3D scene.
+        compositor_->drawVideo(frame_);
+        compositor_->drawScene(detections);
+        now = monotonicNs();
+        stats_.recordStage(Stage::Render, now - t);
+        t = now;
+
+        // 2D overlay on top of the scene.
+        compositor_->drawOverlay(detections);
+        now = monotonicNs();
+        stats_.recordStage(Stage::Overlay, now - t);
+        t = now;
+
+        // Finish frame: present the picture.
+        const gfx::FramebufferView picture = compositor_->finish();
+        if (sink_ != nullptr) sink_->write(picture);
+        now = monotonicNs();
+        stats_.recordStage(Stage::Present, now - t);
+    }
+    stats_.recordStage(Stage::Frame, monotonicNs() - frameStart);
+    stats_.recordFrame(static_cast<int>(detections.size()));
+    return true;
+}
+
+}  // namespace marq::app

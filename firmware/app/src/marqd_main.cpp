@@ -1,1 +1,64 @@
-int main() { return 0; }
+// marqd: the device daemon. Runs the pipeline from its configuration until
+// the stream ends or SIGTERM/SIGINT arrives; tells systemd when it is ready
+// (after the first frame) and pings the watchdog from the frame loop.
+
+#include <csignal>
+#include <cstdio>
+#include <exception>
+
+#include "marq/app/cli.h"
+#include "marq/app/run.h"
+#include "marq/base/error.h"
+#include "marq/base/log.h"
+#include "marq/hal/service_notifier.h"
+
+namespace {
+
+volatile std::sig_atomic_t stopRequested = 0;
+
+void requestStop(int) { stopRequested = 1; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    marq::setLogProgramName("marqd");
+    try {
+        marq::app::ArgParser args(
+            "marqd", "The marq device daemon: runs the capture, tracking and compositing\n"
+                     "pipeline described by the configuration file (see docs/config.md).");
+        args.option("config", "FILE", "pipeline configuration (default /etc/marq/marqd.yaml)");
+        if (!args.parse(argc - 1, argv + 1)) return 0;
+        const std::string configFile = args.value("config").value_or("/etc/marq/marqd.yaml");
+        marq::app::PipelineConfig config = marq::app::loadPipelineConfig(configFile);
+        if (config.logLevel && !std::getenv("MARQ_LOG_LEVEL")) marq::setLogLevel(*config.logLevel);
+
+        struct sigaction action {};
+        action.sa_handler = requestStop;
+        sigemptyset(&action.sa_mask);
+        sigaction(SIGTERM, &action, nullptr);
+        sigaction(SIGINT, &action, nullptr);
+
+        marq::hal::ServiceNotifier notifier;
+        marq::app::RunHooks hooks;
+        hooks.shouldStop = [] { return stopRequested != 0; };
+        hooks.afterFirstFrame = [&notifier] {
+            notifier.ready();
+            MARQ_LOG(Notice) << "first frame through the pipeline; ready";
+        };
+        hooks.afterFrame = [&notifier](std::uint64_t done) {
+            notifier.watchdog();
+            if (done % 300 == 0) notifier.status("frames " + std::to_string(done));
+        };
+        MARQ_LOG(Notice) << "starting with " << configFile;
+        const marq::app::RunStats stats = marq::app::runPipeline(config, hooks);
+        notifier.stopping();
+        MARQ_LOG(Notice) << "stopped: " << stats.frames() << " frames, " << stats.fps() << " fps";
+        return 0;
+    } catch (const marq::Error& e) {
+        MARQ_LOG(Error) << e.what();
+        return 1;
+    } catch (const std::exception& e) {
+        MARQ_LOG(Error) << "unexpected failure: " << e.what();
+        return 1;
+    }
+}

@@ -1,0 +1,71 @@
+#include "marq/app/pipeline.h"
+
+#include <cmath>
+
+#include "marq/base/calibration.h"
+#include "marq/base/error.h"
+#include "marq/base/log.h"
+#include "marq/capture/y4m_source.h"
+
+namespace marq::app {
+
+std::unique_ptr<capture::FrameSource> openSource(const SourceConfig& config) {
+    if (config.path.empty()) throw Error("no video source given (source.path or VIDEO)");
+    if (config.type == "y4m")
+        return std::make_unique<capture::Y4mSource>(config.path, config.pacing, config.loop);
+    throw Error("unknown source type '" + config.type + "' (known: y4m)");
+}
+
+CameraModel cameraForVideo(const CameraModel& calibration, int width, int height) {
+    if (calibration.width == width && calibration.height == height) return calibration;
+    const double aspectCalib = static_cast<double>(calibration.width) / calibration.height;
+    const double aspectVideo = static_cast<double>(width) / height;
+    if (std::abs(aspectCalib - aspectVideo) > 1e-3) {
+        throw Error("the calibration is for " + std::to_string(calibration.width) + "x" +
+                    std::to_string(calibration.height) + " but the video is " +
+                    std::to_string(width) + "x" + std::to_string(height) +
+                    " (a different aspect ratio: recalibrate for this mode)");
+    }
+    MARQ_LOG(Notice) << "scaling the " << calibration.width << "x" << calibration.height
+                     << " calibration to the " << width << "x" << height << " video";
+    return calibration.scaledTo(width, height);
+}
+
+Pipeline buildPipeline(const PipelineConfig& config) {
+    Pipeline pipeline;
+    pipeline.source = openSource(config.source);
+    const capture::StreamInfo& info = pipeline.source->info();
+    MARQ_LOG(Info) << "source " << pipeline.source->describe() << ": " << info.width << "x"
+                   << info.height << " " << capture::pixelFormatName(info.format);
+
+    if (config.calibration) {
+        pipeline.camera = cameraForVideo(loadCalibration(*config.calibration), info.width, info.height);
+    }
+    track::TrackerConfig trackerConfig = config.tracker;
+    trackerConfig.camera = pipeline.camera;
+    if (!pipeline.camera || !trackerConfig.markerSizeM) {
+        MARQ_LOG(Notice) << "no " << (pipeline.camera ? "marker size" : "calibration")
+                         << ": marker poses and the 3D scene are off";
+    }
+    pipeline.tracker = track::createTracker(trackerConfig);
+
+    if (config.compose) {
+        gfx::CompositorConfig compositorConfig;
+        compositorConfig.backend = config.compositorBackend;
+        compositorConfig.width = info.width;
+        compositorConfig.height = info.height;
+        compositorConfig.camera = pipeline.camera;
+        compositorConfig.markerSizeM = trackerConfig.markerSizeM.value_or(0.0);
+        pipeline.compositor = gfx::createCompositor(compositorConfig);
+        if (config.output) {
+            pipeline.sink = gfx::createFrameSink(*config.output, info.width, info.height,
+                                                 info.fpsNumerator > 0 ? info.fpsNumerator : 30,
+                                                 info.fpsDenominator > 0 ? info.fpsDenominator : 1);
+        }
+    } else if (config.output) {
+        throw Error("an output was requested but compositing is disabled (compositor.enabled: false)");
+    }
+    return pipeline;
+}
+
+}  // namespace marq::app

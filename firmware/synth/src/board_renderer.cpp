@@ -1,0 +1,191 @@
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "marq/base/error.h"
+#include "marq/synth/board.h"
+
+namespace marq::synth {
+namespace {
+
+// Printed paper is never pure black or white; these are the reflectances a
+// well-exposed camera records for laser-printed toner and office paper.
+constexpr float kInk = 28.0f;
+constexpr float kPaper = 228.0f;
+
+float tableTexture(double x, double y) {
+    // Low-frequency wood-like pattern: gives the detector edges to reject.
+    return static_cast<float>(105.0 + 25.0 * std::sin(x * 23.0 + 2.0 * std::sin(y * 9.0)) +
+                              12.0 * std::cos(y * 41.0));
+}
+
+void gaussianBlur(std::vector<float>& image, int width, int height, double sigma) {
+    std::vector<float> tmp;
+    const int radius = std::max(1, static_cast<int>(std::ceil(3.0 * sigma)));
+    std::vector<float> kernel(2 * radius + 1);
+    float sum = 0;
+    for (int i = -radius; i <= radius; ++i) {
+        kernel[i + radius] = static_cast<float>(std::exp(-0.5 * i * i / (sigma * sigma)));
+        sum += kernel[i + radius];
+    }
+    for (float& k : kernel) k /= sum;
+    tmp.resize(image.size());
+    for (int y = 0; y < height; ++y) {
+        const float* row = &image[static_cast<std::size_t>(y) * width];
+        float* outRow = &tmp[static_cast<std::size_t>(y) * width];
+        for (int x = 0; x < width; ++x) {
+            float acc = 0;
+            for (int k = -radius; k <= radius; ++k) {
+                acc += kernel[k + radius] * row[std::clamp(x + k, 0, width - 1)];
+            }
+            outRow[x] = acc;
+        }
+    }
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+            float acc = 0;
+            for (int k = -radius; k <= radius; ++k) {
+                acc += kernel[k + radius] *
+                       tmp[static_cast<std::size_t>(std::clamp(y + k, 0, height - 1)) * width + x];
+            }
+            image[static_cast<std::size_t>(y) * width + x] = acc;
+        }
+    }
+}
+
+}  // namespace
+
+BoardLayout defaultBoardLayout(double markerSizeM) {
+    BoardLayout layout;
+    layout.markerSizeM = markerSizeM;
+    const double pitch = markerSizeM * 1.6;
+    const int ids[] = {0, 7, 42, 123};
+    for (int i = 0; i < 4; ++i) {
+        const double col = (i % 2) - 0.5;
+        const double row = 0.5 - (i / 2);
+        layout.markers.push_back({ids[i], Vec3{col * pitch, row * pitch, 0.0}});
+    }
+    layout.paperWidthM = 2 * pitch + markerSizeM * 1.8;
+    layout.paperHeightM = layout.paperWidthM;
+    return layout;
+}
+
+BoardTexture::BoardTexture(const BoardLayout& layout) : layout_(layout) {
+    apriltag_family_t* family = tag36h11_create();
+    totalWidth_ = family->total_width;
+    cellSize_ = layout.markerSizeM / family->width_at_border;
+    outerSize_ = cellSize_ * totalWidth_;
+    for (const BoardMarker& marker : layout.markers) {
+        if (marker.id < 0 || static_cast<std::uint32_t>(marker.id) >= family->ncodes) {
+            const auto count = family->ncodes;
+            tag36h11_destroy(family);
+            throw Error("marker id " + std::to_string(marker.id) + " is not in tag36h11 (0.." +
+                        std::to_string(count - 1) + ")");
+        }
+        image_u8_t* image = apriltag_to_image(family, marker.id);
+        MarkerCells cells;
+        cells.left = marker.centre.x() - outerSize_ / 2;
+        cells.top = marker.centre.y() + outerSize_ / 2;
+        cells.cells.resize(static_cast<std::size_t>(totalWidth_) * totalWidth_);
+        for (int row = 0; row < totalWidth_; ++row) {
+            for (int col = 0; col < totalWidth_; ++col) {
+                cells.cells[row * totalWidth_ + col] = image->buf[row * image->stride + col];
+            }
+        }
+        image_u8_destroy(image);
+        markers_.push_back(std::move(cells));
+    }
+    tag36h11_destroy(family);
+}
+
+BoardTexture::~BoardTexture() = default;
+
+float BoardTexture::sample(double x, double y) const {
+    if (std::abs(x) > layout_.paperWidthM / 2 || std::abs(y) > layout_.paperHeightM / 2) {
+        return tableTexture(x, y);
+    }
+    for (const MarkerCells& marker : markers_) {
+        const double u = (x - marker.left) / cellSize_;
+        const double v = (marker.top - y) / cellSize_;
+        if (u >= 0 && v >= 0 && u < totalWidth_ && v < totalWidth_) {
+            const int col = static_cast<int>(u);
+            const int row = static_cast<int>(v);
+            return marker.cells[row * totalWidth_ + col] ? kPaper : kInk;
+        }
+    }
+    return kPaper;
+}
+
+void renderBoardView(const BoardTexture& texture, const CameraModel& camera,
+                     const Pose& boardToCamera, int supersampling, const Effects& effects,
+                     std::uint64_t noiseSeed, std::vector<float>& scratch,
+                     std::vector<std::uint8_t>& out) {
+    const int width = camera.width;
+    const int height = camera.height;
+    const std::size_t pixels = static_cast<std::size_t>(width) * height;
+    std::vector<float>& image = scratch;
+    image.resize(pixels);
+
+    // Image -> board plane is the inverse of H = K [r1 r2 t].
+    Mat3 K;
+    K << camera.fx, 0, camera.cx, 0, camera.fy, camera.cy, 0, 0, 1;
+    Mat3 rt;
+    rt.col(0) = boardToCamera.R.col(0);
+    rt.col(1) = boardToCamera.R.col(1);
+    rt.col(2) = boardToCamera.t;
+    const Mat3 imageToBoard = (K * rt).inverse();
+    // Rays through the picture that miss the board plane (looking away from it)
+    // see a dark room.
+    constexpr float kRoom = 40.0f;
+
+    const int n = std::max(1, supersampling);
+    const double step = 1.0 / n;
+    const float weight = 1.0f / static_cast<float>(n * n);
+    for (int py = 0; py < height; ++py) {
+        for (int px = 0; px < width; ++px) {
+            float acc = 0;
+            for (int sy = 0; sy < n; ++sy) {
+                const double v = py - 0.5 + (sy + 0.5) * step;
+                for (int sx = 0; sx < n; ++sx) {
+                    const double u = px - 0.5 + (sx + 0.5) * step;
+                    const Vec3 b = imageToBoard * Vec3{u, v, 1.0};
+                    // The board point is in front of the camera when the
+                    // homogeneous scale has the sign of the camera depth.
+                    if (b.z() <= 1e-12) {
+                        acc += kRoom;
+                    } else {
+                        acc += texture.sample(b.x() / b.z(), b.y() / b.z());
+                    }
+                }
+            }
+            image[static_cast<std::size_t>(py) * width + px] = acc * weight;
+        }
+    }
+
+    if (effects.blurSigma > 0) gaussianBlur(image, width, height, effects.blurSigma);
+
+    const double halfDiagonal2 = 0.25 * (double(width) * width + double(height) * height);
+    std::mt19937_64 rng(noiseSeed);
+    std::normal_distribution<float> noise(0.0f, static_cast<float>(effects.noiseSigma));
+    out.resize(pixels);
+    for (int py = 0; py < height; ++py) {
+        for (int px = 0; px < width; ++px) {
+            const std::size_t i = static_cast<std::size_t>(py) * width + px;
+            float value = image[i];
+            if (effects.vignetting > 0) {
+                const double dx = px - (width - 1) / 2.0;
+                const double dy = py - (height - 1) / 2.0;
+                value *= static_cast<float>(1.0 - effects.vignetting * (dx * dx + dy * dy) /
+                                                      halfDiagonal2);
+            }
+            value *= static_cast<float>(effects.lightGain);
+            if (effects.noiseSigma > 0) value += noise(rng);
+            out[i] = static_cast<std::uint8_t>(std::clamp(std::lround(value), 0L, 255L));
+        }
+    }
+}
+
+}  // namespace marq::synth

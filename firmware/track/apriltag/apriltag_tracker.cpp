@@ -1,0 +1,92 @@
+#include "apriltag/apriltag_tracker.h"
+
+#include <apriltag/apriltag.h>
+#include <apriltag/tag36h11.h>
+
+#include <algorithm>
+
+#include "marq/base/error.h"
+#include "marq/track/pose.h"
+
+namespace marq::track {
+namespace {
+
+// libapriltag puts pixel centres at half-integer coordinates; marq (like
+// OpenCV) puts them at integers.
+constexpr double kApriltagPixelOffset = 0.5;
+
+}  // namespace
+
+AprilTagTracker::AprilTagTracker(const TrackerConfig& config) : config_(config) {
+    detector_ = apriltag_detector_create();
+    if (detector_ == nullptr) throw Error("libapriltag: cannot create a detector");
+    detector_->quad_decimate = config.decimate;
+    detector_->nthreads = config.threads;
+    detector_->refine_edges = true;
+    detector_->decode_sharpening = 0.25;
+    for (MarkerFamily family : config.families) {
+        apriltag_family_t* table = nullptr;
+        switch (family) {
+            case MarkerFamily::Tag36h11: table = tag36h11_create(); break;
+        }
+        apriltag_detector_add_family_bits(detector_, table, config.maxBitErrors);
+        families_.emplace_back(family, table);
+    }
+    detections_.reserve(64);
+}
+
+AprilTagTracker::~AprilTagTracker() {
+    apriltag_detector_destroy(detector_);
+    for (auto& [family, table] : families_) {
+        switch (family) {
+            case MarkerFamily::Tag36h11: tag36h11_destroy(table); break;
+        }
+    }
+}
+
+std::span<const Detection> AprilTagTracker::detect(const LumaView& view) {
+    if (view.pixelStep != 1) {
+        throw Error("the apriltag tracker needs a planar luminance view (pixel step 1), got step " +
+                    std::to_string(view.pixelStep));
+    }
+    if (view.pixels == nullptr || view.width <= 0 || view.height <= 0 || view.stride < view.width) {
+        throw Error("invalid luminance view " + std::to_string(view.width) + "x" +
+                    std::to_string(view.height) + " stride " + std::to_string(view.stride));
+    }
+    // libapriltag only reads the image; its struct just lacks the const.
+    image_u8_t image{view.width, view.height, view.stride, const_cast<std::uint8_t*>(view.pixels)};
+    zarray_t* found = apriltag_detector_detect(detector_, &image);
+
+    detections_.clear();
+    for (int i = 0; i < zarray_size(found); ++i) {
+        apriltag_detection_t* raw = nullptr;
+        zarray_get(found, i, &raw);
+        Detection d;
+        for (const auto& [family, table] : families_) {
+            if (table == raw->family) d.family = family;
+        }
+        d.id = raw->id;
+        for (int c = 0; c < 4; ++c) {
+            d.corners[c] = Vec2{raw->p[c][0] - kApriltagPixelOffset, raw->p[c][1] - kApriltagPixelOffset};
+        }
+        d.bitErrors = raw->hamming;
+        d.decisionMargin = raw->decision_margin;
+        if (config_.camera && config_.markerSizeM) {
+            const PoseEstimate pose = estimateMarkerPose(d.corners, *config_.markerSizeM, *config_.camera);
+            if (pose.valid) {
+                d.hasPose = true;
+                d.markerToCamera = pose.markerToCamera;
+                d.reprojectionErrorPx = pose.reprojectionErrorPx;
+            }
+        }
+        detections_.push_back(d);
+    }
+    apriltag_detections_destroy(found);
+    // Deterministic order for consumers and output files.
+    std::sort(detections_.begin(), detections_.end(), [](const Detection& a, const Detection& b) {
+        return a.family != b.family ? a.family < b.family : a.id < b.id;
+    });
+    return detections_;
+}
+
+}  // namespace marq::track

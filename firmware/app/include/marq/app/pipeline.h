@@ -1,0 +1,35 @@
+#pragma once
+/// \file
+/// Builds the rooms from a configuration and owns them for the run.
+
+#include <memory>
+#include <optional>
+
+#include "marq/app/config.h"
+#include "marq/base/camera_model.h"
+#include "marq/capture/frame_source.h"
+#include "marq/gfx/compositor.h"
+#include "marq/gfx/frame_sink.h"
+#include "marq/track/tracker.h"
+
+namespace marq::app {
+
+struct Pipeline {
+    std::unique_ptr<capture::FrameSource> source;
+    std::optional<CameraModel> camera;  ///< scaled to the video size
+    std::unique_ptr<track::Tracker> tracker;
+    std::unique_ptr<gfx::Compositor> compositor;  ///< null when compose is off
+    std::unique_ptr<gfx::FrameSink> sink;         ///< null without an output
+};
+
+/// Throws marq::Error naming what is wrong (file, key, option).
+Pipeline buildPipeline(const PipelineConfig& config);
+
+/// Opens a frame source by type ("y4m").
+std::unique_ptr<capture::FrameSource> openSource(const SourceConfig& config);
+
+/// The calibration for a video of width x height: scaled when the sizes
+/// differ with the same aspect ratio; an error when the aspect differs.
+CameraModel cameraForVideo(const CameraModel& calibration, int width, int height);
+
+}  // namespace marq::app

@@ -1,0 +1,19 @@
+#pragma once
+// The subcommands of the `marq` program (private to it).
+
+#include <filesystem>
+
+namespace marq::app {
+
+int commandReplay(int argc, char** argv);
+int commandTrack(int argc, char** argv);
+int commandSynth(int argc, char** argv);
+
+/// The embedded default input: a synthetic video rendered on first use into
+/// the cache directory ($MARQ_DEMO_DIR, else $XDG_CACHE_HOME/marq, else
+/// ~/.cache/marq). Returns the video path; its calibration sits beside it.
+std::filesystem::path ensureDemoVideo();
+/// Marker size of the demo board, metres.
+double demoMarkerSizeM();
+
+}  // namespace marq::app

@@ -1,0 +1,76 @@
+#pragma once
+/// \file
+/// A printed board of AprilTag markers, rendered as a camera would see it.
+/// Marker bit patterns come from libapriltag's family tables at run time.
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "marq/base/camera_model.h"
+#include "marq/base/geometry.h"
+
+namespace marq::synth {
+
+/// One marker glued flat on the board; its frame is the board frame moved to
+/// `centre` (no rotation), so markerToBoard = {I, centre}.
+struct BoardMarker {
+    int id = 0;
+    Vec3 centre = Vec3::Zero();
+};
+
+/// The board frame: origin at the board centre, x right, y up, z out of the
+/// paper. Markers are tag36h11; `markerSizeM` is the edge of the black square.
+struct BoardLayout {
+    std::vector<BoardMarker> markers;
+    double markerSizeM = 0.08;
+    double paperWidthM = 0.30;
+    double paperHeightM = 0.30;
+};
+
+/// 2 x 2 markers, ids 0, 7, 42, 123 (ids far apart in the code table).
+BoardLayout defaultBoardLayout(double markerSizeM);
+
+/// Reflectance of the scene at a board-plane point, 0..255: marker cells,
+/// white paper, and a textured table around the paper.
+class BoardTexture {
+public:
+    explicit BoardTexture(const BoardLayout& layout);
+    ~BoardTexture();
+    BoardTexture(const BoardTexture&) = delete;
+    BoardTexture& operator=(const BoardTexture&) = delete;
+
+    float sample(double x, double y) const;
+    /// Edge of the marker including its white quiet zone, metres.
+    double markerOuterSizeM() const { return outerSize_; }
+
+private:
+    struct MarkerCells {
+        double left, top;  // board coordinates of the image's top-left corner
+        std::vector<std::uint8_t> cells;  // totalWidth x totalWidth, 0 or 255
+    };
+    const BoardLayout layout_;
+    int totalWidth_ = 0;
+    double cellSize_ = 0;
+    double outerSize_ = 0;
+    std::vector<MarkerCells> markers_;
+};
+
+/// Photometric effects applied after the geometric rendering.
+struct Effects {
+    double noiseSigma = 0;    ///< additive Gaussian noise, grey levels
+    double blurSigma = 0;     ///< Gaussian blur, pixels
+    double lightGain = 1.0;   ///< 1 = well lit; 0.3 = dim room
+    double vignetting = 0;    ///< 0..1: brightness lost at the image corners
+};
+
+/// Renders the board as seen by a pinhole camera (no distortion) at
+/// boardToCamera, anti-aliased with `supersampling`^2 samples per pixel
+/// (pixel centres at integer coordinates), then applies the effects.
+/// `scratch` and `out` are resized once and reused between frames.
+void renderBoardView(const BoardTexture& texture, const CameraModel& camera,
+                     const Pose& boardToCamera, int supersampling, const Effects& effects,
+                     std::uint64_t noiseSeed, std::vector<float>& scratch,
+                     std::vector<std::uint8_t>& out);
+
+}  // namespace marq::synth
