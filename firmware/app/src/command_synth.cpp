@@ -1,7 +1,10 @@
 #include <cstdio>
 #include <cstdlib>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <functional>
 #include <memory>
 
@@ -55,12 +58,29 @@ std::filesystem::path ensureDemoVideo() {
     // The name carries a version: change it whenever demoOptions() changes.
     const std::filesystem::path video = demoDirectory() / "demo-v1.y4m";
     const synth::SynthOutputs outputs = synth::synthOutputsFor(video);
-    if (std::filesystem::exists(outputs.video) && std::filesystem::exists(outputs.groundTruth) &&
-        std::filesystem::exists(outputs.calibration)) {
-        return video;
+    auto complete = [&] {
+        // The recorder renames each file into place when it is whole, the
+        // calibration last.
+        return std::filesystem::exists(outputs.video) && std::filesystem::exists(outputs.groundTruth) &&
+               std::filesystem::exists(outputs.calibration);
+    };
+    if (complete()) return video;
+    std::filesystem::create_directories(video.parent_path());
+    // Two programs starting at once (tests, a service and a user) render it once.
+    const std::filesystem::path lockPath = video.string() + ".lock";
+    const int lock = ::open(lockPath.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (lock < 0) throw Error::fromErrno("cannot create " + lockPath.string(), errno);
+    ::flock(lock, LOCK_EX);
+    try {
+        if (!complete()) {
+            MARQ_LOG(Notice) << "rendering the demo video into " << video.string() << " (once)";
+            synth::recordSynthetic(demoOptions(), video, progressPrinter());
+        }
+    } catch (...) {
+        ::close(lock);
+        throw;
     }
-    MARQ_LOG(Notice) << "rendering the demo video into " << video << " (once)";
-    synth::recordSynthetic(demoOptions(), video, progressPrinter());
+    ::close(lock);
     return video;
 }
 

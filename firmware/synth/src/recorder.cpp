@@ -19,12 +19,13 @@ namespace {
 using Json = nlohmann::ordered_json;
 
 double round6(double v) { return std::round(v * 1e6) / 1e6; }
+double round9(double v) { return std::round(v * 1e9) / 1e9; }
 
 Json poseJson(const Pose& pose) {
     Json r = Json::array();
     for (int i = 0; i < 3; ++i)
-        for (int j = 0; j < 3; ++j) r.push_back(round6(pose.R(i, j)));
-    return Json{{"R", r}, {"t", {round6(pose.t.x()), round6(pose.t.y()), round6(pose.t.z())}}};
+        for (int j = 0; j < 3; ++j) r.push_back(round9(pose.R(i, j)));
+    return Json{{"R", r}, {"t", {round9(pose.t.x()), round9(pose.t.y()), round9(pose.t.z())}}};
 }
 
 void validate(const SynthOptions& o) {

@@ -1,7 +1,8 @@
 #pragma once
 /// \file
 /// Single greyscale images (binary PGM, P5, 8-bit) for `marq track`. The image
-/// owns its pixels; frame() views them as a one-frame Grey stream.
+/// owns its pixels; frame() views them as a one-frame Grey stream. Images with
+/// maxval below 255 are scaled to 0..255; 16-bit images are rejected.
 
 #include <cstdint>
 #include <filesystem>
@@ -16,6 +17,8 @@ public:
     /// Throws marq::Error ("FILE: byte N: expected ...") on malformed input.
     static StillImage loadPgm(const std::filesystem::path& file);
 
+    /// A Grey frame (sequence 0, timestamp 0) viewing this image's pixels;
+    /// valid while the image lives.
     Frame frame() const;
     int width() const { return width_; }
     int height() const { return height_; }

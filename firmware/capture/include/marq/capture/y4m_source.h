@@ -13,8 +13,11 @@ namespace marq::capture {
 
 class Y4mSource final : public FrameSource {
 public:
-    /// Opens and validates the stream header; throws marq::Error
-    /// ("FILE: byte N: ...") on a missing file or malformed header.
+    /// Opens and validates the stream header and every frame header (so
+    /// info().frameCount is exact and a truncated last frame is reported here,
+    /// not mid-stream); throws marq::Error ("FILE: byte N: frame K: ...", K
+    /// counted from 0) on a missing file or malformed input. The file must not
+    /// be truncated while the source is open (the mapping would fault).
     /// With loop=true the stream restarts at the end (sequence and timestamps
     /// keep increasing) — for kiosks that play a demo forever.
     explicit Y4mSource(const std::filesystem::path& file, Pacing pacing = Pacing::AsFastAsPossible,

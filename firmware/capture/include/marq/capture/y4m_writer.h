@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// Writes YUV4MPEG2 video (mono or 4:2:0). Frames are written whole with one
-/// write per plane; the file is fsync'ed and closed by close() or the destructor.
+/// Writes YUV4MPEG2 video (mono or 4:2:0). Frames are written whole (gathered
+/// writes, no copy, no allocation); data goes to FILE.partial, which close()
+/// or the destructor fsyncs and renames to FILE, so FILE is never half written.
 
 #include <cstdint>
 #include <filesystem>
@@ -19,8 +20,14 @@ public:
     Y4mWriter(const Y4mWriter&) = delete;
     Y4mWriter& operator=(const Y4mWriter&) = delete;
 
-    /// Planes as in Frame: luma, then (for Yuv420) Cb and Cr of (w+1)/2 x (h+1)/2.
+    /// Planes as in Frame: luma, then (for Yuv420) Cb and Cr of (w+1)/2 x (h+1)/2,
+    /// each with any stride >= its width. Throws marq::Error if the frame's size
+    /// or format differs from the stream's, or on a write error (the partial
+    /// frame is then cut off again).
     void write(const Frame& frame);
+    /// fsync, close and rename into place; throws marq::Error on failure (the
+    /// data is then left in FILE.partial). Idempotent. The destructor calls it
+    /// and logs a warning instead of throwing.
     void close();
     std::uint64_t framesWritten() const { return frames_; }
 

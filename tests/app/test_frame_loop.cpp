@@ -1,0 +1,107 @@
+// The main loop on recorded video: every stage runs, in order, and the
+// statistics say what happened.
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "marq/app/frame_loop.h"
+#include "marq/app/pipeline.h"
+#include "marq/app/run.h"
+#include "marq/base/error.h"
+#include "support/ground_truth.h"
+
+namespace {
+
+using marq::testing::generated;
+
+marq::app::PipelineConfig smallVideoConfig() {
+    marq::app::PipelineConfig config;
+    config.source.path = generated("small.y4m");
+    config.calibration = generated("small.calib.yaml");
+    config.tracker.markerSizeM = 0.08;
+    return config;
+}
+
+TEST(FrameLoop, RunsEveryStageOnEveryFrame) {
+    auto pipeline = marq::app::buildPipeline(smallVideoConfig());
+    marq::app::RunStats stats;
+    marq::app::FrameLoop loop(*pipeline.source, *pipeline.tracker, pipeline.compositor.get(),
+                              nullptr, stats);
+    std::vector<std::uint64_t> sequences;
+    int posed = 0;
+    loop.setObserver([&](const marq::capture::Frame& frame,
+                         std::span<const marq::track::Detection> found) {
+        sequences.push_back(frame.sequence);
+        for (const auto& d : found) posed += d.hasPose ? 1 : 0;
+    });
+    int frames = 0;
+    while (loop.runFrame()) ++frames;
+    EXPECT_FALSE(loop.runFrame());
+    ASSERT_EQ(frames, 24);
+    for (std::size_t i = 0; i < sequences.size(); ++i) EXPECT_EQ(sequences[i], i);
+    EXPECT_EQ(stats.frames(), 24u);
+    for (auto stage : {marq::app::Stage::Video, marq::app::Stage::Tracking, marq::app::Stage::Render,
+                       marq::app::Stage::Overlay, marq::app::Stage::Present, marq::app::Stage::Frame}) {
+        const auto p = stats.stagePercentiles(stage);
+        EXPECT_TRUE(p.present) << marq::app::stageName(stage);
+        EXPECT_GT(p.p95Ms, 0.0);
+        EXPECT_GE(p.p95Ms, p.p50Ms);
+    }
+    // Tracking dominates a frame; the whole frame is at least the tracking time.
+    EXPECT_GE(stats.stagePercentiles(marq::app::Stage::Frame).p50Ms,
+              stats.stagePercentiles(marq::app::Stage::Tracking).p50Ms);
+    EXPECT_GT(posed, 40);
+    EXPECT_GT(stats.meanMarkersPerFrame(), 1.5);
+}
+
+TEST(FrameLoop, WithoutACompositorRendersNothing) {
+    auto config = smallVideoConfig();
+    config.compose = false;
+    config.maxFrames = 5;
+    const auto stats = marq::app::runPipeline(config, {});
+    EXPECT_EQ(stats.frames(), 5u);
+    EXPECT_TRUE(stats.stagePercentiles(marq::app::Stage::Tracking).present);
+    EXPECT_FALSE(stats.stagePercentiles(marq::app::Stage::Render).present);
+    const auto json = nlohmann::json::parse(stats.toJson());
+    EXPECT_EQ(json["frames"], 5);
+    EXPECT_FALSE(json["stages"].contains("render"));
+    EXPECT_TRUE(json["stages"].contains("tracking"));
+}
+
+TEST(FrameLoop, StopsWhenAsked) {
+    auto config = smallVideoConfig();
+    config.source.loop = true;
+    int polls = 0;
+    marq::app::RunHooks hooks;
+    hooks.shouldStop = [&] { return ++polls > 30; };
+    bool ready = false;
+    hooks.afterFirstFrame = [&] { ready = true; };
+    const auto stats = marq::app::runPipeline(config, hooks);
+    EXPECT_TRUE(ready);
+    EXPECT_EQ(stats.frames(), 30u) << "a looping source goes past its 24 frames";
+}
+
+TEST(Pipeline, CalibrationForAnotherAspectRatioIsAnError) {
+    marq::CameraModel calib;
+    calib.width = 640;
+    calib.height = 360;
+    calib.fx = calib.fy = 500;
+    EXPECT_THAT([&] { marq::app::cameraForVideo(calib, 320, 240); },
+                ::testing::ThrowsMessage<marq::Error>(::testing::HasSubstr("aspect ratio")));
+    calib.height = 480;
+    const auto scaled = marq::app::cameraForVideo(calib, 320, 240);
+    EXPECT_DOUBLE_EQ(scaled.fx, 250);
+}
+
+TEST(RunStats, PercentilesAreNearestRank) {
+    marq::app::RunStats stats(100);
+    for (int i = 1; i <= 100; ++i) stats.recordStage(marq::app::Stage::Video, i * 1'000'000LL);
+    const auto p = stats.stagePercentiles(marq::app::Stage::Video);
+    EXPECT_DOUBLE_EQ(p.p50Ms, 50);
+    EXPECT_DOUBLE_EQ(p.p95Ms, 95);
+    EXPECT_DOUBLE_EQ(p.maxMs, 100);
+}
+
+}  // namespace
