@@ -38,3 +38,21 @@ add_subdirectory(track)
 add_subdirectory(gfx)
 add_subdirectory(synth)
 add_subdirectory(app)
+
+# Lint: the code passes the repository's .clang-format and .clang-tidy.
+if(NOT CMAKE_CROSSCOMPILING)
+  find_program(MARQ_CLANG_FORMAT NAMES clang-format-14 clang-format)
+  find_program(MARQ_RUN_CLANG_TIDY NAMES run-clang-tidy-14 run-clang-tidy)
+  if(MARQ_CLANG_FORMAT)
+    add_test(NAME lint_clang_format
+      COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${MARQ_CLANG_FORMAT} -DTOP=${PROJECT_SOURCE_DIR}
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/lint_format.cmake)
+    set_tests_properties(lint_clang_format PROPERTIES LABELS lint)
+  endif()
+  if(MARQ_RUN_CLANG_TIDY)
+    # Every firmware source, with the flags it is compiled with.
+    add_test(NAME lint_clang_tidy
+      COMMAND ${MARQ_RUN_CLANG_TIDY} -quiet -j 2 -p ${CMAKE_BINARY_DIR} "${PROJECT_SOURCE_DIR}/firmware/.*\\.cpp$")
+    set_tests_properties(lint_clang_tidy PROPERTIES LABELS lint TIMEOUT 900)
+  endif()
+endif()

@@ -31,19 +31,20 @@ TEST(FrameLoop, RunsEveryStageOnEveryFrame) {
                               nullptr, stats);
     std::vector<std::uint64_t> sequences;
     int posed = 0;
-    loop.setObserver([&](const marq::capture::Frame& frame,
-                         std::span<const marq::track::Detection> found) {
-        sequences.push_back(frame.sequence);
-        for (const auto& d : found) posed += d.hasPose ? 1 : 0;
-    });
+    loop.setObserver(
+        [&](const marq::capture::Frame& frame, std::span<const marq::track::Detection> found) {
+            sequences.push_back(frame.sequence);
+            for (const auto& d : found) posed += d.hasPose ? 1 : 0;
+        });
     int frames = 0;
     while (loop.runFrame()) ++frames;
     EXPECT_FALSE(loop.runFrame());
     ASSERT_EQ(frames, 24);
     for (std::size_t i = 0; i < sequences.size(); ++i) EXPECT_EQ(sequences[i], i);
     EXPECT_EQ(stats.frames(), 24u);
-    for (auto stage : {marq::app::Stage::Video, marq::app::Stage::Tracking, marq::app::Stage::Render,
-                       marq::app::Stage::Overlay, marq::app::Stage::Present, marq::app::Stage::Frame}) {
+    for (auto stage :
+         {marq::app::Stage::Video, marq::app::Stage::Tracking, marq::app::Stage::Render,
+          marq::app::Stage::Overlay, marq::app::Stage::Present, marq::app::Stage::Frame}) {
         const auto p = stats.stagePercentiles(stage);
         EXPECT_TRUE(p.present) << marq::app::stageName(stage);
         EXPECT_GT(p.p95Ms, 0.0);

@@ -19,9 +19,9 @@
 
 namespace {
 
-using ::testing::HasSubstr;
 using marq::testing::generated;
 using marq::testing::runProgram;
+using ::testing::HasSubstr;
 
 const std::string kMarq = MARQ_BINARY;
 const std::string kMarqd = MARQD_BINARY;
@@ -125,9 +125,9 @@ TEST(MarqReplay, WritesAPngSequence) {
 }
 
 TEST(MarqTrack, JsonLinesFollowTheContract) {
-    const auto result = runProgram({kMarq, "track", "--json", "--calib",
-                                    generated("small.calib.yaml").string(), "--size", "0.08",
-                                    generated("small.y4m").string()});
+    const auto result =
+        runProgram({kMarq, "track", "--json", "--calib", generated("small.calib.yaml").string(),
+                    "--size", "0.08", generated("small.y4m").string()});
     ASSERT_EQ(result.exitCode, 0) << result.err;
     const auto lines = jsonLines(result.out);
     ASSERT_EQ(lines.size(), 24u);
@@ -137,8 +137,8 @@ TEST(MarqTrack, JsonLinesFollowTheContract) {
         std::vector<std::string> keys;
         for (auto it = line.begin(); it != line.end(); ++it) keys.push_back(it.key());
         // nlohmann::json sorts keys; the order on the wire is checked below.
-        EXPECT_THAT(keys, ::testing::UnorderedElementsAre("image", "frame", "width", "height",
-                                                          "ms", "markers"));
+        EXPECT_THAT(keys, ::testing::UnorderedElementsAre("image", "frame", "width", "height", "ms",
+                                                          "markers"));
         EXPECT_EQ(line["image"], generated("small.y4m").string());
         EXPECT_EQ(line["frame"], f);
         EXPECT_EQ(line["width"], 320);
@@ -283,8 +283,8 @@ TEST(Marqd, NotifiesReadinessAndStopsOnSigterm) {
                           << "\n  pacing: realtime\n  loop: true\n"
                           << "camera:\n  calibration: " << generated("small.calib.yaml").string()
                           << "\ntracker:\n  marker_size: 0.08\nstats: stats.json\n";
-    const pid_t pid = marq::testing::startProgram({kMarqd, "--config", config.string()},
-                                                  {{"NOTIFY_SOCKET", socketPath.string()}}, "marqd");
+    const pid_t pid = marq::testing::startProgram(
+        {kMarqd, "--config", config.string()}, {{"NOTIFY_SOCKET", socketPath.string()}}, "marqd");
     std::string messages;
     char buffer[512];
     while (messages.find("READY=1") == std::string::npos) {

@@ -15,7 +15,7 @@
 namespace marq::testing {
 
 struct ProgramResult {
-    int exitCode = -1;   ///< -1 when killed by a signal
+    int exitCode = -1;  ///< -1 when killed by a signal
     int signal = 0;
     std::string out, err;
 };

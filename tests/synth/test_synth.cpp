@@ -71,8 +71,9 @@ TEST(SynthGroundTruth, PixelsShowTheBorderAndQuietZoneWhereTheTruthSaysSo) {
                     auto at = [&](double radius) {
                         const marq::Vec3 local = side == 0   ? marq::Vec3(along * s, -radius * s, 0)
                                                  : side == 1 ? marq::Vec3(radius * s, along * s, 0)
-                                                 : side == 2 ? marq::Vec3(along * s, radius * s, 0)
-                                                             : marq::Vec3(-radius * s, along * s, 0);
+                                                 : side == 2
+                                                     ? marq::Vec3(along * s, radius * s, 0)
+                                                     : marq::Vec3(-radius * s, along * s, 0);
                         return *camera.project(pose.apply(local));
                     };
                     EXPECT_LT(luma(at(0.4375)), 90) << "frame " << t.frame << " id " << m.id;
@@ -99,11 +100,10 @@ TEST(SynthRecorder, IsDeterministicAndWritesAllThreeFiles) {
         return std::string(std::istreambuf_iterator<char>(in), {});
     };
     int progressCalls = 0;
-    const auto a = marq::synth::recordSynthetic(options, dir / "a.y4m",
-                                                [&](int done, int total) {
-                                                    EXPECT_EQ(total, 3);
-                                                    EXPECT_EQ(done, ++progressCalls);
-                                                });
+    const auto a = marq::synth::recordSynthetic(options, dir / "a.y4m", [&](int done, int total) {
+        EXPECT_EQ(total, 3);
+        EXPECT_EQ(done, ++progressCalls);
+    });
     const auto b = marq::synth::recordSynthetic(options, dir / "b.y4m", {});
     EXPECT_EQ(progressCalls, 3);
     EXPECT_EQ(read(a.video), read(b.video));

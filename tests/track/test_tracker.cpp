@@ -56,12 +56,13 @@ Accuracy measure(const std::string& name, bool withPose) {
                 if (d.id != m.id) continue;
                 ++acc.detected;
                 for (int c = 0; c < 4; ++c)
-                    acc.worstCornerPx = std::max(acc.worstCornerPx, cornerDistance(d.corners[c], m.corners[c]));
+                    acc.worstCornerPx =
+                        std::max(acc.worstCornerPx, cornerDistance(d.corners[c], m.corners[c]));
                 if (withPose) {
                     EXPECT_TRUE(d.hasPose);
-                    const double dt = std::hypot(d.markerToCamera.t.x() - m.t[0],
-                                                 d.markerToCamera.t.y() - m.t[1],
-                                                 d.markerToCamera.t.z() - m.t[2]);
+                    const double dt =
+                        std::hypot(d.markerToCamera.t.x() - m.t[0], d.markerToCamera.t.y() - m.t[1],
+                                   d.markerToCamera.t.z() - m.t[2]);
                     acc.worstTranslationM = std::max(acc.worstTranslationM, dt);
                 }
             }
@@ -111,10 +112,16 @@ TEST(AprilTagTracker, EmptyPictureHasNoDetections) {
 TEST(AprilTagTracker, RejectsViewsItCannotRead) {
     std::vector<std::uint8_t> yuyv(320 * 240 * 2, 128);
     auto tracker = marq::track::createTracker({});
-    EXPECT_THAT([&] { tracker->detect({yuyv.data(), 320, 240, 640, 2}); },
-                ::testing::ThrowsMessage<marq::Error>(::testing::HasSubstr("got step 2")));
-    EXPECT_THAT([&] { tracker->detect({yuyv.data(), 320, 240, 100, 1}); },
-                ::testing::ThrowsMessage<marq::Error>(::testing::HasSubstr("stride 100")));
+    EXPECT_THAT(
+        [&] {
+            tracker->detect({yuyv.data(), 320, 240, 640, 2});
+        },
+        ::testing::ThrowsMessage<marq::Error>(::testing::HasSubstr("got step 2")));
+    EXPECT_THAT(
+        [&] {
+            tracker->detect({yuyv.data(), 320, 240, 100, 1});
+        },
+        ::testing::ThrowsMessage<marq::Error>(::testing::HasSubstr("stride 100")));
 }
 
 TEST(TrackerFactory, RejectsBadConfiguration) {

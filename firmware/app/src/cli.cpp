@@ -64,8 +64,7 @@ bool ArgParser::parse(int argc, char** argv) {
             }
             continue;
         }
-        if (positionalMetavar_.empty())
-            throw Error("unexpected argument '" + arg + "'" + seeHelp);
+        if (positionalMetavar_.empty()) throw Error("unexpected argument '" + arg + "'" + seeHelp);
         if (!positionalRepeated_ && !positionals_.empty())
             throw Error("only one " + positionalMetavar_ + " expected, got '" + arg + "' too" +
                         seeHelp);
@@ -115,7 +114,8 @@ std::string ArgParser::help() const {
         text += positionalRequired_ ? " " + p : " [" + p + "]";
     }
     text += "\n\n" + summary_ + "\n\n";
-    if (!positionalMetavar_.empty()) text += "  " + positionalMetavar_ + "\n      " + positionalHelp_ + "\n";
+    if (!positionalMetavar_.empty())
+        text += "  " + positionalMetavar_ + "\n      " + positionalHelp_ + "\n";
     for (const std::string& name : order_) {
         const Spec& spec = specs_.at(name);
         text += "  --" + name + (spec.metavar.empty() ? "" : " " + spec.metavar) + "\n      " +

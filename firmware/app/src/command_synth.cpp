@@ -1,10 +1,10 @@
-#include <cstdio>
-#include <cstdlib>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <functional>
 #include <memory>
 
@@ -34,7 +34,8 @@ std::function<void(int, int)> progressPrinter() {
         if (done != total && now - *last < 1'000'000'000) return;
         *last = now;
         if (tty) {
-            std::fprintf(stderr, "\rmarq synth: frame %d/%d%s", done, total, done == total ? "\n" : "");
+            std::fprintf(stderr, "\rmarq synth: frame %d/%d%s", done, total,
+                         done == total ? "\n" : "");
         } else {
             std::fprintf(stderr, "marq synth: frame %d/%d\n", done, total);
         }
@@ -56,12 +57,13 @@ double demoMarkerSizeM() { return demoOptions().markerSizeM; }
 
 std::filesystem::path ensureDemoVideo() {
     // The name carries a version: change it whenever demoOptions() changes.
-    const std::filesystem::path video = demoDirectory() / "demo-v1.y4m";
+    std::filesystem::path video = demoDirectory() / "demo-v1.y4m";
     const synth::SynthOutputs outputs = synth::synthOutputsFor(video);
     auto complete = [&] {
         // The recorder renames each file into place when it is whole, the
         // calibration last.
-        return std::filesystem::exists(outputs.video) && std::filesystem::exists(outputs.groundTruth) &&
+        return std::filesystem::exists(outputs.video) &&
+               std::filesystem::exists(outputs.groundTruth) &&
                std::filesystem::exists(outputs.calibration);
     };
     if (complete()) return video;
@@ -102,7 +104,8 @@ int commandSynth(int argc, char** argv) {
     args.option("supersampling", "N", "anti-aliasing: N x N samples per pixel (default 4)");
     args.option("noise", "SIGMA", "Gaussian noise in grey levels (default 0)");
     args.option("blur", "SIGMA", "Gaussian blur in pixels (default 0)");
-    args.option("low-light", "GAIN", "brightness gain in (0,1], e.g. 0.3 for a dim room (default 1)");
+    args.option("low-light", "GAIN",
+                "brightness gain in (0,1], e.g. 0.3 for a dim room (default 1)");
     args.option("vignetting", "STRENGTH", "brightness lost at the corners, 0..1 (default 0)");
     args.option("seed", "N", "noise seed (default 1)");
     if (!args.parse(argc, argv)) return 0;

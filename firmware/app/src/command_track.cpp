@@ -18,7 +18,7 @@ namespace {
 class TrackCommand {
 public:
     TrackCommand(track::TrackerConfig config, std::optional<CameraModel> calibration, bool json)
-        : config_(std::move(config)), calibration_(std::move(calibration)), json_(json) {}
+        : config_(std::move(config)), calibration_(calibration), json_(json) {}
 
     void run(const std::string& input) {
         const std::filesystem::path path(input);
@@ -49,8 +49,8 @@ private:
     void report(const std::string& input, const capture::Frame& frame) {
         track::Tracker& tracker = trackerFor(frame.width, frame.height);
         const std::int64_t start = monotonicNs();
-        const auto found = tracker.detect(
-            {frame.luma().data, frame.width, frame.height, frame.luma().stride, 1});
+        const auto found =
+            tracker.detect({frame.luma().data, frame.width, frame.height, frame.luma().stride, 1});
         const double ms = static_cast<double>(monotonicNs() - start) * 1e-6;
         if (json_) {
             std::puts(detectionsJsonLine(input, static_cast<long>(frame.sequence), frame.width,
@@ -61,7 +61,8 @@ private:
         std::printf("%s frame %llu: %zu markers (%.2f ms)\n", input.c_str(),
                     static_cast<unsigned long long>(frame.sequence), found.size(), ms);
         for (const track::Detection& d : found) {
-            std::printf("  %s id %d corners", std::string(track::familyName(d.family)).c_str(), d.id);
+            std::printf("  %s id %d corners", std::string(track::familyName(d.family)).c_str(),
+                        d.id);
             for (const Vec2& c : d.corners) std::printf(" (%.2f, %.2f)", c.x(), c.y());
             if (d.hasPose)
                 std::printf(" t (%.4f, %.4f, %.4f) m, err %.3f px", d.markerToCamera.t.x(),
@@ -80,11 +81,13 @@ private:
 }  // namespace
 
 int commandTrack(int argc, char** argv) {
-    ArgParser args("marq track",
-                   "Detects markers in each image or video frame. With --json, prints one JSON\n"
-                   "object per line: {\"image\",\"frame\",\"width\",\"height\",\"ms\",\"markers\":[{\"family\",\n"
-                   "\"id\",\"corners\",\"R\",\"t\",\"err\"}]}; corners have pixel centres at integer\n"
-                   "coordinates; R/t (marker in camera frame, metres) need --calib and --size.");
+    ArgParser args(
+        "marq track",
+        "Detects markers in each image or video frame. With --json, prints one JSON\n"
+        "object per line: "
+        "{\"image\",\"frame\",\"width\",\"height\",\"ms\",\"markers\":[{\"family\",\n"
+        "\"id\",\"corners\",\"R\",\"t\",\"err\"}]}; corners have pixel centres at integer\n"
+        "coordinates; R/t (marker in camera frame, metres) need --calib and --size.");
     args.positional("IMAGE.pgm|VIDEO.y4m", "inputs, processed in order", true, true);
     args.flag("json", "print JSON lines instead of text");
     args.option("calib", "FILE", "camera calibration (OpenCV or ROS YAML)");

@@ -26,7 +26,8 @@ public:
             if (known.count(key) == 0) {
                 std::string list;
                 for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-                fail(entry.first, "unknown key '" + key + "' in " + where + " (known: " + list + ")");
+                fail(entry.first,
+                     "unknown key '" + key + "' in " + where + " (known: " + list + ")");
             }
         }
     }
@@ -72,58 +73,81 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
         if (source["type"]) {
             config.source.type = r.scalar<std::string>(source["type"], "source.type", "a string");
             if (config.source.type != "y4m")
-                r.fail(source["type"], "source.type '" + config.source.type + "' is not known (known: y4m)");
+                r.fail(source["type"],
+                       "source.type '" + config.source.type + "' is not known (known: y4m)");
         }
         if (source["path"]) config.source.path = r.path(source["path"], "source.path");
         if (source["pacing"]) {
-            const auto pacing = r.scalar<std::string>(source["pacing"], "source.pacing", "a string");
-            if (pacing == "realtime") config.source.pacing = capture::Pacing::RealTime;
-            else if (pacing == "fast") config.source.pacing = capture::Pacing::AsFastAsPossible;
-            else r.fail(source["pacing"], "source.pacing must be 'realtime' or 'fast', got '" + pacing + "'");
+            const auto pacing =
+                r.scalar<std::string>(source["pacing"], "source.pacing", "a string");
+            if (pacing == "realtime")
+                config.source.pacing = capture::Pacing::RealTime;
+            else if (pacing == "fast")
+                config.source.pacing = capture::Pacing::AsFastAsPossible;
+            else
+                r.fail(source["pacing"],
+                       "source.pacing must be 'realtime' or 'fast', got '" + pacing + "'");
         }
-        if (source["loop"]) config.source.loop = r.scalar<bool>(source["loop"], "source.loop", "true or false");
+        if (source["loop"])
+            config.source.loop = r.scalar<bool>(source["loop"], "source.loop", "true or false");
     }
     if (const YAML::Node camera = root["camera"]) {
         r.onlyKeys(camera, "camera", {"calibration"});
-        if (camera["calibration"]) config.calibration = r.path(camera["calibration"], "camera.calibration");
+        if (camera["calibration"])
+            config.calibration = r.path(camera["calibration"], "camera.calibration");
     }
     if (const YAML::Node tracker = root["tracker"]) {
         r.onlyKeys(tracker, "tracker",
                    {"backend", "families", "marker_size", "max_bit_errors", "decimate", "threads"});
         auto& t = config.tracker;
-        if (tracker["backend"]) t.backend = r.scalar<std::string>(tracker["backend"], "tracker.backend", "a string");
+        if (tracker["backend"])
+            t.backend = r.scalar<std::string>(tracker["backend"], "tracker.backend", "a string");
         if (const YAML::Node families = tracker["families"]) {
-            if (!families.IsSequence()) r.fail(families, "tracker.families must be a list, e.g. [tag36h11]");
+            if (!families.IsSequence())
+                r.fail(families, "tracker.families must be a list, e.g. [tag36h11]");
             t.families.clear();
             for (const auto& f : families) {
                 try {
-                    t.families.push_back(track::parseFamily(r.scalar<std::string>(f, "tracker.families", "a family name")));
+                    t.families.push_back(track::parseFamily(
+                        r.scalar<std::string>(f, "tracker.families", "a family name")));
                 } catch (const Error& e) {
                     r.fail(f, e.what());
                 }
             }
         }
         if (tracker["marker_size"]) {
-            const double size = r.scalar<double>(tracker["marker_size"], "tracker.marker_size", "a length in metres");
-            if (!(size > 0)) r.fail(tracker["marker_size"], "tracker.marker_size must be positive (metres)");
+            const double size = r.scalar<double>(tracker["marker_size"], "tracker.marker_size",
+                                                 "a length in metres");
+            if (!(size > 0))
+                r.fail(tracker["marker_size"], "tracker.marker_size must be positive (metres)");
             t.markerSizeM = size;
         }
-        if (tracker["max_bit_errors"]) t.maxBitErrors = r.scalar<int>(tracker["max_bit_errors"], "tracker.max_bit_errors", "an integer 0..3");
-        if (tracker["decimate"]) t.decimate = r.scalar<float>(tracker["decimate"], "tracker.decimate", "a number 1..8");
-        if (tracker["threads"]) t.threads = r.scalar<int>(tracker["threads"], "tracker.threads", "an integer");
+        if (tracker["max_bit_errors"])
+            t.maxBitErrors = r.scalar<int>(tracker["max_bit_errors"], "tracker.max_bit_errors",
+                                           "an integer 0..3");
+        if (tracker["decimate"])
+            t.decimate = r.scalar<float>(tracker["decimate"], "tracker.decimate", "a number 1..8");
+        if (tracker["threads"])
+            t.threads = r.scalar<int>(tracker["threads"], "tracker.threads", "an integer");
     }
     if (const YAML::Node compositor = root["compositor"]) {
         r.onlyKeys(compositor, "compositor", {"backend", "enabled"});
-        if (compositor["backend"]) config.compositorBackend = r.scalar<std::string>(compositor["backend"], "compositor.backend", "a string");
-        if (compositor["enabled"]) config.compose = r.scalar<bool>(compositor["enabled"], "compositor.enabled", "true or false");
+        if (compositor["backend"])
+            config.compositorBackend =
+                r.scalar<std::string>(compositor["backend"], "compositor.backend", "a string");
+        if (compositor["enabled"])
+            config.compose =
+                r.scalar<bool>(compositor["enabled"], "compositor.enabled", "true or false");
     }
     if (root["output"]) config.output = r.path(root["output"], "output");
     if (root["stats"]) config.statsFile = r.path(root["stats"], "stats");
     if (root["detections"]) config.detectionsFile = r.path(root["detections"], "detections");
-    if (root["max_frames"]) config.maxFrames = r.scalar<long>(root["max_frames"], "max_frames", "an integer");
+    if (root["max_frames"])
+        config.maxFrames = r.scalar<long>(root["max_frames"], "max_frames", "an integer");
     if (root["log_level"]) {
         try {
-            config.logLevel = parseLogLevel(r.scalar<std::string>(root["log_level"], "log_level", "a level name"));
+            config.logLevel = parseLogLevel(
+                r.scalar<std::string>(root["log_level"], "log_level", "a level name"));
         } catch (const Error& e) {
             r.fail(root["log_level"], e.what());
         }

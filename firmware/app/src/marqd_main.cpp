@@ -24,8 +24,9 @@ int main(int argc, char** argv) {
     marq::setLogProgramName("marqd");
     try {
         marq::app::ArgParser args(
-            "marqd", "The marq device daemon: runs the capture, tracking and compositing\n"
-                     "pipeline described by the configuration file (see docs/config.md).");
+            "marqd",
+            "The marq device daemon: runs the capture, tracking and compositing\n"
+            "pipeline described by the configuration file (see docs/config.md).");
         args.option("config", "FILE", "pipeline configuration (default /etc/marq/marqd.yaml)");
         if (!args.parse(argc - 1, argv + 1)) return 0;
         const std::string configFile = args.value("config").value_or("/etc/marq/marqd.yaml");

@@ -39,7 +39,8 @@ Pipeline buildPipeline(const PipelineConfig& config) {
                    << info.height << " " << capture::pixelFormatName(info.format);
 
     if (config.calibration) {
-        pipeline.camera = cameraForVideo(loadCalibration(*config.calibration), info.width, info.height);
+        pipeline.camera =
+            cameraForVideo(loadCalibration(*config.calibration), info.width, info.height);
     }
     track::TrackerConfig trackerConfig = config.tracker;
     trackerConfig.camera = pipeline.camera;
@@ -63,7 +64,8 @@ Pipeline buildPipeline(const PipelineConfig& config) {
                                                  info.fpsDenominator > 0 ? info.fpsDenominator : 1);
         }
     } else if (config.output) {
-        throw Error("an output was requested but compositing is disabled (compositor.enabled: false)");
+        throw Error(
+            "an output was requested but compositing is disabled (compositor.enabled: false)");
     }
     return pipeline;
 }

@@ -14,8 +14,9 @@ namespace marq::app {
 RunStats runPipeline(const PipelineConfig& config, const RunHooks& hooks) {
     Pipeline pipeline = buildPipeline(config);
     const capture::StreamInfo& info = pipeline.source->info();
-    RunStats stats(info.frameCount > 0 && !config.source.loop ? static_cast<std::size_t>(info.frameCount)
-                                                               : 4096);
+    RunStats stats(info.frameCount > 0 && !config.source.loop
+                       ? static_cast<std::size_t>(info.frameCount)
+                       : 4096);
     FrameLoop loop(*pipeline.source, *pipeline.tracker, pipeline.compositor.get(),
                    pipeline.sink.get(), stats);
 

@@ -88,8 +88,12 @@ std::string RunStats::toJson() const {
     for (auto [markers, count] : histogram) hist[std::to_string(markers)] = count;
     j["markers_per_frame"] = {
         {"mean", round3(meanMarkersPerFrame())},
-        {"min", markersPerFrame_.empty() ? 0 : *std::min_element(markersPerFrame_.begin(), markersPerFrame_.end())},
-        {"max", markersPerFrame_.empty() ? 0 : *std::max_element(markersPerFrame_.begin(), markersPerFrame_.end())},
+        {"min", markersPerFrame_.empty()
+                    ? 0
+                    : *std::min_element(markersPerFrame_.begin(), markersPerFrame_.end())},
+        {"max", markersPerFrame_.empty()
+                    ? 0
+                    : *std::max_element(markersPerFrame_.begin(), markersPerFrame_.end())},
         {"histogram", hist}};
     return j.dump(2) + "\n";
 }

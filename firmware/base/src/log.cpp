@@ -53,11 +53,13 @@ std::string_view levelWord(LogLevel level) {
 
 void setLogLevel(LogLevel level) { levelStorage().store(static_cast<int>(level)); }
 
-LogLevel logLevel() { return static_cast<LogLevel>(levelStorage().load(std::memory_order_relaxed)); }
+LogLevel logLevel() {
+    return static_cast<LogLevel>(levelStorage().load(std::memory_order_relaxed));
+}
 
 LogLevel parseLogLevel(std::string_view name) {
-    for (LogLevel level : {LogLevel::Error, LogLevel::Warning, LogLevel::Notice, LogLevel::Info,
-                           LogLevel::Debug}) {
+    for (LogLevel level :
+         {LogLevel::Error, LogLevel::Warning, LogLevel::Notice, LogLevel::Info, LogLevel::Debug}) {
         if (name == levelWord(level)) return level;
     }
     throw Error("unknown log level '" + std::string(name) +

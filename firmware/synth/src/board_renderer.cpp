@@ -64,8 +64,8 @@ BoardLayout defaultBoardLayout(double markerSizeM) {
     const double pitch = markerSizeM * 1.6;
     const int ids[] = {0, 7, 42, 123};
     for (int i = 0; i < 4; ++i) {
-        const double col = (i % 2) - 0.5;
-        const double row = 0.5 - (i / 2);
+        const double col = i % 2 == 0 ? -0.5 : 0.5;
+        const double row = i < 2 ? 0.5 : -0.5;  // first two markers on the top row
         layout.markers.push_back({ids[i], Vec3{col * pitch, row * pitch, 0.0}});
     }
     layout.paperWidthM = 2 * pitch + markerSizeM * 1.8;

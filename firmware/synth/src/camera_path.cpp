@@ -1,7 +1,7 @@
+#include "marq/synth/camera_path.h"
+
 #include <cmath>
 #include <numbers>
-
-#include "marq/synth/camera_path.h"
 
 namespace marq::synth {
 
@@ -26,7 +26,7 @@ Pose orbitPose(double phase) {
     constexpr double kTau = 2.0 * std::numbers::pi;
     const double a = kTau * phase;
     const double distance = 0.50 + 0.12 * std::sin(a);
-    const double azimuth = 0.60 * std::sin(a);                 // around the board normal
+    const double azimuth = 0.60 * std::sin(a);                  // around the board normal
     const double tilt = 0.35 + 0.25 * std::sin(2.0 * a + 1.0);  // away from the normal
     const double roll = 0.30 * std::sin(1.5 * a);
     const Vec3 target{0.16 * std::sin(a + 0.7), 0.10 * std::cos(2.0 * a), 0.0};

@@ -87,8 +87,9 @@ CameraModel synthCamera(const SynthOptions& options) {
 SynthOutputs recordSynthetic(const SynthOptions& options, const std::filesystem::path& video,
                              const std::function<void(int, int)>& progress) {
     validate(options);
-    const SynthOutputs outputs = synthOutputsFor(video);
-    if (video.extension() != ".y4m") throw Error("marq synth: --out must end in .y4m: " + video.string());
+    SynthOutputs outputs = synthOutputsFor(video);
+    if (video.extension() != ".y4m")
+        throw Error("marq synth: --out must end in .y4m: " + video.string());
     if (video.has_parent_path()) std::filesystem::create_directories(video.parent_path());
 
     const CameraModel camera = synthCamera(options);
@@ -150,7 +151,9 @@ SynthOutputs recordSynthetic(const SynthOptions& options, const std::filesystem:
                                    p->x() <= options.width - 2 && p->y() <= options.height - 2;
                 }
             }
-            Json m{{"family", "tag36h11"}, {"id", marker.id}, {"corners", corners},
+            Json m{{"family", "tag36h11"},
+                   {"id", marker.id},
+                   {"corners", corners},
                    {"fully_visible", fullyVisible}};
             const Json pose = poseJson(markerToCamera);
             m["R"] = pose["R"];
@@ -173,8 +176,11 @@ SynthOutputs recordSynthetic(const SynthOptions& options, const std::filesystem:
     truth["width"] = options.width;
     truth["height"] = options.height;
     truth["fps"] = {options.fpsNumerator, options.fpsDenominator};
-    truth["camera"] = {{"fx", camera.fx}, {"fy", camera.fy}, {"cx", camera.cx},
-                       {"cy", camera.cy}, {"distortion", camera.distortion}};
+    truth["camera"] = {{"fx", camera.fx},
+                       {"fy", camera.fy},
+                       {"cx", camera.cx},
+                       {"cy", camera.cy},
+                       {"distortion", camera.distortion}};
     truth["marker_size"] = options.markerSizeM;
     truth["effects"] = {{"noise", options.effects.noiseSigma},
                         {"blur", options.effects.blurSigma},

@@ -67,12 +67,14 @@ std::span<const Detection> AprilTagTracker::detect(const LumaView& view) {
         }
         d.id = raw->id;
         for (int c = 0; c < 4; ++c) {
-            d.corners[c] = Vec2{raw->p[c][0] - kApriltagPixelOffset, raw->p[c][1] - kApriltagPixelOffset};
+            d.corners[c] =
+                Vec2{raw->p[c][0] - kApriltagPixelOffset, raw->p[c][1] - kApriltagPixelOffset};
         }
         d.bitErrors = raw->hamming;
         d.decisionMargin = raw->decision_margin;
         if (config_.camera && config_.markerSizeM) {
-            const PoseEstimate pose = estimateMarkerPose(d.corners, *config_.markerSizeM, *config_.camera);
+            const PoseEstimate pose =
+                estimateMarkerPose(d.corners, *config_.markerSizeM, *config_.camera);
             if (pose.valid) {
                 d.hasPose = true;
                 d.markerToCamera = pose.markerToCamera;

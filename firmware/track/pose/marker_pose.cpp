@@ -61,14 +61,15 @@ bool residuals(const Pose& pose, const std::array<Vec3, 4>& object, const Quad& 
 Pose perturbed(const Pose& pose, const Vec6& delta) {
     const Vec3 w = delta.head<3>();
     const double angle = w.norm();
-    const Mat3 dR = angle < 1e-15 ? Mat3::Identity()
-                                  : Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
+    const Mat3 dR =
+        angle < 1e-15 ? Mat3::Identity() : Eigen::AngleAxisd(angle, w / angle).toRotationMatrix();
     return {dR * pose.R, pose.t + delta.tail<3>()};
 }
 
 }  // namespace
 
-PoseEstimate estimateMarkerPose(const Quad& corners, double markerSizeM, const CameraModel& camera) {
+PoseEstimate estimateMarkerPose(const Quad& corners, double markerSizeM,
+                                const CameraModel& camera) {
     const std::array<Vec3, 4> object = markerCornersInMarkerFrame(markerSizeM);
     std::array<Vec2, 4> normalized;
     for (int i = 0; i < 4; ++i) normalized[i] = camera.pixelToNormalized(corners[i]);

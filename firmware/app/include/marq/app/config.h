@@ -23,13 +23,13 @@ struct SourceConfig {
 struct PipelineConfig {
     SourceConfig source;
     std::optional<std::filesystem::path> calibration;
-    track::TrackerConfig tracker;        ///< camera is filled in from `calibration`
+    track::TrackerConfig tracker;  ///< camera is filled in from `calibration`
     std::string compositorBackend = "software";
-    bool compose = true;                 ///< false: tracking only
-    std::optional<std::filesystem::path> output;      ///< .y4m file or PNG directory
-    std::optional<std::filesystem::path> statsFile;   ///< JSON written at the end
+    bool compose = true;                                  ///< false: tracking only
+    std::optional<std::filesystem::path> output;          ///< .y4m file or PNG directory
+    std::optional<std::filesystem::path> statsFile;       ///< JSON written at the end
     std::optional<std::filesystem::path> detectionsFile;  ///< JSON lines, one per frame
-    long maxFrames = -1;                 ///< stop after this many frames; -1 = no limit
+    long maxFrames = -1;  ///< stop after this many frames; -1 = no limit
     std::optional<LogLevel> logLevel;
 };
 

@@ -12,9 +12,9 @@
 namespace marq::app {
 
 struct RunHooks {
-    std::function<void()> afterFirstFrame;         ///< e.g. sd_notify READY=1
-    std::function<bool()> shouldStop;              ///< polled once per frame
-    std::function<void(std::uint64_t)> afterFrame; ///< frames done so far
+    std::function<void()> afterFirstFrame;          ///< e.g. sd_notify READY=1
+    std::function<bool()> shouldStop;               ///< polled once per frame
+    std::function<void(std::uint64_t)> afterFrame;  ///< frames done so far
 };
 
 /// Builds the pipeline, runs it, writes the configured outputs (frames,

@@ -11,7 +11,7 @@
 namespace marq {
 
 struct CameraModel {
-    int width = 0;   ///< image size the calibration was made for, pixels
+    int width = 0;  ///< image size the calibration was made for, pixels
     int height = 0;
     double fx = 0, fy = 0, cx = 0, cy = 0;  ///< intrinsics, pixels
     /// k1 k2 p1 p2 k3 k4 k5 k6; unused terms are zero.

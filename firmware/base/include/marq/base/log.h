@@ -44,7 +44,7 @@ private:
 
 /// MARQ_LOG(Info) << "opened " << path;  — the message is not even formatted
 /// when the level is filtered out.
-#define MARQ_LOG(level)                                                  \
-    if (::marq::LogLevel::level > ::marq::logLevel()) {                  \
-    } else                                                               \
+#define MARQ_LOG(level)                                 \
+    if (::marq::LogLevel::level > ::marq::logLevel()) { \
+    } else                                              \
         ::marq::LogMessage(::marq::LogLevel::level)

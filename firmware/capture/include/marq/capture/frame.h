@@ -24,12 +24,12 @@ struct Plane {
 /// Valid until the source that produced it delivers the next frame or is
 /// destroyed (the "borrowed for the call" rule).
 struct Frame {
-    std::uint64_t sequence = 0;      ///< 0-based index in the stream
-    std::int64_t timestampNs = 0;    ///< presentation time from stream start
+    std::uint64_t sequence = 0;    ///< 0-based index in the stream
+    std::int64_t timestampNs = 0;  ///< presentation time from stream start
     int width = 0;
     int height = 0;
     PixelFormat format = PixelFormat::Grey;
-    std::array<Plane, 3> planes{};   ///< planes[0] is always luminance
+    std::array<Plane, 3> planes{};  ///< planes[0] is always luminance
     int planeCount = 0;
 
     const Plane& luma() const { return planes[0]; }

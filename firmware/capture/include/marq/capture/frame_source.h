@@ -15,7 +15,7 @@ struct StreamInfo {
     int width = 0;
     int height = 0;
     PixelFormat format = PixelFormat::Grey;
-    int fpsNumerator = 0;    ///< nominal frame rate; 0/0 when unknown
+    int fpsNumerator = 0;  ///< nominal frame rate; 0/0 when unknown
     int fpsDenominator = 0;
     std::int64_t frameCount = -1;  ///< -1 for live sources
 };

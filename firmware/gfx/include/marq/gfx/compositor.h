@@ -18,7 +18,7 @@ namespace marq::gfx {
 
 struct CompositorConfig {
     std::string backend = "software";
-    int width = 0;   ///< output size; the video is drawn 1:1 and must match
+    int width = 0;  ///< output size; the video is drawn 1:1 and must match
     int height = 0;
     /// Needed for the 3D scene (cubes on markers); without it only the 2D
     /// overlay is drawn.

@@ -46,7 +46,7 @@ public:
 
 private:
     struct MarkerCells {
-        double left, top;  // board coordinates of the image's top-left corner
+        double left, top;                 // board coordinates of the image's top-left corner
         std::vector<std::uint8_t> cells;  // totalWidth x totalWidth, 0 or 255
     };
     const BoardLayout layout_;
@@ -58,10 +58,10 @@ private:
 
 /// Photometric effects applied after the geometric rendering.
 struct Effects {
-    double noiseSigma = 0;    ///< additive Gaussian noise, grey levels
-    double blurSigma = 0;     ///< Gaussian blur, pixels
-    double lightGain = 1.0;   ///< 1 = well lit; 0.3 = dim room
-    double vignetting = 0;    ///< 0..1: brightness lost at the image corners
+    double noiseSigma = 0;   ///< additive Gaussian noise, grey levels
+    double blurSigma = 0;    ///< Gaussian blur, pixels
+    double lightGain = 1.0;  ///< 1 = well lit; 0.3 = dim room
+    double vignetting = 0;   ///< 0..1: brightness lost at the image corners
 };
 
 /// Renders the board as seen by a pinhole camera (no distortion) at

@@ -23,10 +23,10 @@ struct SynthOptions {
     int frames = 150;
     int fpsNumerator = 30;
     int fpsDenominator = 1;
-    bool mono = false;            ///< Cmono instead of 4:2:0
+    bool mono = false;  ///< Cmono instead of 4:2:0
     int supersampling = 4;
     double markerSizeM = 0.08;
-    double focalScale = 0.9;      ///< fx = fy = focalScale * width
+    double focalScale = 0.9;  ///< fx = fy = focalScale * width
     std::uint64_t seed = 1;
     Effects effects;
 };

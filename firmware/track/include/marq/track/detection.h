@@ -19,8 +19,8 @@ struct Detection {
     int id = -1;
     /// Image corners in marq's order and pixel convention (see geometry.h).
     Quad corners{};
-    int bitErrors = 0;           ///< bits corrected while decoding
-    double decisionMargin = 0;   ///< decoder confidence, larger is better
+    int bitErrors = 0;          ///< bits corrected while decoding
+    double decisionMargin = 0;  ///< decoder confidence, larger is better
     /// Marker pose in the camera frame; valid when hasPose (a calibration and
     /// a marker size were configured).
     bool hasPose = false;
