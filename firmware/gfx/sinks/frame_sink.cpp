@@ -15,10 +15,16 @@ std::unique_ptr<FrameSink> createFrameSink(const std::filesystem::path& target, 
         throw Error(target.string() + ": frame sink size " + std::to_string(width) + "x" +
                     std::to_string(height) + " is invalid: width and height must be positive");
     }
+    std::error_code ec;
     if (target.extension() == ".y4m") {
+        if (target.has_parent_path()) {
+            std::filesystem::create_directories(target.parent_path(), ec);
+            if (ec)
+                throw Error::inFile(target.parent_path(),
+                                    "cannot create directory: " + ec.message());
+        }
         return std::make_unique<Y4mSink>(target, width, height, fpsNumerator, fpsDenominator);
     }
-    std::error_code ec;
     std::filesystem::create_directories(target, ec);
     if (ec) throw Error::inFile(target, "cannot create PNG directory: " + ec.message());
     if (!std::filesystem::is_directory(target, ec)) {
