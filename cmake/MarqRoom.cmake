@@ -12,6 +12,7 @@ function(marq_add_room name)
     PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_link_libraries(marq_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   set_target_properties(marq_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  install(TARGETS marq_${name} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT dev)
   install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/marq
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} COMPONENT dev)
 endfunction()
