@@ -18,7 +18,8 @@ function(marq_add_test name)
     MARQ_GENERATED_DIR="${MARQ_GENERATED_DIR}"
     MARQ_SHARED_TESTDATA="${MARQ_SHARED_TESTDATA}"
     MARQ_BINARY="$<TARGET_FILE:marq>"
-    MARQD_BINARY="$<TARGET_FILE:marqd>")
+    MARQD_BINARY="$<TARGET_FILE:marqd>"
+    MARQ_EMULATOR="${CMAKE_CROSSCOMPILING_EMULATOR}")
   set(props LABELS "unit;${ARG_LABELS}")
   if(ARG_FIXTURES)
     list(APPEND props FIXTURES_REQUIRED "${ARG_FIXTURES}")
@@ -27,8 +28,18 @@ function(marq_add_test name)
 endfunction()
 
 # Videos rendered by `marq synth` once per test run (nothing large is committed).
+# A cross build may render them with the host's marq (MARQ_HOST_MARQ): the
+# output is the same and emulating the renderer would take minutes.
+set(MARQ_HOST_MARQ "" CACHE FILEPATH "A host build of marq for rendering test videos in cross builds")
+if(CMAKE_CROSSCOMPILING AND MARQ_HOST_MARQ AND EXISTS "${MARQ_HOST_MARQ}")
+  set(MARQ_TEST_RENDERER "${MARQ_HOST_MARQ}")
+elseif(CMAKE_CROSSCOMPILING)
+  set(MARQ_TEST_RENDERER "${CMAKE_CROSSCOMPILING_EMULATOR};$<TARGET_FILE:marq>")
+else()
+  set(MARQ_TEST_RENDERER "$<TARGET_FILE:marq>")
+endif()
 add_test(NAME generate_test_videos
-  COMMAND ${CMAKE_COMMAND} -DMARQ=$<TARGET_FILE:marq> -DOUT=${MARQ_GENERATED_DIR}
+  COMMAND ${CMAKE_COMMAND} "-DMARQ=${MARQ_TEST_RENDERER}" -DOUT=${MARQ_GENERATED_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/generate_videos.cmake)
 set_tests_properties(generate_test_videos PROPERTIES FIXTURES_SETUP synth_videos LABELS unit)
 

@@ -6,6 +6,6 @@ marq_add_test(test_programs SOURCES test_programs.cpp
   LABELS programs)
 
 # The built-in demo, rendered exactly as `marq replay` does on first use.
-add_test(NAME generate_demo_video COMMAND $<TARGET_FILE:marq> synth --demo)
+add_test(NAME generate_demo_video COMMAND ${MARQ_TEST_RENDERER} synth --demo)
 set_tests_properties(generate_demo_video PROPERTIES FIXTURES_SETUP synth_videos LABELS unit
   ENVIRONMENT "MARQ_DEMO_DIR=${MARQ_GENERATED_DIR}/demo")

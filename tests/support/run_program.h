@@ -42,6 +42,9 @@ inline pid_t startProgram(const std::vector<std::string>& args,
         ::unsetenv("JOURNAL_STREAM");
         for (const auto& [key, value] : env) ::setenv(key.c_str(), value.c_str(), 1);
         std::vector<char*> argv;
+        // Cross builds run the programs under test through qemu-user.
+        static std::string emulator = MARQ_EMULATOR;
+        if (!emulator.empty()) argv.push_back(emulator.data());
         for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
         argv.push_back(nullptr);
         execv(argv[0], argv.data());
