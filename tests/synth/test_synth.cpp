@@ -11,6 +11,7 @@
 #include "marq/base/error.h"
 #include "marq/capture/y4m_source.h"
 #include "marq/synth/camera_path.h"
+#include "marq/synth/frame_stamp.h"
 #include "marq/synth/recorder.h"
 #include "support/ground_truth.h"
 
@@ -149,6 +150,69 @@ TEST(CameraPath, LooksAtTheTargetWithTheBoardUpright) {
         EXPECT_NEAR(p.R.determinant(), 1.0, 1e-9);
         EXPECT_GT(p.apply({0, 0, 0}).z(), 0.3);
     }
+}
+
+}  // namespace
+
+namespace {
+
+TEST(FrameStamp, RoundTripsOnEveryFrameNumberPattern) {
+    for (int width : {160, 320, 640, 1280}) {
+        const int height = width * 3 / 4;
+        const int stride = width + 32;
+        std::vector<std::uint8_t> luma(static_cast<std::size_t>(stride) * height, 128);
+        for (std::uint32_t n : {0U, 1U, 2U, 255U, 256U, 12345U, 43690U, 65535U}) {
+            marq::synth::drawFrameStamp(luma.data(), width, height, stride, n);
+            EXPECT_EQ(marq::synth::readFrameStamp(luma.data(), width, height, stride), n)
+                << width << " " << n;
+        }
+    }
+}
+
+TEST(FrameStamp, SurvivesBlurNoiseAndAnInterleavedLayout) {
+    // YUYV-like: luma every second byte.
+    const int width = 640, height = 480, stride = 2 * width;
+    std::vector<std::uint8_t> planar(static_cast<std::size_t>(width) * height, 90);
+    marq::synth::drawFrameStamp(planar.data(), width, height, width, 4242);
+    std::vector<std::uint8_t> yuyv(static_cast<std::size_t>(stride) * height, 128);
+    std::uint32_t noise = 1;
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+            // Horizontal 3-tap blur plus +-8 grey levels of noise.
+            const int left = planar[y * width + std::max(0, x - 1)];
+            const int right = planar[y * width + std::min(width - 1, x + 1)];
+            noise = noise * 1103515245U + 12345U;
+            const int value = (left + 2 * planar[y * width + x] + right) / 4 +
+                              static_cast<int>((noise >> 16) % 17) - 8;
+            yuyv[y * stride + 2 * x] = static_cast<std::uint8_t>(std::clamp(value, 0, 255));
+        }
+    }
+    EXPECT_EQ(marq::synth::readFrameStamp(yuyv.data(), width, height, stride, 2), 4242U);
+}
+
+TEST(FrameStamp, AbsentStampIsNotRead) {
+    std::vector<std::uint8_t> grey(320 * 240, 128);
+    EXPECT_FALSE(marq::synth::readFrameStamp(grey.data(), 320, 240, 320));
+}
+
+TEST(SynthRecorder, StampsFrameNumbersWhenAsked) {
+    const auto dir = std::filesystem::path(::testing::TempDir()) / "synth_stamp";
+    std::filesystem::create_directories(dir);
+    marq::synth::SynthOptions options;
+    options.width = 320;
+    options.height = 240;
+    options.frames = 5;
+    options.stampFrameNumber = true;
+    const auto out = marq::synth::recordSynthetic(options, dir / "stamped.y4m", {});
+    marq::capture::Y4mSource source(out.video);
+    marq::capture::Frame frame;
+    std::uint32_t expected = 0;
+    while (source.next(frame)) {
+        EXPECT_EQ(marq::synth::readFrameStamp(frame.luma().data, frame.width, frame.height,
+                                              frame.luma().stride),
+                  expected++);
+    }
+    EXPECT_EQ(expected, 5U);
 }
 
 }  // namespace

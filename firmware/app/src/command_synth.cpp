@@ -108,6 +108,8 @@ int commandSynth(int argc, char** argv) {
                 "brightness gain in (0,1], e.g. 0.3 for a dim room (default 1)");
     args.option("vignetting", "STRENGTH", "brightness lost at the corners, 0..1 (default 0)");
     args.option("seed", "N", "noise seed (default 1)");
+    args.flag("stamp",
+              "draw each frame's number as a block code at the top left (for capture tests)");
     if (!args.parse(argc, argv)) return 0;
 
     if (args.has("demo")) {
@@ -131,6 +133,7 @@ int commandSynth(int argc, char** argv) {
     options.effects.lightGain = args.number("low-light", 1);
     options.effects.vignetting = args.number("vignetting", 0);
     options.seed = static_cast<std::uint64_t>(args.integer("seed", 1));
+    options.stampFrameNumber = args.has("stamp");
     const synth::SynthOutputs outputs = synth::recordSynthetic(options, *out, progressPrinter());
     MARQ_LOG(Notice) << "wrote " << outputs.video.string() << ", " << outputs.groundTruth.string()
                      << ", " << outputs.calibration.string();

@@ -12,6 +12,7 @@
 #include "marq/base/error.h"
 #include "marq/capture/y4m_writer.h"
 #include "marq/synth/camera_path.h"
+#include "marq/synth/frame_stamp.h"
 
 namespace marq::synth {
 namespace {
@@ -114,6 +115,10 @@ SynthOutputs recordSynthetic(const SynthOptions& options, const std::filesystem:
         renderBoardView(texture, camera, boardToCamera, options.supersampling, options.effects,
                         options.seed * 1'000'003ULL + static_cast<std::uint64_t>(f), scratch, luma);
 
+        if (options.stampFrameNumber) {
+            drawFrameStamp(luma.data(), options.width, options.height, options.width,
+                           static_cast<std::uint32_t>(f));
+        }
         capture::Frame frame;
         frame.sequence = static_cast<std::uint64_t>(f);
         frame.width = options.width;
@@ -187,6 +192,7 @@ SynthOutputs recordSynthetic(const SynthOptions& options, const std::filesystem:
                         {"low_light", options.effects.lightGain},
                         {"vignetting", options.effects.vignetting}};
     truth["seed"] = options.seed;
+    truth["frame_stamp"] = options.stampFrameNumber;
     truth["board"] = Json::array();
     for (const BoardMarker& marker : layout.markers) {
         truth["board"].push_back(

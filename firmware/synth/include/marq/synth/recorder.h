@@ -29,6 +29,7 @@ struct SynthOptions {
     double focalScale = 0.9;  ///< fx = fy = focalScale * width
     std::uint64_t seed = 1;
     Effects effects;
+    bool stampFrameNumber = false;  ///< draw the frame number (frame_stamp.h) top left
 };
 
 struct SynthOutputs {
