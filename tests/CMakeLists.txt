@@ -49,6 +49,7 @@ add_subdirectory(track)
 add_subdirectory(gfx)
 add_subdirectory(synth)
 add_subdirectory(app)
+add_subdirectory(net)
 
 # Lint: the code passes the repository's .clang-format and .clang-tidy.
 if(NOT CMAKE_CROSSCOMPILING)

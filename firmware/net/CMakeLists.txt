@@ -1,0 +1,1 @@
+# The shared game state (issue: Shared game state over Cyclone DDS).
