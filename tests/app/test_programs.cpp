@@ -71,7 +71,7 @@ TEST(MarqReplay, DemoVideoIsTrackedAndCompositedWhereTheGroundTruthSays) {
 
     int visible = 0, matched = 0, cornersChecked = 0, cornersMarked = 0;
     double worstCorner = 0;
-    marq::capture::Frame out;
+    marq::capture::FrameRef out;
     for (std::size_t f = 0; f < truth.frames.size(); ++f) {
         ASSERT_TRUE(composited.next(out));
         for (const auto& m : truth.frames[f].markers) {
@@ -86,7 +86,7 @@ TEST(MarqReplay, DemoVideoIsTrackedAndCompositedWhereTheGroundTruthSays) {
                     worstCorner = std::max(worstCorner, std::hypot(dx, dy));
                     // The overlay puts a red (corner 0: magenta) dot on each
                     // corner: strong red-difference chroma in the output.
-                    const Yuv p = yuvAt(out, static_cast<int>(std::lround(m.corners[c][0])),
+                    const Yuv p = yuvAt(*out, static_cast<int>(std::lround(m.corners[c][0])),
                                         static_cast<int>(std::lround(m.corners[c][1])));
                     ++cornersChecked;
                     if (p.v > 200 && p.y < 140) ++cornersMarked;
@@ -171,15 +171,15 @@ TEST(MarqTrack, JsonLinesFollowTheContract) {
 TEST(MarqTrack, PgmImageGivesTheSameDetectionsAsTheVideoFrame) {
     const auto dir = scratchDir("pgm");
     marq::capture::Y4mSource video(generated("small.y4m"));
-    marq::capture::Frame frame;
+    marq::capture::FrameRef frame;
     ASSERT_TRUE(video.next(frame));
     const auto pgm = dir / "frame0.pgm";
     {
         std::ofstream out(pgm, std::ios::binary);
-        out << "P5\n# frame 0 of small.y4m\n" << frame.width << " " << frame.height << "\n255\n";
-        for (int y = 0; y < frame.height; ++y)
-            out.write(reinterpret_cast<const char*>(frame.luma().data + y * frame.luma().stride),
-                      frame.width);
+        out << "P5\n# frame 0 of small.y4m\n" << frame->width << " " << frame->height << "\n255\n";
+        for (int y = 0; y < frame->height; ++y)
+            out.write(reinterpret_cast<const char*>(frame->luma().data + y * frame->luma().stride),
+                      frame->width);
     }
     const auto fromImage = runProgram({kMarq, "track", "--json", pgm.string()});
     const auto fromVideo = runProgram({kMarq, "track", "--json", generated("small.y4m").string()});

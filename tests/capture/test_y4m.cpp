@@ -155,17 +155,17 @@ TEST(Y4m, RoundTripMono) {
     EXPECT_EQ(info.fpsDenominator, 1);
     EXPECT_EQ(info.frameCount, 3);
 
-    Frame frame;
+    FrameRef frame;
     for (int i = 0; i < 3; ++i) {
         ASSERT_TRUE(source.next(frame));
-        EXPECT_EQ(frame.sequence, static_cast<std::uint64_t>(i));
-        EXPECT_EQ(frame.width, 6);
-        EXPECT_EQ(frame.height, 4);
-        EXPECT_EQ(frame.format, PixelFormat::Grey);
-        EXPECT_EQ(frame.planeCount, 1);
-        EXPECT_EQ(frame.luma().stride, 6);
-        EXPECT_EQ(frame.planes[1].data, nullptr);
-        expectPattern(frame, i);
+        EXPECT_EQ(frame->sequence, static_cast<std::uint64_t>(i));
+        EXPECT_EQ(frame->width, 6);
+        EXPECT_EQ(frame->height, 4);
+        EXPECT_EQ(frame->format, PixelFormat::Grey);
+        EXPECT_EQ(frame->planeCount, 1);
+        EXPECT_EQ(frame->luma().stride, 6);
+        EXPECT_EQ(frame->planes[1].data, nullptr);
+        expectPattern(*frame, i);
     }
     EXPECT_FALSE(source.next(frame));
     EXPECT_FALSE(source.next(frame));
@@ -183,17 +183,17 @@ TEST(Y4m, RoundTrip420OddSizeRoundsChromaUp) {
     Y4mSource source(file);
     EXPECT_EQ(source.info().format, PixelFormat::Yuv420);
     EXPECT_EQ(source.info().frameCount, 2);
-    Frame frame;
+    FrameRef frame;
     for (int i = 0; i < 2; ++i) {
         ASSERT_TRUE(source.next(frame));
-        EXPECT_EQ(frame.planeCount, 3);
-        EXPECT_EQ(frame.planes[0].stride, 7);
-        EXPECT_EQ(frame.planes[1].stride, 4);
-        EXPECT_EQ(frame.planes[2].stride, 4);
+        EXPECT_EQ(frame->planeCount, 3);
+        EXPECT_EQ(frame->planes[0].stride, 7);
+        EXPECT_EQ(frame->planes[1].stride, 4);
+        EXPECT_EQ(frame->planes[2].stride, 4);
         // The planes are consecutive in the file: Y, then Cb, then Cr.
-        EXPECT_EQ(frame.planes[1].data, frame.planes[0].data + 35);
-        EXPECT_EQ(frame.planes[2].data, frame.planes[1].data + 12);
-        expectPattern(frame, i);
+        EXPECT_EQ(frame->planes[1].data, frame->planes[0].data + 35);
+        EXPECT_EQ(frame->planes[2].data, frame->planes[1].data + 12);
+        expectPattern(*frame, i);
     }
     EXPECT_FALSE(source.next(frame));
 }
@@ -203,10 +203,10 @@ TEST(Y4m, WriterHonoursStride) {
     const auto file = writeVideo(dir / "padded.y4m", 5, 3, PixelFormat::Yuv420, 2, 25, 1, 11);
     EXPECT_EQ(readFile(file).find('\xEE'), std::string::npos) << "row padding was written";
     Y4mSource source(file);
-    Frame frame;
+    FrameRef frame;
     for (int i = 0; i < 2; ++i) {
         ASSERT_TRUE(source.next(frame));
-        expectPattern(frame, i);
+        expectPattern(*frame, i);
     }
 }
 
@@ -274,10 +274,10 @@ TEST(Y4m, FramesPointIntoTheMapping) {
     Y4mSource source(file, Pacing::AsFastAsPossible, /*loop=*/true);
     const std::size_t frameBytes = 6 + 32 + 2 * 8;  // "FRAME\n" + Y + Cb + Cr
     std::vector<const std::uint8_t*> luma;
-    Frame frame;
+    FrameRef frame;
     for (int i = 0; i < 7; ++i) {
         ASSERT_TRUE(source.next(frame));
-        luma.push_back(frame.luma().data);
+        luma.push_back(frame->luma().data);
     }
     // Consecutive frames sit exactly one frame record apart: the file image.
     EXPECT_EQ(luma[1], luma[0] + frameBytes);
@@ -295,14 +295,14 @@ TEST(Y4m, TimestampsAreExactForNtscRate) {
     ScratchDir dir;
     const auto file = writeVideo(dir / "ntsc.y4m", 2, 2, PixelFormat::Grey, 1, 30000, 1001);
     Y4mSource source(file, Pacing::AsFastAsPossible, /*loop=*/true);
-    Frame frame;
+    FrameRef frame;
     for (std::int64_t n = 0; n <= 30000; ++n) {
         ASSERT_TRUE(source.next(frame));
-        ASSERT_EQ(frame.sequence, static_cast<std::uint64_t>(n));
-        ASSERT_EQ(frame.timestampNs, n * 1'000'000'000 * 1001 / 30000) << "frame " << n;
+        ASSERT_EQ(frame->sequence, static_cast<std::uint64_t>(n));
+        ASSERT_EQ(frame->timestampNs, n * 1'000'000'000 * 1001 / 30000) << "frame " << n;
     }
     // 30000 frames at 30000/1001 fps are exactly 1001 s: no accumulated drift.
-    EXPECT_EQ(frame.timestampNs, 1001LL * 1'000'000'000);
+    EXPECT_EQ(frame->timestampNs, 1001LL * 1'000'000'000);
 }
 
 TEST(Y4m, DefaultsWithoutOptionalTags) {
@@ -313,10 +313,10 @@ TEST(Y4m, DefaultsWithoutOptionalTags) {
     EXPECT_EQ(source.info().format, PixelFormat::Yuv420);
     EXPECT_EQ(source.info().fpsNumerator, 30);
     EXPECT_EQ(source.info().fpsDenominator, 1);
-    Frame frame;
+    FrameRef frame;
     ASSERT_TRUE(source.next(frame));
     ASSERT_TRUE(source.next(frame));
-    EXPECT_EQ(frame.timestampNs, 33'333'333);
+    EXPECT_EQ(frame->timestampNs, 33'333'333);
 }
 
 TEST(Y4m, AcceptsOptionalTagsAndFrameParameters) {
@@ -329,11 +329,11 @@ TEST(Y4m, AcceptsOptionalTagsAndFrameParameters) {
         Y4mSource source(file);
         EXPECT_EQ(source.info().format, PixelFormat::Yuv420) << colour;
         EXPECT_EQ(source.info().frameCount, 2) << colour;
-        Frame frame;
+        FrameRef frame;
         ASSERT_TRUE(source.next(frame));
-        EXPECT_EQ(frame.planes[2].data[0], 'a');
+        EXPECT_EQ(frame->planes[2].data[0], 'a');
         ASSERT_TRUE(source.next(frame));
-        EXPECT_EQ(frame.planes[0].data[0], 'b');
+        EXPECT_EQ(frame->planes[0].data[0], 'b');
     }
 }
 
@@ -342,7 +342,7 @@ TEST(Y4m, ZeroFrameFileIsValid) {
     const auto file = writeVideo(dir / "empty.y4m", 4, 4, PixelFormat::Grey, 0);
     Y4mSource source(file);
     EXPECT_EQ(source.info().frameCount, 0);
-    Frame frame;
+    FrameRef frame;
     EXPECT_FALSE(source.next(frame));
     Y4mSource looping(file, Pacing::AsFastAsPossible, /*loop=*/true);
     EXPECT_FALSE(looping.next(frame));
@@ -353,12 +353,12 @@ TEST(Y4m, LoopKeepsSequenceAndTimeIncreasing) {
     const auto file = writeVideo(dir / "loop.y4m", 3, 3, PixelFormat::Grey, 2, 10, 1);
     Y4mSource source(file, Pacing::AsFastAsPossible, /*loop=*/true);
     EXPECT_EQ(source.info().frameCount, 2);
-    Frame frame;
+    FrameRef frame;
     for (int i = 0; i < 5; ++i) {
         ASSERT_TRUE(source.next(frame));
-        EXPECT_EQ(frame.sequence, static_cast<std::uint64_t>(i));
-        EXPECT_EQ(frame.timestampNs, i * 100'000'000LL);
-        expectPattern(frame, i % 2);
+        EXPECT_EQ(frame->sequence, static_cast<std::uint64_t>(i));
+        EXPECT_EQ(frame->timestampNs, i * 100'000'000LL);
+        expectPattern(*frame, i % 2);
     }
 }
 
@@ -366,7 +366,7 @@ TEST(Y4m, RealTimePacingWaitsForTimestamps) {
     ScratchDir dir;
     const auto file = writeVideo(dir / "fast.y4m", 4, 4, PixelFormat::Grey, 5, 200, 1);
     Y4mSource source(file, Pacing::RealTime);
-    Frame frame;
+    FrameRef frame;
     const std::int64_t start = monotonicNs();
     int frames = 0;
     while (source.next(frame)) ++frames;
@@ -391,7 +391,7 @@ TEST(Y4m, NextAndWriteDoNotAllocate) {
     }
 
     Y4mSource source(file, Pacing::AsFastAsPossible, /*loop=*/true);
-    Frame frame;
+    FrameRef frame;
     int delivered = 0;
     gAllocations = 0;
     gCountAllocations = true;

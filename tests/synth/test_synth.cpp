@@ -54,14 +54,14 @@ TEST(SynthGroundTruth, PixelsShowTheBorderAndQuietZoneWhereTheTruthSaysSo) {
     const auto truth = loadGroundTruth(generated("small.json"));
     const auto camera = marq::loadCalibration(generated("small.calib.yaml"));
     marq::capture::Y4mSource source(generated("small.y4m"));
-    marq::capture::Frame frame;
+    marq::capture::FrameRef frame;
     int samples = 0;
     for (const auto& t : truth.frames) {
         ASSERT_TRUE(source.next(frame));
         auto luma = [&](const marq::Vec2& p) {
             const int x = static_cast<int>(std::lround(p.x()));
             const int y = static_cast<int>(std::lround(p.y()));
-            return frame.luma().data[y * frame.luma().stride + x];
+            return frame->luma().data[y * frame->luma().stride + x];
         };
         for (const auto& m : t.markers) {
             if (!m.fullyVisible) continue;
@@ -205,11 +205,11 @@ TEST(SynthRecorder, StampsFrameNumbersWhenAsked) {
     options.stampFrameNumber = true;
     const auto out = marq::synth::recordSynthetic(options, dir / "stamped.y4m", {});
     marq::capture::Y4mSource source(out.video);
-    marq::capture::Frame frame;
+    marq::capture::FrameRef frame;
     std::uint32_t expected = 0;
     while (source.next(frame)) {
-        EXPECT_EQ(marq::synth::readFrameStamp(frame.luma().data, frame.width, frame.height,
-                                              frame.luma().stride),
+        EXPECT_EQ(marq::synth::readFrameStamp(frame->luma().data, frame->width, frame->height,
+                                              frame->luma().stride),
                   expected++);
     }
     EXPECT_EQ(expected, 5U);

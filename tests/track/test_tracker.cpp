@@ -39,11 +39,11 @@ Accuracy measure(const std::string& name, bool withPose) {
     }
     auto tracker = marq::track::createTracker(config);
     marq::capture::Y4mSource source(generated(name + ".y4m"));
-    marq::capture::Frame frame;
+    marq::capture::FrameRef frame;
     Accuracy acc;
     std::size_t index = 0;
     while (source.next(frame)) {
-        const auto found = tracker->detect(lumaOf(frame));
+        const auto found = tracker->detect(lumaOf(*frame));
         for (const auto& d : found) {
             bool known = false;
             for (const auto& m : truth.frames.at(index).markers) known = known || m.id == d.id;

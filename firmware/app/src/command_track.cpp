@@ -24,8 +24,8 @@ public:
         const std::filesystem::path path(input);
         if (path.extension() == ".y4m") {
             capture::Y4mSource source(path);
-            capture::Frame frame;
-            while (source.next(frame)) report(input, frame);
+            capture::FrameRef frame;
+            while (source.next(frame)) report(input, *frame);
         } else if (path.extension() == ".pgm") {
             const capture::StillImage image = capture::StillImage::loadPgm(path);
             report(input, image.frame());

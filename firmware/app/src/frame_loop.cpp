@@ -27,15 +27,15 @@ bool FrameLoop::runFrame() {
     stats_.recordStage(Stage::Video, t - frameStart);
 
     // Update tracking.
-    const std::span<const track::Detection> detections = tracker_.detect(lumaOf(frame_));
+    const std::span<const track::Detection> detections = tracker_.detect(lumaOf(*frame_));
     std::int64_t now = monotonicNs();
     stats_.recordStage(Stage::Tracking, now - t);
     t = now;
-    if (observer_) observer_(frame_, detections);
+    if (observer_) observer_(*frame_, detections);
 
     if (compositor_ != nullptr) {
         // Render: video background, then the 3D scene.
-        compositor_->drawVideo(frame_);
+        compositor_->drawVideo(*frame_);
         compositor_->drawScene(detections);
         now = monotonicNs();
         stats_.recordStage(Stage::Render, now - t);

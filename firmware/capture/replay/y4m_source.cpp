@@ -181,6 +181,10 @@ struct Y4mSource::Impl {
     bool started = false;
     std::int64_t startNs = 0;
 
+    // Frames are views into the mapping, so slots cost nothing; eight lets a
+    // consumer hold a few frames (e.g. a recorder) without stalling.
+    FramePool pool{8, {}};
+
     ~Impl() {
         if (data != nullptr) ::munmap(const_cast<unsigned char*>(data), size);
     }
@@ -282,8 +286,13 @@ Y4mSource::~Y4mSource() = default;
 
 const StreamInfo& Y4mSource::info() const { return impl_->info; }
 
-bool Y4mSource::next(Frame& frame) {
+bool Y4mSource::next(FrameRef& out) {
     Impl& s = *impl_;
+    const std::size_t slot = s.pool.findFree();
+    if (slot == s.pool.size()) {
+        throw Error::inFile(s.file, "all " + std::to_string(s.pool.size()) +
+                                        " frames are still held by their consumers");
+    }
     if (s.fileIndex == s.info.frameCount) {
         if (!s.loop || s.info.frameCount == 0) return false;
         s.position = s.firstFrameOffset;
@@ -294,6 +303,7 @@ bool Y4mSource::next(Frame& frame) {
     const std::size_t picture = s.pictureOffset(s.position, s.fileIndex);
     const unsigned char* pixels = s.data + picture;
 
+    Frame& frame = s.pool.frameOf(slot);
     frame.sequence = s.sequence;
     frame.timestampNs = s.timestampNs(s.sequence);
     frame.width = s.info.width;
@@ -321,6 +331,7 @@ bool Y4mSource::next(Frame& frame) {
         }
         sleepUntil(s.startNs + frame.timestampNs);
     }
+    out = s.pool.publish(slot);
     return true;
 }
 

@@ -37,7 +37,7 @@ private:
     gfx::FrameSink* sink_;
     RunStats& stats_;
     FrameObserver observer_;
-    capture::Frame frame_;
+    capture::FrameRef frame_;
 };
 
 }  // namespace marq::app

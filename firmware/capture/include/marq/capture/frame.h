@@ -21,8 +21,8 @@ struct Plane {
     int stride = 0;  ///< bytes from one row to the next
 };
 
-/// Valid until the source that produced it delivers the next frame or is
-/// destroyed (the "borrowed for the call" rule).
+/// The description of one frame. Sources hand frames out through FrameRef
+/// (frame_pool.h), which keeps the buffer alive while anyone holds it.
 struct Frame {
     std::uint64_t sequence = 0;    ///< 0-based index in the stream
     std::int64_t timestampNs = 0;  ///< presentation time from stream start

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "marq/capture/frame.h"
+#include "marq/capture/frame_pool.h"
 
 namespace marq::capture {
 
@@ -31,10 +32,12 @@ public:
 
     virtual const StreamInfo& info() const = 0;
 
-    /// Fills `frame` with the next frame and returns true, or returns false at
-    /// the end of the stream. Throws marq::Error on malformed input (naming the
-    /// frame and byte). Must not allocate or copy pixels.
-    virtual bool next(Frame& frame) = 0;
+    /// Replaces `frame` with a reference to the next frame and returns true,
+    /// or returns false at the end of the stream (`frame` is then unchanged).
+    /// The buffer goes back to the source when the last copy of the reference
+    /// is released. Throws marq::Error on malformed input (naming the frame
+    /// and byte). Must not allocate or copy pixels.
+    virtual bool next(FrameRef& frame) = 0;
 
     /// A short human description ("y4m:/path/file.y4m").
     virtual std::string describe() const = 0;

@@ -27,7 +27,7 @@ public:
     Y4mSource& operator=(const Y4mSource&) = delete;
 
     const StreamInfo& info() const override;
-    bool next(Frame& frame) override;
+    bool next(FrameRef& out) override;
     std::string describe() const override;
 
 private:
