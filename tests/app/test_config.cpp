@@ -60,6 +60,36 @@ TEST(PipelineConfig, ReadsEveryKey) {
     EXPECT_EQ(config.logLevel, marq::LogLevel::Debug);
 }
 
+TEST(PipelineConfig, ReadsACameraSource) {
+    const auto file = writeConfig("camera.yaml",
+                                  "source:\n"
+                                  "  type: v4l2\n"
+                                  "  device: /dev/video2\n"
+                                  "  width: 1280\n"
+                                  "  height: 720\n"
+                                  "  formats: [nv12, yuyv]\n"
+                                  "  buffers: 6\n"
+                                  "  fps: 30\n"
+                                  "  dmabuf: false\n"
+                                  "  exposure: 120\n"
+                                  "  gain: 4\n"
+                                  "  lock_auto_exposure: true\n");
+    const auto config = marq::app::loadPipelineConfig(file);
+    const auto& v = config.source.v4l2;
+    EXPECT_EQ(config.source.type, "v4l2");
+    EXPECT_EQ(v.device, std::filesystem::path("/dev/video2"));
+    EXPECT_EQ(v.width, 1280);
+    EXPECT_EQ(v.height, 720);
+    EXPECT_EQ(v.formats, (std::vector<marq::capture::PixelFormat>{
+                             marq::capture::PixelFormat::Nv12, marq::capture::PixelFormat::Yuyv}));
+    EXPECT_EQ(v.buffers, 6);
+    EXPECT_EQ(v.fps, 30);
+    EXPECT_FALSE(v.exportDmabuf);
+    EXPECT_EQ(v.exposure, 120);
+    EXPECT_EQ(v.gain, 4);
+    EXPECT_TRUE(v.lockAutoExposure);
+}
+
 TEST(PipelineConfig, EmptyFileGivesDefaults) {
     const auto config = marq::app::loadPipelineConfig(writeConfig("empty.yaml", ""));
     EXPECT_TRUE(config.compose);
@@ -76,7 +106,11 @@ TEST(PipelineConfig, ErrorsNameTheFileLineAndWhatWasExpected) {
         {"tracker:\n  marker_size: big\n", ":2: 'tracker.marker_size' must be a length in metres"},
         {"tracker:\n  marker_size: -0.1\n", ":2: tracker.marker_size must be positive"},
         {"source:\n  pacing: slow\n", ":2: source.pacing must be 'realtime' or 'fast'"},
-        {"source:\n  type: v4l2\n", ":2: source.type 'v4l2' is not known"},
+        {"source:\n  type: usb\n", ":2: source.type 'usb' is not known (known: y4m, v4l2)"},
+        {"source:\n  device: /dev/video0\n", ":2: source.device needs source.type: v4l2"},
+        {"source:\n  type: v4l2\n  loop: true\n", ":3: source.loop is for recorded video"},
+        {"source:\n  type: v4l2\n  formats: [rgb]\n", ":3: unknown pixel format 'rgb'"},
+        {"source:\n  type: v4l2\n  buffers: 1\n", ":3: source.buffers must be 2..32"},
         {"tracker:\n  families: [tag99]\n", ":2: unknown marker family 'tag99'"},
         {"log_level: loud\n", ":1: unknown log level 'loud'"},
         {"source: [1, 2\n", "YAML syntax error"},

@@ -49,8 +49,8 @@ private:
     void report(const std::string& input, const capture::Frame& frame) {
         track::Tracker& tracker = trackerFor(frame.width, frame.height);
         const std::int64_t start = monotonicNs();
-        const auto found =
-            tracker.detect({frame.luma().data, frame.width, frame.height, frame.luma().stride, 1});
+        const auto found = tracker.detect({frame.luma().data, frame.width, frame.height,
+                                           frame.luma().stride, frame.luma().pixelStep});
         const double ms = static_cast<double>(monotonicNs() - start) * 1e-6;
         if (json_) {
             std::puts(detectionsJsonLine(input, static_cast<long>(frame.sequence), frame.width,

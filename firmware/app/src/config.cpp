@@ -69,13 +69,63 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
                 "max_frames", "log_level"});
 
     if (const YAML::Node source = root["source"]) {
-        r.onlyKeys(source, "source", {"type", "path", "pacing", "loop"});
+        r.onlyKeys(source, "source",
+                   {"type", "path", "pacing", "loop", "device", "width", "height", "formats",
+                    "buffers", "fps", "dmabuf", "exposure", "gain", "lock_auto_exposure"});
         if (source["type"]) {
             config.source.type = r.scalar<std::string>(source["type"], "source.type", "a string");
-            if (config.source.type != "y4m")
+            if (config.source.type != "y4m" && config.source.type != "v4l2")
                 r.fail(source["type"],
-                       "source.type '" + config.source.type + "' is not known (known: y4m)");
+                       "source.type '" + config.source.type + "' is not known (known: y4m, v4l2)");
         }
+        const bool camera = config.source.type == "v4l2";
+        for (const char* key : {"device", "width", "height", "formats", "buffers", "fps", "dmabuf",
+                                "exposure", "gain", "lock_auto_exposure"}) {
+            if (source[key] && !camera)
+                r.fail(source[key], std::string("source.") + key + " needs source.type: v4l2");
+        }
+        for (const char* key : {"path", "pacing", "loop"}) {
+            if (source[key] && camera)
+                r.fail(source[key],
+                       std::string("source.") + key + " is for recorded video, not v4l2");
+        }
+        auto& v = config.source.v4l2;
+        if (source["device"])
+            v.device = r.scalar<std::string>(source["device"], "source.device", "a device path");
+        if (source["width"])
+            v.width = r.scalar<int>(source["width"], "source.width", "a width in pixels");
+        if (source["height"])
+            v.height = r.scalar<int>(source["height"], "source.height", "a height in pixels");
+        if (source["buffers"])
+            v.buffers = r.scalar<int>(source["buffers"], "source.buffers", "an integer 2..32");
+        if (source["fps"]) v.fps = r.scalar<int>(source["fps"], "source.fps", "frames per second");
+        if (source["dmabuf"])
+            v.exportDmabuf = r.scalar<bool>(source["dmabuf"], "source.dmabuf", "true or false");
+        if (source["exposure"])
+            v.exposure =
+                r.scalar<int>(source["exposure"], "source.exposure", "an integer (100 us units)");
+        if (source["gain"]) v.gain = r.scalar<int>(source["gain"], "source.gain", "an integer");
+        if (source["lock_auto_exposure"])
+            v.lockAutoExposure = r.scalar<bool>(source["lock_auto_exposure"],
+                                                "source.lock_auto_exposure", "true or false");
+        if (const YAML::Node formats = source["formats"]) {
+            if (!formats.IsSequence())
+                r.fail(formats, "source.formats must be a list, e.g. [grey, nv12]");
+            v.formats.clear();
+            for (const auto& f : formats) {
+                try {
+                    v.formats.push_back(capture::parsePixelFormat(
+                        r.scalar<std::string>(f, "source.formats", "a format name")));
+                } catch (const Error& e) {
+                    r.fail(f, e.what());
+                }
+            }
+        }
+        if (camera && (v.width <= 0 || v.height <= 0))
+            r.fail(source, "source.width and source.height must be positive");
+        if (camera && (v.buffers < 2 || v.buffers > 32))
+            r.fail(source["buffers"], "source.buffers must be 2..32");
+        if (camera && v.fps && *v.fps <= 0) r.fail(source["fps"], "source.fps must be positive");
         if (source["path"]) config.source.path = r.path(source["path"], "source.path");
         if (source["pacing"]) {
             const auto pacing =

@@ -6,7 +6,8 @@ namespace marq::app {
 namespace {
 
 track::LumaView lumaOf(const capture::Frame& frame) {
-    return {frame.luma().data, frame.width, frame.height, frame.luma().stride, 1};
+    return {frame.luma().data, frame.width, frame.height, frame.luma().stride,
+            frame.luma().pixelStep};
 }
 
 }  // namespace

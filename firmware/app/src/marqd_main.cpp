@@ -2,6 +2,7 @@
 // the stream ends or SIGTERM/SIGINT arrives; tells systemd when it is ready
 // (after the first frame) and pings the watchdog from the frame loop.
 
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <exception>
@@ -14,9 +15,12 @@
 
 namespace {
 
-volatile std::sig_atomic_t stopRequested = 0;
+// Lock-free, so setting it from a signal handler is safe; the camera source
+// watches it while it waits for frames.
+std::atomic<bool> stopRequested{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
 
-void requestStop(int) { stopRequested = 1; }
+void requestStop(int) { stopRequested.store(true); }
 
 }  // namespace
 
@@ -32,6 +36,7 @@ int main(int argc, char** argv) {
         const std::string configFile = args.value("config").value_or("/etc/marq/marqd.yaml");
         marq::app::PipelineConfig config = marq::app::loadPipelineConfig(configFile);
         if (config.logLevel && !std::getenv("MARQ_LOG_LEVEL")) marq::setLogLevel(*config.logLevel);
+        config.source.v4l2.stop = &stopRequested;
 
         struct sigaction action {};
         action.sa_handler = requestStop;
@@ -41,7 +46,7 @@ int main(int argc, char** argv) {
 
         marq::hal::ServiceNotifier notifier;
         marq::app::RunHooks hooks;
-        hooks.shouldStop = [] { return stopRequested != 0; };
+        hooks.shouldStop = [] { return stopRequested.load(); };
         hooks.afterFirstFrame = [&notifier] {
             notifier.ready();
             MARQ_LOG(Notice) << "first frame through the pipeline; ready";

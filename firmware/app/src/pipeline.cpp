@@ -10,10 +10,11 @@
 namespace marq::app {
 
 std::unique_ptr<capture::FrameSource> openSource(const SourceConfig& config) {
+    if (config.type == "v4l2") return std::make_unique<capture::V4l2Source>(config.v4l2);
     if (config.path.empty()) throw Error("no video source given (source.path or VIDEO)");
     if (config.type == "y4m")
         return std::make_unique<capture::Y4mSource>(config.path, config.pacing, config.loop);
-    throw Error("unknown source type '" + config.type + "' (known: y4m)");
+    throw Error("unknown source type '" + config.type + "' (known: y4m, v4l2)");
 }
 
 CameraModel cameraForVideo(const CameraModel& calibration, int width, int height) {

@@ -57,7 +57,8 @@ void SoftwareCompositor::drawVideo(const capture::Frame& frame) {
                     ", compositor is " + std::to_string(width_) + "x" + std::to_string(height_));
     }
     const capture::Plane& luma = frame.luma();
-    if (luma.data == nullptr || luma.stride < frame.width) {
+    const int step = luma.pixelStep;
+    if (luma.data == nullptr || step < 1 || luma.stride < frame.width * step) {
         throw Error("video frame " + std::to_string(frame.sequence) +
                     " has no luminance plane or a stride (" + std::to_string(luma.stride) +
                     ") below its width (" + std::to_string(frame.width) + ")");
@@ -66,7 +67,7 @@ void SoftwareCompositor::drawVideo(const capture::Frame& frame) {
         const std::uint8_t* src = luma.data + static_cast<std::ptrdiff_t>(y) * luma.stride;
         Xrgb* dst = &view_.at(0, y);
         for (int x = 0; x < width_; ++x) {
-            dst[x] = Xrgb{src[x]} * 0x010101u;
+            dst[x] = Xrgb{src[x * step]} * 0x010101u;
         }
     }
 }

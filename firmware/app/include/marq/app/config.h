@@ -9,15 +9,17 @@
 
 #include "marq/base/log.h"
 #include "marq/capture/frame_source.h"
+#include "marq/capture/v4l2_source.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
 
 struct SourceConfig {
-    std::string type = "y4m";  ///< the only recorded-video backend so far
-    std::filesystem::path path;
-    capture::Pacing pacing = capture::Pacing::AsFastAsPossible;
-    bool loop = false;
+    std::string type = "y4m";    ///< "y4m" (recorded video) or "v4l2" (a camera)
+    std::filesystem::path path;  ///< y4m
+    capture::Pacing pacing = capture::Pacing::AsFastAsPossible;  ///< y4m
+    bool loop = false;                                           ///< y4m
+    capture::V4l2Config v4l2;                                    ///< v4l2
 };
 
 struct PipelineConfig {

@@ -1,0 +1,82 @@
+#pragma once
+/// \file
+/// Live capture from a V4L2 device (single- or multi-planar, mmap streaming,
+/// buffers exported as dma-bufs). Frames are the driver's buffers: a FrameRef
+/// holds one out of the driver and its last release queues it again.
+///
+/// When the consumer is slower than the camera, next() takes the newest
+/// frame and gives older ones straight back to the driver (counted as
+/// drops); the driver always has buffers to fill. If the device disappears
+/// (unplug, driver reset) next() logs it, retries with back-off and resumes
+/// on the same or a re-appeared device node without the process restarting.
+
+#include <atomic>
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <vector>
+
+#include "marq/capture/frame_source.h"
+
+namespace marq::capture {
+
+struct V4l2Config {
+    std::filesystem::path device = "/dev/video0";
+    int width = 640;  ///< wanted size; the closest mode is chosen (mode_selection.h)
+    int height = 480;
+    /// In order of preference; the first the device offers is used. Planar
+    /// luminance first: it reaches the tracker without any conversion.
+    std::vector<PixelFormat> formats{PixelFormat::Grey, PixelFormat::Nv12, PixelFormat::Yuv420,
+                                     PixelFormat::Yuyv};
+    int buffers = 4;
+    std::optional<int> fps;    ///< frame interval request; driver default otherwise
+    bool exportDmabuf = true;  ///< VIDIOC_EXPBUF every plane (for KMS/EGL import)
+    std::optional<int>
+        exposure;             ///< V4L2_CID_EXPOSURE_ABSOLUTE, 100 µs units; sets manual exposure
+    std::optional<int> gain;  ///< V4L2_CID_GAIN
+    bool lockAutoExposure = false;                 ///< V4L2_CID_3A_LOCK with V4L2_LOCK_EXPOSURE
+    std::chrono::milliseconds frameTimeout{2000};  ///< no frame for this long is a stall
+    std::chrono::milliseconds maxBackoff{5000};
+    /// Checked while waiting; when it becomes true next() returns false.
+    const std::atomic<bool>* stop = nullptr;
+};
+
+struct V4l2Counters {
+    std::uint64_t frames = 0;      ///< delivered by next()
+    std::uint64_t dropped = 0;     ///< dequeued but superseded by a newer frame
+    std::uint64_t reconnects = 0;  ///< successful restarts after the device was lost
+    std::uint64_t stalls = 0;      ///< frameTimeout expiries
+};
+
+class V4l2Source final : public FrameSource {
+public:
+    /// Opens and starts the device; throws marq::Error naming the device and
+    /// what it lacks (not a capture device, no streaming, no usable format, a
+    /// control it does not have).
+    explicit V4l2Source(V4l2Config config);
+    ~V4l2Source() override;
+    V4l2Source(const V4l2Source&) = delete;
+    V4l2Source& operator=(const V4l2Source&) = delete;
+
+    const StreamInfo& info() const override;
+    bool next(FrameRef& out) override;
+    std::string describe() const override;
+
+    const V4l2Counters& counters() const { return counters_; }
+
+private:
+    class Session;
+    void reconnect();
+
+    V4l2Config config_;
+    StreamInfo info_;
+    V4l2Counters counters_;
+    std::int64_t firstTimestampNs_ = 0;
+    std::unique_ptr<Session> session_;
+    /// Sessions lost to an unplug whose buffers consumers still hold.
+    std::vector<std::unique_ptr<Session>> retired_;
+};
+
+}  // namespace marq::capture

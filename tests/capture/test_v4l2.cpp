@@ -1,0 +1,57 @@
+// The V4L2 source's host-testable parts: mode selection and its errors on
+// things that are not cameras. Streaming from a real driver (vivid) is
+// tested on the emulated board (hil/).
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "marq/base/error.h"
+#include "marq/capture/mode_selection.h"
+#include "marq/capture/v4l2_source.h"
+
+namespace {
+
+using marq::capture::FrameSize;
+using marq::capture::selectMode;
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+TEST(ModeSelection, PrefersExactThenSameAspectThenLeastCropThenLargest) {
+    const std::vector<FrameSize> modes{
+        {320, 240}, {1280, 720}, {1920, 1080}, {640, 480}, {2592, 1944}};
+    EXPECT_EQ(selectMode(modes, {640, 480}), (FrameSize{640, 480}));
+    EXPECT_EQ(selectMode(modes, {960, 540}), (FrameSize{1280, 720}))
+        << "same 16:9, smallest that covers";
+    EXPECT_EQ(selectMode(modes, {800, 600}), (FrameSize{2592, 1944})) << "4:3 covering beats 16:9";
+    EXPECT_EQ(selectMode(modes, {1000, 1000}), (FrameSize{1920, 1080})) << "smallest that covers";
+    EXPECT_EQ(selectMode(modes, {4000, 3000}), (FrameSize{2592, 1944}))
+        << "none covers: the largest";
+    const std::vector<FrameSize> wide{{1920, 1080}, {1280, 720}};
+    EXPECT_EQ(selectMode(wide, {640, 480}), (FrameSize{1280, 720})) << "least cropping";
+    EXPECT_FALSE(selectMode(std::vector<FrameSize>{}, {640, 480}));
+}
+
+TEST(V4l2Source, MissingDeviceIsAClearError) {
+    marq::capture::V4l2Config config;
+    config.device = "/dev/marq-no-such-camera";
+    EXPECT_THAT([&] { marq::capture::V4l2Source source(config); },
+                ThrowsMessage<marq::Error>(HasSubstr("cannot open /dev/marq-no-such-camera")));
+}
+
+TEST(V4l2Source, SomethingThatIsNotACameraIsRefused) {
+    marq::capture::V4l2Config config;
+    config.device = "/dev/null";
+    EXPECT_THAT([&] { marq::capture::V4l2Source source(config); },
+                ThrowsMessage<marq::Error>(HasSubstr("/dev/null: not a V4L2 device")));
+}
+
+TEST(V4l2Source, ImpossibleBufferCountsAreRefused) {
+    marq::capture::V4l2Config config;
+    config.buffers = 1;
+    EXPECT_THAT([&] { marq::capture::V4l2Source source(config); },
+                ThrowsMessage<marq::Error>(HasSubstr("buffers must be 2..32")));
+}
+
+}  // namespace
