@@ -48,7 +48,7 @@ if ! mount -t 9p -o trans=virtio,version=9p2000.L,msize=262144 share /share; the
 fi
 mkdir -p "$HIL_OUT"
 cp /tmp/modules.txt /tmp/modules.err "$HIL_OUT/"
-uname -r >"$HIL_OUT/uname.txt"
+{ cat /etc/hil/board.txt; echo "uname $(uname -r)"; } >"$HIL_OUT/board.txt"
 
 if [ -f /share/scenario.sh ]; then
     mark scenario-start

@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Shared helpers for the hil/ scripts (sourced, not run).
 # Paths, logging and the run-time resolution of the Debian arm64 kernel.
 
@@ -15,7 +16,7 @@ die() { printf '%s: error: %s\n' "$hil_prog" "$*" >&2; exit 1; }
 
 # The kernel ABI that the linux-image-arm64 metapackage points at today
 # (e.g. 6.1.0-58-arm64). bookworm-security keeps only the newest ABI, so this
-# is looked up at every run, never written down.
+# is looked up at run time, never written down.
 kernel_abi() {
     local dep
     dep=$(apt-cache depends linux-image-arm64:arm64 2>/dev/null |
@@ -24,24 +25,41 @@ kernel_abi() {
     printf '%s\n' "$dep"
 }
 
-# The Debian package version of that kernel (e.g. 6.1.194-1).
-kernel_version() {
-    local v
-    v=$(apt-cache show "linux-image-$1:arm64" 2>/dev/null | sed -n 's/^Version: //p' | head -n1)
-    [ -n "$v" ] || die "apt knows no version of linux-image-$1:arm64"
-    printf '%s\n' "$v"
+# The candidate version of a package (e.g. 6.1.194-1), or nothing.
+candidate() { apt-cache policy "$1" 2>/dev/null | sed -n 's/^ *Candidate: //p' | grep -vx '(none)'; }
+
+# Sets kabi, kver and bbver (busybox-static:arm64) from apt. apt-cache takes
+# over a second per call with two architectures, so the answers are kept in
+# the cache until apt's package lists change (apt-get update), which is the
+# only time they can change. Exported to child scripts as HIL_*.
+apt_facts() {
+    local f=$cache_root/apt-facts.env
+    if [ -n "${HIL_KABI:-}" ] && [ -n "${HIL_KVER:-}" ] && [ -n "${HIL_BBVER:-}" ]; then
+        :
+    elif [ -f "$f" ] && [ -z "$(find /var/lib/apt/lists -maxdepth 1 -newer "$f" -print -quit)" ]; then
+        # shellcheck disable=SC1090 # written by the branch below
+        . "$f"
+    else
+        HIL_KABI=$(kernel_abi)
+        HIL_KVER=$(candidate "linux-image-$HIL_KABI:arm64")
+        [ -n "$HIL_KVER" ] || die "apt knows no version of linux-image-$HIL_KABI:arm64"
+        HIL_BBVER=$(candidate busybox-static:arm64)
+        [ -n "$HIL_BBVER" ] || die "apt knows no busybox-static:arm64 (is the arm64 architecture enabled?)"
+        mkdir -p "$cache_root"
+        printf 'HIL_KABI=%q\nHIL_KVER=%q\nHIL_BBVER=%q\n' "$HIL_KABI" "$HIL_KVER" "$HIL_BBVER" >"$f.tmp"
+        mv "$f.tmp" "$f"
+    fi
+    export HIL_KABI HIL_KVER HIL_BBVER
+    kabi=$HIL_KABI kver=$HIL_KVER bbver=$HIL_BBVER
 }
 
 # The cache directory of one kernel: everything derived from it lives here.
 kernel_cache() { printf '%s/kernel-%s_%s\n' "$cache_root" "$1" "$2"; }
 
-# Sets kabi, kver and kcache for the current kernel. A parent script that
-# resolved them already passes them down in HIL_KABI and HIL_KVER.
+# Sets kabi, kver (and bbver) and kcache for the current kernel.
 resolve_kernel() {
-    kabi=${HIL_KABI:-$(kernel_abi)}
-    kver=${HIL_KVER:-$(kernel_version "$kabi")}
+    apt_facts
     kcache=$(kernel_cache "$kabi" "$kver")
-    export HIL_KABI=$kabi HIL_KVER=$kver
 }
 
 # Hash of the contents of files, for cache keys.

@@ -1,0 +1,50 @@
+# shellcheck shell=bash
+# Helpers for the host part of a scenario (sourced by hil/run, after
+# common.sh, in the subshell that runs one scenario). A scenario file
+# hil/scenarios/NAME.sh defines:
+#   description   one line for hil/run --list
+#   timeout       seconds the board may take, boot to power-off
+#   prepare SHARE put the guest's inputs into SHARE (host side)
+#   guest         print the guest script (run by /init as /share/scenario.sh
+#                 with HIL_OUT=/share/out; it writes facts there)
+#   check OUT     judge OUT (the guest's /share/out) with pass/fail
+# hil/run sets: scenario (the name), results (the file pass/fail append to).
+
+# PASS/FAIL lines: "PASS scenario/check" or "FAIL scenario/check: reason".
+pass() { printf 'PASS %s/%s\n' "$scenario" "$1" | tee -a "$results"; }
+fail() { printf 'FAIL %s/%s: %s\n' "$scenario" "$1" "$2" | tee -a "$results"; }
+
+# Facts are the "KEY VALUE..." lines a guest script appends to
+# $HIL_OUT/facts.txt. fact KEY prints the value of the first KEY line;
+# facts KEY all of them, one per line.
+# Both print nothing, successfully, when the guest wrote no facts.
+fact() { awk -v k="$1" '$1 == k { sub(/^[^ ]+ ?/, ""); print; exit }' "$out/facts.txt" 2>/dev/null || true; }
+facts() { awk -v k="$1" '$1 == k { sub(/^[^ ]+ ?/, ""); print }' "$out/facts.txt" 2>/dev/null || true; }
+
+# check NAME "reason if false" test-command...: pass when the command succeeds.
+expect() {
+    local name=$1 reason=$2
+    shift 2
+    if "$@"; then pass "$name"; else fail "$name" "$reason"; fi
+}
+
+# A synthetic marker video from the host build's `marq synth`, cached by the
+# marq binary and the size: prints the path of the .y4m (its .calib.yaml and
+# .json lie beside it).
+test_clip() {
+    local w=$1 h=$2 n=$3 marq=$build_host/firmware/app/marq key dir
+    [ -x "$marq" ] || die "$marq is missing: build the host tree (scripts/setup)"
+    key=$(hash_files "$marq")
+    dir=$cache_root/clips
+    local clip=$dir/synth-$key-${w}x${h}x$n.y4m
+    if [ ! -f "$clip" ]; then
+        mkdir -p "$dir"
+        find "$dir" -name 'synth-*' ! -name "synth-$key-*" -delete
+        "$marq" synth --out "$clip" --width "$w" --height "$h" --frames "$n" >/dev/null 2>&1 ||
+            die "marq synth --out $clip failed"
+    fi
+    printf '%s\n' "$clip"
+}
+
+# Puts a file into the share: a hard link when it can, else a copy.
+share_file() { ln -f "$1" "$2" 2>/dev/null || cp "$1" "$2"; }
