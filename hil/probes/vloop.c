@@ -3,6 +3,10 @@
  * streaming on both), decoding the frame-number stamp of every capture.
  *
  * usage: vloop CAPTURE_DEV OUTPUT_DEV CLIP.yuyv OUTDIR [WIDTH HEIGHT]
+ *        vloop --play CAPTURE_DEV OUTPUT_DEV CLIP.yuyv SECONDS
+ * --play only plays: it sets up both nodes as below, then streams the clip
+ * round and round into the output for SECONDS while another program (marqd)
+ * captures from the capture node like a camera.
  * Writes OUTDIR/frames.txt ("capture sequence stamp" per captured frame,
  * stamp -1 when unreadable) and OUTDIR/cap-NNN.yuyv (a few whole captures);
  * prints a summary line. Both nodes are switched to their HDMI input/output
@@ -205,8 +209,64 @@ static void dump(const char *dir, unsigned index, const void *data, size_t size)
 		fail("writing %s", path);
 }
 
+/* --play: the virtual camera's scene, for another program to capture. */
+static int play(const char *cap_dev, const char *out_dev, const char *clip_path, double seconds)
+{
+	const unsigned w = 640, h = 480;
+	const enum v4l2_buf_type OUT = V4L2_BUF_TYPE_VIDEO_OUTPUT;
+	int cap = open(cap_dev, O_RDWR | O_NONBLOCK);
+	if (cap < 0)
+		fail("%s", cap_dev);
+	int out = open(out_dev, O_RDWR | O_NONBLOCK);
+	if (out < 0)
+		fail("%s", out_dev);
+	select_hdmi(cap, 0);
+	select_hdmi(out, 1);
+	set_timings(cap);
+	set_timings(out);
+	size_t out_size = set_format(out, OUT, w, h);
+	set_format(cap, V4L2_BUF_TYPE_VIDEO_CAPTURE, w, h);
+	set_ctrl(cap, "OSD Text Mode", menu_index(cap, "OSD Text Mode", "None"));
+	set_ctrl(cap, "Loop Video", 1);
+	/* The capture side belongs to the other program from here on. */
+	close(cap);
+
+	unsigned frames;
+	unsigned char *clip = read_clip(clip_path, out_size, &frames);
+	struct buffer obufs[OUT_BUFS];
+	map_buffers(out, OUT, obufs, OUT_BUFS);
+	unsigned next = 0, played = 0;
+	for (unsigned i = 0; i < OUT_BUFS; i++) {
+		memcpy(obufs[i].data, clip + (size_t)(next++ % frames) * out_size, out_size);
+		queue(out, OUT, i, out_size);
+	}
+	xioctl(out, VIDIOC_STREAMON, (void *)&OUT, "VIDIOC_STREAMON output");
+	printf("vloop: playing %u frames round and round for %.0f s\n", frames, seconds);
+	fflush(stdout);
+	double start = now_s();
+	while (now_s() - start < seconds) {
+		struct pollfd p = { .fd = out, .events = POLLOUT };
+		if (poll(&p, 1, 1000) < 0 && errno != EINTR)
+			fail("poll");
+		struct v4l2_buffer b = { .type = OUT, .memory = V4L2_MEMORY_MMAP };
+		if (ioctl(out, VIDIOC_DQBUF, &b) == 0) {
+			memcpy(obufs[b.index].data, clip + (size_t)(next++ % frames) * out_size, out_size);
+			queue(out, OUT, b.index, out_size);
+			played++;
+		} else if (errno != EAGAIN) {
+			fail("VIDIOC_DQBUF output");
+		}
+		errno = 0;
+	}
+	xioctl(out, VIDIOC_STREAMOFF, (void *)&OUT, "VIDIOC_STREAMOFF output");
+	printf("vloop: played %u output frames\n", played);
+	return 0;
+}
+
 int main(int argc, char **argv)
 {
+	if (argc == 6 && strcmp(argv[1], "--play") == 0)
+		return play(argv[2], argv[3], argv[4], atof(argv[5]));
 	if (argc != 5 && argc != 7) {
 		fprintf(stderr, "usage: vloop CAPTURE_DEV OUTPUT_DEV CLIP.yuyv OUTDIR [WIDTH HEIGHT]\n");
 		return 1;

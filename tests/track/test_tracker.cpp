@@ -114,14 +114,39 @@ TEST(AprilTagTracker, RejectsViewsItCannotRead) {
     auto tracker = marq::track::createTracker({});
     EXPECT_THAT(
         [&] {
-            tracker->detect({yuyv.data(), 320, 240, 640, 2});
-        },
-        ::testing::ThrowsMessage<marq::Error>(::testing::HasSubstr("got step 2")));
-    EXPECT_THAT(
-        [&] {
             tracker->detect({yuyv.data(), 320, 240, 100, 1});
         },
         ::testing::ThrowsMessage<marq::Error>(::testing::HasSubstr("stride 100")));
+    EXPECT_THAT(
+        [&] {
+            tracker->detect({yuyv.data(), 320, 240, 640, 0});
+        },
+        ::testing::ThrowsMessage<marq::Error>(::testing::HasSubstr("pixel step 0")));
+}
+
+TEST(AprilTagTracker, PackedLuminanceGivesTheSameDetectionsAsPlanar) {
+    marq::capture::Y4mSource source(generated("small.y4m"));
+    marq::capture::FrameRef frame;
+    ASSERT_TRUE(source.next(frame));
+    const int w = frame->width, h = frame->height;
+    // The same picture laid out as YUYV: luminance in every second byte.
+    std::vector<std::uint8_t> yuyv(static_cast<std::size_t>(w) * h * 2, 128);
+    for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+            yuyv[(static_cast<std::size_t>(y) * w + x) * 2] =
+                frame->luma().data[y * frame->luma().stride + x];
+        }
+    }
+    auto planarTracker = marq::track::createTracker({});
+    auto packedTracker = marq::track::createTracker({});
+    const auto planar = planarTracker->detect(lumaOf(*frame));
+    const auto packed = packedTracker->detect({yuyv.data(), w, h, 2 * w, 2});
+    ASSERT_GE(planar.size(), 2u);
+    ASSERT_EQ(packed.size(), planar.size());
+    for (std::size_t i = 0; i < planar.size(); ++i) {
+        EXPECT_EQ(packed[i].id, planar[i].id);
+        for (int c = 0; c < 4; ++c) EXPECT_EQ(packed[i].corners[c], planar[i].corners[c]);
+    }
 }
 
 TEST(TrackerFactory, RejectsBadConfiguration) {

@@ -45,16 +45,28 @@ AprilTagTracker::~AprilTagTracker() {
 }
 
 std::span<const Detection> AprilTagTracker::detect(const LumaView& view) {
-    if (view.pixelStep != 1) {
-        throw Error("the apriltag tracker needs a planar luminance view (pixel step 1), got step " +
-                    std::to_string(view.pixelStep));
-    }
-    if (view.pixels == nullptr || view.width <= 0 || view.height <= 0 || view.stride < view.width) {
+    if (view.pixels == nullptr || view.width <= 0 || view.height <= 0 || view.pixelStep < 1 ||
+        view.pixelStep > 4 || view.stride < view.width * view.pixelStep) {
         throw Error("invalid luminance view " + std::to_string(view.width) + "x" +
-                    std::to_string(view.height) + " stride " + std::to_string(view.stride));
+                    std::to_string(view.height) + " stride " + std::to_string(view.stride) +
+                    " pixel step " + std::to_string(view.pixelStep));
+    }
+    const std::uint8_t* pixels = view.pixels;
+    int stride = view.stride;
+    if (view.pixelStep != 1) {
+        // libapriltag reads only contiguous bytes, so packed luminance (YUYV)
+        // is gathered into a scratch plane: a copy the project's own tracker
+        // avoids by reading the view in place.
+        packed_.resize(static_cast<std::size_t>(view.width) * view.height);
+        for (int y = 0; y < view.height; ++y) {
+            std::uint8_t* out = &packed_[static_cast<std::size_t>(y) * view.width];
+            for (int x = 0; x < view.width; ++x) out[x] = view.at(x, y);
+        }
+        pixels = packed_.data();
+        stride = view.width;
     }
     // libapriltag only reads the image; its struct just lacks the const.
-    image_u8_t image{view.width, view.height, view.stride, const_cast<std::uint8_t*>(view.pixels)};
+    image_u8_t image{view.width, view.height, stride, const_cast<std::uint8_t*>(pixels)};
     zarray_t* found = apriltag_detector_detect(detector_, &image);
 
     detections_.clear();

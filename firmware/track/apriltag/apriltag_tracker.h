@@ -1,6 +1,7 @@
 #pragma once
 // Private to the tracking room: the libapriltag backend.
 
+#include <cstdint>
 #include <vector>
 
 #include "marq/track/tracker.h"
@@ -27,6 +28,7 @@ private:
     apriltag_detector* detector_ = nullptr;
     std::vector<std::pair<MarkerFamily, apriltag_family*>> families_;
     std::vector<Detection> detections_;
+    std::vector<std::uint8_t> packed_;  // luminance of packed formats, gathered
 };
 
 }  // namespace marq::track

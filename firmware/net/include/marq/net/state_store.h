@@ -1,0 +1,104 @@
+#pragma once
+/// \file
+/// The server core of the shared state: the document, its scripts and
+/// watches, and — when given a directory — its durable copy. Every change is
+/// a unit (one operation, one batch, or one script run); a unit that changed
+/// the document is journaled and fdatasync'ed before the call returns, so an
+/// acknowledged change survives a crash or power cut. Every `snapshotEvery`
+/// units the whole document is written as a snapshot and the journal starts
+/// over. Opening a store recovers: last snapshot, then the journal after it.
+///
+/// Directory layout: `state.snapshot`, `state.journal` (snapshot.h, journal.h).
+///
+/// If writing the journal fails, the in-memory document is ahead of the disk;
+/// the store then refuses all further calls (they throw marq::Error) and the
+/// server must restart, recovering what was acknowledged.
+///
+/// Thread safety: none; one server thread owns the store.
+
+#include <chrono>
+#include <cstdint>
+#include <deque>
+#include <filesystem>
+#include <memory>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "marq/net/batch.h"
+#include "marq/net/journal.h"
+#include "marq/net/operation.h"
+#include "marq/net/script.h"
+#include "marq/net/state_document.h"
+#include "marq/net/watch.h"
+
+namespace marq::net {
+
+struct StoreOptions {
+    /// Where the snapshot and journal live; empty keeps the state in memory only.
+    std::filesystem::path directory;
+    /// fdatasync every journal record. Off only for benchmarks.
+    bool sync = true;
+    /// Write a snapshot after this many journaled units (0: only on snapshot()).
+    std::uint64_t snapshotEvery = 10000;
+};
+
+struct RecoveryReport {
+    std::uint64_t snapshotSeq = 0;     ///< 0 when there was no snapshot
+    std::size_t replayed = 0;          ///< journal units applied after the snapshot
+    std::uint64_t discardedBytes = 0;  ///< torn journal tail cut off
+    std::chrono::microseconds duration{0};
+};
+
+class StateStore {
+public:
+    /// Opens (and recovers) the store. Throws marq::Error if the snapshot or
+    /// journal is damaged beyond a torn tail, or a journal unit does not replay.
+    explicit StateStore(StoreOptions options = {});
+    ~StateStore();
+    StateStore(const StateStore&) = delete;
+    StateStore& operator=(const StateStore&) = delete;
+
+    /// One operation (InvokeScript included) as a unit, made by a client of `group`.
+    Result apply(const Operation& op, std::string_view group = {});
+    /// All-or-nothing (batch.h); one journal record, one watch evaluation.
+    BatchResult applyBatch(std::span<const Operation> ops, std::string_view group = {});
+
+    /// Registers a Muddleware script (script.h). Scripts are not persisted:
+    /// clients register them again after a server restart.
+    Result registerScript(std::string_view xml);
+    /// UnknownScript names the missing script.
+    Result invokeScript(std::string_view name, std::string_view group = {});
+
+    Result addWatch(std::string_view group, std::string_view xpath, WatchId& id);
+    bool removeWatch(WatchId id);
+    /// Notifications queued since the last call, oldest first.
+    std::vector<Notification> takeNotifications();
+
+    /// Writes a snapshot now and starts an empty journal.
+    void snapshot();
+
+    const StateDocument& document() const { return doc_; }
+    const RecoveryReport& recovery() const { return recovery_; }
+    /// The number of the last journaled unit.
+    std::uint64_t sequence() const { return seq_; }
+
+private:
+    void recover();
+    void checkUsable() const;
+    Result runOne(StateDocument& doc, const Operation& op, std::vector<Operation>& applied) const;
+
+    StoreOptions options_;
+    StateDocument doc_;
+    ScriptRegistry scripts_;
+    WatchRegistry watches_;
+    std::deque<Notification> pending_;
+    std::unique_ptr<JournalWriter> journal_;
+    std::uint64_t seq_ = 0;
+    std::uint64_t sinceSnapshot_ = 0;
+    RecoveryReport recovery_;
+    bool failed_ = false;
+};
+
+}  // namespace marq::net

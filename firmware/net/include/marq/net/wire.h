@@ -1,0 +1,51 @@
+#pragma once
+/// \file
+/// Compact binary encoding of operations, batches and results: what travels
+/// over the network and what the journal stores. Layout (little endian):
+///
+///     message   = tag:u8 version:u8 body           tag 'O', 'B' or 'R'; version 1
+///     operation = kind:u8 flags:u8 xpath:str name:str value:str expected:list
+///     batch     = count:u32 operation*count
+///     result    = status:u8 affected:u32 message:str values:list
+///     str       = length:u32 byte*length           list = count:u32 str*count
+///
+/// Decoding trusts nothing: every length is checked against what is left and
+/// against the bounds below, unknown kinds and trailing bytes are rejected.
+/// Errors throw marq::Error naming the byte offset and what was expected.
+
+#include <cstddef>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "marq/net/operation.h"
+
+namespace marq::net {
+
+/// No network message is larger; bigger input is refused before anything is
+/// allocated for it.
+inline constexpr std::size_t kMaxMessageBytes = std::size_t{1} << 20;
+/// Most strings in a list (expected values, results) or operations in a batch.
+inline constexpr std::size_t kMaxListItems = 4096;
+
+struct WireLimits {
+    std::size_t bytes = kMaxMessageBytes;
+    std::size_t items = kMaxListItems;
+};
+/// For messages from the network.
+inline constexpr WireLimits kNetworkLimits{};
+/// For journal records: what a unit changed can exceed one message (a batch
+/// of scripts expands into many operations), and the journal is our own file.
+inline constexpr WireLimits kJournalLimits{std::size_t{64} << 20, std::size_t{1} << 20};
+
+/// Throw marq::Error when the encoding would exceed the limits.
+std::string encodeOperation(const Operation& op);
+std::string encodeBatch(std::span<const Operation> ops, WireLimits limits = kNetworkLimits);
+std::string encodeResult(const Result& result);
+
+Operation decodeOperation(std::string_view bytes);
+std::vector<Operation> decodeBatch(std::string_view bytes, WireLimits limits = kNetworkLimits);
+Result decodeResult(std::string_view bytes);
+
+}  // namespace marq::net

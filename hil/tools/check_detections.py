@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""Judges marqd's detections from the virtual camera against the clip's
+ground truth. The camera loops the clip with latest-frame semantics, so a
+captured frame is matched to whichever source frame fits it best.
+
+usage: check_detections.py GROUND_TRUTH.json DETECTIONS.jsonl MIN_FRAMES
+Prints PASS/FAIL lines (check names without the scenario) and info lines.
+"""
+import json
+import math
+import sys
+
+
+def main():
+    truth_path, detections_path, min_frames = sys.argv[1], sys.argv[2], int(sys.argv[3])
+    with open(truth_path) as f:
+        truth = json.load(f)
+    lines = []
+    with open(detections_path) as f:
+        for number, text in enumerate(f, 1):
+            try:
+                lines.append(json.loads(text))
+            except json.JSONDecodeError as e:
+                print(f"FAIL detections-format: line {number}: {e}")
+                return
+    truth_markers = [m for frame in truth["frames"] for m in frame["markers"]]
+
+    def best_error(marker):
+        errors = [max(math.dist(a, b) for a, b in zip(marker["corners"], t["corners"]))
+                  for t in truth_markers if t["id"] == marker["id"]]
+        return min(errors) if errors else math.inf
+
+    frames = len(lines)
+    with_markers = sum(1 for line in lines if line["markers"])
+    markers = [m for line in lines for m in line["markers"]]
+    matched = [m for m in markers if best_error(m) < 1.5]
+    worst = max((best_error(m) for m in matched), default=0.0)
+    print(f"info {frames} frames, {with_markers} with markers, {len(markers)} markers, "
+          f"{len(matched)} within 1.5 px of a ground-truth frame (worst {worst:.3f} px)")
+    if frames >= min_frames:
+        print("PASS frames-captured")
+    else:
+        print(f"FAIL frames-captured: {frames} frames, expected at least {min_frames}")
+    if frames and with_markers >= 0.9 * frames:
+        print("PASS markers-seen")
+    else:
+        print(f"FAIL markers-seen: markers in {with_markers} of {frames} frames")
+    if markers and len(matched) >= 0.95 * len(markers):
+        print("PASS detections-match-truth")
+    else:
+        print(f"FAIL detections-match-truth: {len(matched)} of {len(markers)} markers match the ground truth")
+    posed = [m for m in markers if "t" in m]
+    if markers and len(posed) == len(markers):
+        print("PASS poses")
+    else:
+        print(f"FAIL poses: {len(posed)} of {len(markers)} markers have a pose")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,326 @@
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+
+#include "marq/base/error.h"
+#include "marq/net/journal.h"
+#include "marq/net/snapshot.h"
+#include "marq/net/state_store.h"
+#include "marq/net/wire.h"
+#include "net_test_util.h"
+
+namespace marq::net {
+namespace {
+
+using ::testing::HasSubstr;
+
+Operation addItem(int i) {
+    return {OpKind::AddElement,
+            "/Game/Items",
+            false,
+            {},
+            "<Item i=\"" + std::to_string(i) + "\" owner=\"ann\"/>",
+            {}};
+}
+
+// The item numbers in the store, in document order.
+std::vector<int> items(const StateStore& store) {
+    std::vector<int> out;
+    const Result r = store.document().getAttribute("/Game/Items/Item/@i");
+    for (const auto& v : r.values) out.push_back(std::stoi(v));
+    return out;
+}
+
+std::vector<int> iota(int n) {
+    std::vector<int> v(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) v[static_cast<std::size_t>(i)] = i;
+    return v;
+}
+
+void initGame(StateStore& store) {
+    ASSERT_TRUE(
+        store.apply({OpKind::AddElement, "/", false, {}, "<Game><Items/></Game>", {}}).ok());
+}
+
+std::uintmax_t fileSize(const std::filesystem::path& p) { return std::filesystem::file_size(p); }
+
+void truncateTo(const std::filesystem::path& p, std::uintmax_t size) {
+    std::filesystem::resize_file(p, size);
+}
+
+class PersistenceTest : public ::testing::Test {
+protected:
+    StoreOptions options(std::uint64_t snapshotEvery = 0) const {
+        return StoreOptions{dir.path(), true, snapshotEvery};
+    }
+    std::filesystem::path journal() const { return dir.path() / "state.journal"; }
+    test::ScratchDir dir;
+};
+
+TEST_F(PersistenceTest, ReopenReplaysTheJournal) {
+    std::string xml;
+    {
+        StateStore store(options());
+        initGame(store);
+        for (int i = 0; i < 50; ++i) ASSERT_TRUE(store.apply(addItem(i)).ok());
+        // Failed and read-only operations are not journaled.
+        EXPECT_FALSE(store.apply({OpKind::RemoveElement, "//Nothing", false, {}, {}, {}}).ok());
+        EXPECT_TRUE(store.apply({OpKind::GetElement, "/Game", false, {}, {}, {}}).ok());
+        EXPECT_EQ(store.sequence(), 51U);
+        xml = store.document().toXml();
+    }
+    StateStore reopened(options());
+    EXPECT_EQ(reopened.document().toXml(), xml);
+    EXPECT_EQ(reopened.recovery().replayed, 51U);
+    EXPECT_EQ(reopened.recovery().discardedBytes, 0U);
+    EXPECT_EQ(reopened.sequence(), 51U);
+}
+
+TEST_F(PersistenceTest, TornTailIsDiscardedAndOverwritten) {
+    {
+        StateStore store(options());
+        initGame(store);
+        for (int i = 0; i < 20; ++i) ASSERT_TRUE(store.apply(addItem(i)).ok());
+    }
+    // A power cut in the middle of writing record 21 (item 19).
+    truncateTo(journal(), fileSize(journal()) - 7);
+    {
+        StateStore store(options());
+        EXPECT_EQ(items(store), iota(19));
+        EXPECT_GT(store.recovery().discardedBytes, 0U);
+        // New records must follow the last complete one, not the torn bytes.
+        ASSERT_TRUE(store.apply(addItem(19)).ok());
+    }
+    StateStore store(options());
+    EXPECT_EQ(items(store), iota(20));
+    EXPECT_EQ(store.recovery().discardedBytes, 0U);
+}
+
+TEST_F(PersistenceTest, EveryCutKeepsExactlyTheCompleteRecords) {
+    {
+        StateStore store(options());
+        initGame(store);
+        for (int i = 0; i < 8; ++i) ASSERT_TRUE(store.apply(addItem(i)).ok());
+    }
+    std::string full;
+    {
+        std::ifstream in(journal(), std::ios::binary);
+        full.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    // Where each record ends.
+    std::vector<std::size_t> ends;
+    std::size_t pos = kJournalMagic.size();
+    for (const JournalRecord& r : readJournal(journal()).records) {
+        pos += kJournalRecordHeader + r.payload.size();
+        ends.push_back(pos);
+    }
+    ASSERT_EQ(ends.size(), 9U);
+    ASSERT_EQ(ends.back(), full.size());
+    const std::filesystem::path cut = dir.path() / "cut.journal";
+    for (std::size_t size = 0; size <= full.size(); ++size) {
+        {
+            std::ofstream out(cut, std::ios::binary | std::ios::trunc);
+            out.write(full.data(), static_cast<std::streamsize>(size));
+        }
+        const JournalContents c = readJournal(cut);
+        const auto complete = static_cast<std::size_t>(
+            std::upper_bound(ends.begin(), ends.end(), size) - ends.begin());
+        ASSERT_EQ(c.records.size(), complete) << "cut at " << size;
+        EXPECT_EQ(c.discardedBytes + c.validBytes, size < 8 ? c.discardedBytes : size);
+    }
+}
+
+TEST_F(PersistenceTest, ZeroFilledTailIsTorn) {
+    {
+        StateStore store(options());
+        initGame(store);
+        for (int i = 0; i < 5; ++i) ASSERT_TRUE(store.apply(addItem(i)).ok());
+    }
+    // The file size grew but the last blocks were never written.
+    {
+        std::ofstream out(journal(), std::ios::binary | std::ios::app);
+        const std::string zeros(300, '\0');
+        out.write(zeros.data(), static_cast<std::streamsize>(zeros.size()));
+    }
+    StateStore store(options());
+    EXPECT_EQ(items(store), iota(5));
+    EXPECT_EQ(store.recovery().discardedBytes, 300U);
+}
+
+TEST_F(PersistenceTest, CorruptionBeforeTheTailIsAnError) {
+    {
+        StateStore store(options());
+        initGame(store);
+        for (int i = 0; i < 5; ++i) ASSERT_TRUE(store.apply(addItem(i)).ok());
+    }
+    {
+        std::fstream f(journal(), std::ios::binary | std::ios::in | std::ios::out);
+        f.seekp(40);
+        f.put('#');
+    }
+    try {
+        StateStore store(options());
+        FAIL() << "expected an error";
+    } catch (const Error& e) {
+        EXPECT_THAT(e.what(), HasSubstr("state.journal: byte 8: record checksum mismatch"));
+        EXPECT_THAT(e.what(), HasSubstr("with data after it: corrupt, not torn"));
+    }
+}
+
+TEST_F(PersistenceTest, PeriodicSnapshotsShortenRecovery) {
+    std::string xml;
+    {
+        StateStore store(options(10));
+        initGame(store);
+        for (int i = 0; i < 24; ++i) ASSERT_TRUE(store.apply(addItem(i)).ok());
+        xml = store.document().toXml();
+    }
+    StateStore store(options(10));
+    EXPECT_EQ(store.document().toXml(), xml);
+    EXPECT_EQ(store.recovery().snapshotSeq, 20U);
+    EXPECT_EQ(store.recovery().replayed, 5U);
+    EXPECT_EQ(store.sequence(), 25U);
+    EXPECT_FALSE(std::filesystem::exists(dir.path() / "state.snapshot.tmp"));
+}
+
+TEST_F(PersistenceTest, CrashBetweenSnapshotAndJournalReset) {
+    std::string xml;
+    const std::filesystem::path saved = dir.path() / "saved.journal";
+    {
+        StateStore store(options());
+        initGame(store);
+        for (int i = 0; i < 10; ++i) ASSERT_TRUE(store.apply(addItem(i)).ok());
+        std::filesystem::copy_file(journal(), saved);
+        store.snapshot();
+        xml = store.document().toXml();
+    }
+    // As if the new, empty journal never made it: the old one is still there.
+    std::filesystem::rename(saved, journal());
+    {
+        StateStore store(options());
+        EXPECT_EQ(store.document().toXml(), xml);
+        EXPECT_EQ(store.recovery().snapshotSeq, 11U);
+        EXPECT_EQ(store.recovery().replayed, 0U);
+        ASSERT_TRUE(store.apply(addItem(10)).ok());
+    }
+    StateStore store(options());
+    EXPECT_EQ(items(store), iota(11));
+}
+
+TEST_F(PersistenceTest, DamagedSnapshotIsAnError) {
+    {
+        StateStore store(options());
+        initGame(store);
+        store.snapshot();
+    }
+    {
+        std::fstream f(dir.path() / "state.snapshot",
+                       std::ios::binary | std::ios::in | std::ios::out);
+        f.seekp(30);
+        f.put('#');
+    }
+    EXPECT_THROW(StateStore store(options()), Error);
+}
+
+TEST_F(PersistenceTest, ScriptChangesAreJournaledAsOperations) {
+    {
+        StateStore store(options());
+        initGame(store);
+        ASSERT_TRUE(store
+                        .registerScript(R"(<ActionAnd name="spawn">
+              <ActionExecute operation="addElement" xpath="/Game/Items" value="&lt;Item i='0'/&gt;"/>
+              <ActionExecute operation="addAttribute" xpath="/Game" name="spawned" value="yes"/>
+            </ActionAnd>)")
+                        .ok());
+        ASSERT_TRUE(store.invokeScript("spawn").ok());
+    }
+    // The reopened store knows no scripts, yet replays what the script did.
+    StateStore store(options());
+    EXPECT_EQ(items(store), iota(1));
+    EXPECT_EQ(store.document().getAttribute("/Game/@spawned").values.at(0), "yes");
+    EXPECT_EQ(store.invokeScript("spawn").status, Status::UnknownScript);
+}
+
+// A journal write that fails (here: the file size limit, as a full disk
+// would) leaves memory ahead of the disk: the store refuses further work and a
+// restart recovers exactly what was acknowledged.
+TEST_F(PersistenceTest, FailedJournalWriteStopsTheStore) {
+    std::string acknowledged;
+    {
+        StateStore store(options());
+        initGame(store);
+        for (int i = 0; i < 3; ++i) ASSERT_TRUE(store.apply(addItem(i)).ok());
+        acknowledged = store.document().toXml();
+
+        rlimit old{};
+        ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+        const auto previous = ::signal(SIGXFSZ, SIG_IGN);  // get EFBIG, not a signal
+        rlimit small = old;
+        small.rlim_cur = fileSize(journal()) + 40;
+        ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+        Operation big = addItem(3);
+        big.value = "<Item i=\"3\" note=\"" + std::string(200, 'x') + "\"/>";
+        EXPECT_THROW(store.apply(big), Error);
+        ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &old), 0);
+        ::signal(SIGXFSZ, previous);
+        try {
+            store.apply(addItem(4));
+            ADD_FAILURE() << "the store kept working after a failed journal write";
+        } catch (const Error& e) {
+            EXPECT_THAT(e.what(), HasSubstr("restart to recover"));
+        }
+    }
+    StateStore store(options());
+    EXPECT_EQ(store.document().toXml(), acknowledged);
+    EXPECT_GT(store.recovery().discardedBytes, 0U);  // the partial record
+}
+
+// Numbers for docs/state.md: acknowledged (fdatasync'ed) units per second on
+// this machine, and recovery time of a 10k-unit journal.
+TEST_F(PersistenceTest, Measurements) {
+    constexpr int kSynced = 300;
+    constexpr int kReplayed = 10000;
+    {
+        StateStore store(options());
+        initGame(store);
+        const auto start = std::chrono::steady_clock::now();
+        for (int i = 0; i < kSynced; ++i) ASSERT_TRUE(store.apply(addItem(i)).ok());
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::printf("journal with fdatasync: %.0f acknowledged ops/s (%.2f ms each)\n", kSynced / s,
+                    1000.0 * s / kSynced);
+    }
+    const test::ScratchDir other;
+    {
+        StateStore store(StoreOptions{other.path(), false, 0});
+        initGame(store);
+        const auto start = std::chrono::steady_clock::now();
+        for (int i = 0; i < kReplayed; ++i) ASSERT_TRUE(store.apply(addItem(i)).ok());
+        const double s =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::printf("journal without fdatasync: %.0f ops/s\n", kReplayed / s);
+    }
+    StateStore recovered(StoreOptions{other.path(), true, 0});
+    EXPECT_EQ(recovered.recovery().replayed, static_cast<std::size_t>(kReplayed + 1));
+    std::printf("recovery of %d journaled ops (%ju bytes): %.1f ms\n", kReplayed,
+                fileSize(other.path() / "state.journal"),
+                static_cast<double>(recovered.recovery().duration.count()) / 1000.0);
+    const auto start = std::chrono::steady_clock::now();
+    recovered.snapshot();
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    std::printf("snapshot of %ju bytes: %.1f ms\n", fileSize(other.path() / "state.snapshot"), ms);
+    StateStore fromSnapshot(StoreOptions{other.path(), true, 0});
+    std::printf("recovery from that snapshot: %.1f ms\n",
+                static_cast<double>(fromSnapshot.recovery().duration.count()) / 1000.0);
+    EXPECT_EQ(items(fromSnapshot), iota(kReplayed));
+}
+
+}  // namespace
+}  // namespace marq::net
