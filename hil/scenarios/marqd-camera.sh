@@ -37,7 +37,7 @@ source:
   device: \$cap
   width: $width
   height: $height
-  formats: [grey, yuyv]
+  formats: [yuyv]   # what vloop plays: Loop Video needs equal formats
   buffers: 4
   dmabuf: true
 camera:
