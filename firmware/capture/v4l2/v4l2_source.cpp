@@ -59,7 +59,9 @@ std::vector<std::uint32_t> fourccsFor(PixelFormat format) {
 /// the pool that hands them out. Replaced as a whole when the device is lost.
 class V4l2Source::Session {
 public:
-    Session(const V4l2Config& config, StreamInfo& info);
+    /// With `required`, a device that comes up in another mode is refused
+    /// before any buffer is allocated (a reconnect must not change the stream).
+    Session(const V4l2Config& config, StreamInfo& info, const StreamInfo* required = nullptr);
     ~Session();
     Session(const Session&) = delete;
     Session& operator=(const Session&) = delete;
@@ -78,7 +80,7 @@ public:
 private:
     void release() noexcept;
     void fail(const std::string& what) const;
-    void configure(const V4l2Config& config, StreamInfo& info);
+    void configure(const V4l2Config& config, StreamInfo& info, const StreamInfo* required);
     void allocate(const V4l2Config& config, const StreamInfo& info);
 
     std::filesystem::path device_;
@@ -103,11 +105,12 @@ void V4l2Source::Session::fail(const std::string& what) const {
     throw Error(device_.string() + ": " + what);
 }
 
-V4l2Source::Session::Session(const V4l2Config& config, StreamInfo& info) : device_(config.device) {
+V4l2Source::Session::Session(const V4l2Config& config, StreamInfo& info, const StreamInfo* required)
+    : device_(config.device) {
     fd_ = ::open(device_.c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC);
     if (fd_ < 0) throw Error::fromErrno("cannot open " + device_.string(), errno);
     try {
-        configure(config, info);
+        configure(config, info, required);
         allocate(config, info);
         for (std::size_t i = 0; i < buffers_.size(); ++i) queue(i);
         int type = type_;
@@ -141,7 +144,8 @@ void V4l2Source::Session::release() noexcept {
     fd_ = -1;
 }
 
-void V4l2Source::Session::configure(const V4l2Config& config, StreamInfo& info) {
+void V4l2Source::Session::configure(const V4l2Config& config, StreamInfo& info,
+                                    const StreamInfo* required) {
     v4l2_capability caps{};
     if (xioctl(fd_, VIDIOC_QUERYCAP, &caps) < 0) fail("not a V4L2 device (VIDIOC_QUERYCAP failed)");
     const std::uint32_t deviceCaps =
@@ -227,6 +231,12 @@ void V4l2Source::Session::configure(const V4l2Config& config, StreamInfo& info) 
     if (!accepted) fail("the driver replaced the pixel format with " + fourccName(fourcc_));
     info.format = chosen;
     info.frameCount = -1;
+    if (required && (info.width != required->width || info.height != required->height ||
+                     info.format != required->format)) {
+        fail("came back as " + std::to_string(info.width) + "x" + std::to_string(info.height) +
+             " " + std::string(pixelFormatName(info.format)) +
+             ", not the mode the pipeline was built for");
+    }
 
     if (config.fps) {
         v4l2_streamparm parm{};
@@ -448,15 +458,7 @@ void V4l2Source::reconnect() {
     while (!(config_.stop && config_.stop->load())) {
         try {
             StreamInfo fresh = info_;
-            auto session = std::make_unique<Session>(config_, fresh);
-            if (fresh.width != info_.width || fresh.height != info_.height ||
-                fresh.format != info_.format) {
-                throw Error(describe() + ": came back as " + std::to_string(fresh.width) + "x" +
-                            std::to_string(fresh.height) + " " +
-                            std::string(pixelFormatName(fresh.format)) +
-                            ", not the mode the pipeline was built for");
-            }
-            session_ = std::move(session);
+            session_ = std::make_unique<Session>(config_, fresh, &info_);
             ++counters_.reconnects;
             MARQ_LOG(Notice) << describe() << ": streaming again after " << attempt + 1
                              << " attempt(s)";
@@ -525,7 +527,13 @@ bool V4l2Source::next(FrameRef& out) {
             MARQ_LOG(Error) << describe() << ": device lost (" << std::strerror(lost.errnum)
                             << "); reconnecting";
             session_->markLost();
+            // Our caller's previous frame is the usual last user of the old
+            // buffers: let it go so the old device node can close before the
+            // driver comes back (otherwise it re-registers under a new name).
+            out.reset();
             retired_.push_back(std::move(session_));
+            std::erase_if(retired_,
+                          [](const std::unique_ptr<Session>& old) { return old->idle(); });
         }
     }
 }

@@ -33,6 +33,7 @@ public:
     virtual const StreamInfo& info() const = 0;
 
     /// Replaces `frame` with a reference to the next frame and returns true,
+    /// (a live source may release `frame` early while it recovers a device),
     /// or returns false at the end of the stream (`frame` is then unchanged).
     /// The buffer goes back to the source when the last copy of the reference
     /// is released. Throws marq::Error on malformed input (naming the frame
