@@ -15,32 +15,11 @@
 #include <utility>
 
 #include "marq/base/error.h"
+#include "marq/base/unique_fd.h"
 
 namespace marq::net::detail {
 
-class UniqueFd {
-public:
-    UniqueFd() = default;
-    explicit UniqueFd(int fd) : fd_(fd) {}
-    ~UniqueFd() {
-        if (fd_ >= 0) ::close(fd_);
-    }
-    UniqueFd(UniqueFd&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
-    UniqueFd& operator=(UniqueFd&& other) noexcept {
-        if (this != &other) {
-            if (fd_ >= 0) ::close(fd_);
-            fd_ = std::exchange(other.fd_, -1);
-        }
-        return *this;
-    }
-    UniqueFd(const UniqueFd&) = delete;
-    UniqueFd& operator=(const UniqueFd&) = delete;
-    int get() const { return fd_; }
-    int release() { return std::exchange(fd_, -1); }
-
-private:
-    int fd_ = -1;
-};
+using UniqueFd = marq::UniqueFd;
 
 /// Writes all of `data`, resuming after signals and short writes; throws marq::Error.
 inline void writeAll(int fd, std::string_view data, const std::filesystem::path& file) {

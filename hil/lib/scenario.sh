@@ -48,3 +48,72 @@ test_clip() {
 
 # Puts a file into the share: a hard link when it can, else a copy.
 share_file() { ln -f "$1" "$2" 2>/dev/null || cp "$1" "$2"; }
+
+# Guest-script snippets shared by the camera scenarios (print them from guest()).
+# guest_vivid_nodes: defines nodes(), which sets $cap and $out to vivid's
+# capture and output nodes, and calls it once.
+guest_vivid_nodes() {
+    cat <<'SNIP'
+nodes() {
+    cap='' out=''
+    for d in /sys/class/video4linux/video*; do
+        case $(cat "$d/name" 2>/dev/null) in
+            vivid-*-vid-cap) cap=/dev/${d##*/} ;;
+            vivid-*-vid-out) out=/dev/${d##*/} ;;
+        esac
+    done
+}
+nodes
+SNIP
+}
+
+# guest_marqd_config WIDTH HEIGHT FRAMES: writes /tmp/marqd.yaml for marqd on
+# vivid's capture node ($cap, YUYV like the player) with the clip's
+# calibration, detections to /share/out/detections.jsonl and stats beside.
+guest_marqd_config() {
+    cat <<SNIP
+cat >/tmp/marqd.yaml <<CONF
+source:
+  type: v4l2
+  device: \$cap
+  width: $1
+  height: $2
+  formats: [yuyv]   # what the player plays: Loop Video needs equal formats
+  buffers: 4
+  dmabuf: true
+camera:
+  calibration: /share/clip.calib.yaml
+tracker:
+  marker_size: 0.08
+compositor:
+  enabled: false
+detections: /share/out/detections.jsonl
+stats: /share/out/stats.json
+max_frames: $3
+log_level: info
+CONF
+SNIP
+}
+
+# Shares what the marqd scenarios read: the clip as stamped YUYV, its
+# calibration and its ground truth.
+share_camera_clip() {
+    local clip
+    clip=$(test_clip "$2" "$3" "$4")
+    python3 "$hil_dir/tools/y4m2yuyv.py" "$clip" "$1/clip.yuyv"
+    share_file "${clip%.y4m}.calib.yaml" "$1/clip.calib.yaml"
+    share_file "${clip%.y4m}.json" "$1/clip.json"
+}
+
+# Turns check_detections.py output into pass/fail lines, names prefixed by $1.
+judge_detections() {
+    local prefix=$1 verdict rest name reason
+    shift
+    while read -r verdict rest; do
+        case $verdict in
+            PASS) pass "$prefix$rest" ;;
+            FAIL) name=${rest%%:*} reason=${rest#*: }; fail "$prefix$name" "$reason" ;;
+            info) echo "    $rest" ;;
+        esac
+    done < <(python3 "$hil_dir/tools/check_detections.py" "$@")
+}

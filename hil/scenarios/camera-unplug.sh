@@ -4,81 +4,66 @@
 # like to user space: the node goes away, ioctls fail with ENODEV), waits,
 # binds it again and restarts the player. marqd must notice, retry with
 # back-off, stream again from the re-appeared node and carry on to the end
-# of its run in the same process, with detections that still match the clip.
+# of its run in the same process (stopped by SIGTERM once 20 frames came
+# through after the reconnect), with detections that still match the clip.
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
 description="vivid unbound and rebound under marqd: it reconnects and keeps tracking in the same process"
 timeout=300
-width=640 height=480 frames=30 capture_frames=60
+width=640 height=480 frames=30
 
-prepare() {
-    local clip
-    clip=$(test_clip "$width" "$height" "$frames")
-    python3 "$hil_dir/tools/y4m2yuyv.py" "$clip" "$1/clip.yuyv"
-    share_file "${clip%.y4m}.calib.yaml" "$1/clip.calib.yaml"
-    share_file "${clip%.y4m}.json" "$1/clip.json"
-}
+prepare() { share_camera_clip "$1" "$width" "$height" "$frames"; }
 
 guest() {
-    cat <<EOF
-f() { echo "\$*" >>"\$HIL_OUT/facts.txt"; }
-nodes() {
-    cap='' out=''
-    for d in /sys/class/video4linux/video*; do
-        case \$(cat "\$d/name" 2>/dev/null) in
-            vivid-*-vid-cap) cap=/dev/\${d##*/} ;;
-            vivid-*-vid-out) out=/dev/\${d##*/} ;;
-        esac
-    done
-}
-nodes
-f nodes-before "\$cap" "\$out"
-vloop --play "\$cap" "\$out" /share/clip.yuyv 300 >"\$HIL_OUT/play1.txt" 2>&1 &
-player=\$!
+    echo 'f() { echo "$*" >>"$HIL_OUT/facts.txt"; }'
+    guest_vivid_nodes
+    cat <<'EOF'
+f nodes-before "$cap" "$out"
+vloop --play "$cap" "$out" /share/clip.yuyv 300 >"$HIL_OUT/play1.txt" 2>&1 &
+player=$!
 sleep 2
-cat >/tmp/marqd.yaml <<CONF
-source:
-  type: v4l2
-  device: \$cap
-  width: $width
-  height: $height
-  formats: [yuyv]
-  buffers: 4
-camera:
-  calibration: /share/clip.calib.yaml
-tracker:
-  marker_size: 0.08
-compositor:
-  enabled: false
-detections: /share/out/detections.jsonl
-max_frames: $capture_frames
-log_level: info
-CONF
-marqd --config /tmp/marqd.yaml >"\$HIL_OUT/marqd.log" 2>&1 &
-daemon=\$!
+EOF
+    guest_marqd_config "$width" "$height" -1
+    cat <<'EOF'
+marqd --config /tmp/marqd.yaml >"$HIL_OUT/marqd.log" 2>&1 &
+daemon=$!
 i=0
-while [ \$i -lt 300 ] && ! grep -q "first frame through the pipeline" "\$HIL_OUT/marqd.log"; do
-    sleep 0.2; i=\$((i + 1))
+while [ $i -lt 300 ] && ! grep -q "first frame through the pipeline" "$HIL_OUT/marqd.log"; do
+    sleep 0.2; i=$((i + 1))
 done
 sleep 3
-kill \$player; wait \$player 2>/dev/null
+kill $player; wait $player 2>/dev/null
 pdev=''
 for e in /sys/bus/platform/drivers/vivid/*; do
-    [ -L "\$e" ] && [ -e "\$e/driver" ] && pdev=\${e##*/}
+    [ -L "$e" ] && [ -e "$e/driver" ] && pdev=${e##*/}
 done
-f platform-device "\$pdev"
-echo "\$pdev" >/sys/bus/platform/drivers/vivid/unbind; f unbind \$?
+f platform-device "$pdev"
+echo "$pdev" >/sys/bus/platform/drivers/vivid/unbind; f unbind $?
 sleep 2
-[ -e "\$cap" ] && f node-gone no || f node-gone yes
-echo "\$pdev" >/sys/bus/platform/drivers/vivid/bind; f bind \$?
+[ -e "$cap" ] && f node-gone no || f node-gone yes
+echo "$pdev" >/sys/bus/platform/drivers/vivid/bind; f bind $?
 sleep 0.5
 nodes
-f nodes-after "\$cap" "\$out"
-vloop --play "\$cap" "\$out" /share/clip.yuyv 300 >"\$HIL_OUT/play2.txt" 2>&1 &
-player=\$!
-wait \$daemon
-f marqd-status \$?
-kill \$player 2>/dev/null
-wait \$player 2>/dev/null
+f nodes-after "$cap" "$out"
+vloop --play "$cap" "$out" /share/clip.yuyv 300 >"$HIL_OUT/play2.txt" 2>&1 &
+player=$!
+# Run on until 20 frames have come through after the reconnect (the
+# detections file is written under .partial until marqd stops).
+lines() { wc -l <"$HIL_OUT/detections.jsonl.partial" 2>/dev/null || echo 0; }
+i=0
+while [ $i -lt 600 ] && ! grep -q "streaming again" "$HIL_OUT/marqd.log"; do
+    sleep 0.2; i=$((i + 1))
+done
+base=$(lines)
+f frames-before-reconnect "$base"
+i=0
+while [ $i -lt 600 ] && [ "$(lines)" -lt $((base + 20)) ]; do
+    sleep 0.2; i=$((i + 1))
+done
+kill -TERM $daemon
+wait $daemon
+f marqd-status $?
+kill $player 2>/dev/null
+wait $player 2>/dev/null
 EOF
 }
 
@@ -99,12 +84,5 @@ check() {
     # The frames after the reconnect must track the clip again.
     local after=$out/after-reconnect.jsonl
     tail -n 15 "$out/detections.jsonl" >"$after"
-    local verdict rest name reason
-    while read -r verdict rest; do
-        case $verdict in
-            PASS) pass "after-reconnect-$rest" ;;
-            FAIL) name=${rest%%:*} reason=${rest#*: }; fail "after-reconnect-$name" "$reason" ;;
-            info) echo "    $rest" ;;
-        esac
-    done < <(python3 "$hil_dir/tools/check_detections.py" "$out/../clip.json" "$after" 15)
+    judge_detections after-reconnect- "$out/../clip.json" "$after" 15
 }

@@ -25,18 +25,28 @@ def main():
                 return
     truth_markers = [m for frame in truth["frames"] for m in frame["markers"]]
 
-    def best_error(marker):
-        errors = [max(math.dist(a, b) for a, b in zip(marker["corners"], t["corners"]))
-                  for t in truth_markers if t["id"] == marker["id"]]
-        return min(errors) if errors else math.inf
+    def best_match(marker):
+        """The ground-truth marker (same id, any clip frame) nearest to a detection."""
+        best = (math.inf, None)
+        for t in truth_markers:
+            if t["id"] == marker["id"]:
+                error = max(math.dist(a, b) for a, b in zip(marker["corners"], t["corners"]))
+                best = min(best, (error, t), key=lambda pair: pair[0])
+        return best
 
     frames = len(lines)
     with_markers = sum(1 for line in lines if line["markers"])
     markers = [m for line in lines for m in line["markers"]]
-    matched = [m for m in markers if best_error(m) < 1.5]
-    worst = max((best_error(m) for m in matched), default=0.0)
-    print(f"info {frames} frames, {with_markers} with markers, {len(markers)} markers, "
-          f"{len(matched)} within 1.5 px of a ground-truth frame (worst {worst:.3f} px)")
+    # Markers cut by the picture's edge are detected with extrapolated
+    # corners; the accuracy bar applies to those fully in view in the clip.
+    matches = [best_match(m) for m in markers]
+    checked = [e for e, t in matches if t is not None and t["fully_visible"]]
+    matched = [e for e in checked if e < 1.5]
+    unknown = sum(1 for _, t in matches if t is None)
+    worst = max(matched, default=0.0)
+    print(f"info {frames} frames, {with_markers} with markers, {len(markers)} markers; "
+          f"{len(checked)} of them fully in view in the clip, {len(matched)} of those within "
+          f"1.5 px (worst {worst:.3f} px); {unknown} with an id not in the clip")
     if frames >= min_frames:
         print("PASS frames-captured")
     else:
@@ -45,10 +55,11 @@ def main():
         print("PASS markers-seen")
     else:
         print(f"FAIL markers-seen: markers in {with_markers} of {frames} frames")
-    if markers and len(matched) >= 0.95 * len(markers):
+    if checked and len(matched) == len(checked) and unknown == 0:
         print("PASS detections-match-truth")
     else:
-        print(f"FAIL detections-match-truth: {len(matched)} of {len(markers)} markers match the ground truth")
+        print(f"FAIL detections-match-truth: {len(matched)} of {len(checked)} fully visible markers "
+              f"within 1.5 px of the ground truth, {unknown} unknown ids")
     posed = [m for m in markers if "t" in m]
     if markers and len(posed) == len(markers):
         print("PASS poses")

@@ -11,32 +11,11 @@
 #include <utility>
 
 #include "marq/base/error.h"
+#include "marq/base/unique_fd.h"
 
 namespace marq::capture::detail {
 
-/// Owns a file descriptor; closes it (ignoring errors) when destroyed. Callers
-/// that must see close() errors call release() and close it themselves.
-class UniqueFd {
-public:
-    UniqueFd() = default;
-    explicit UniqueFd(int fd) : fd_(fd) {}
-    ~UniqueFd() {
-        if (fd_ >= 0) ::close(fd_);
-    }
-    UniqueFd(UniqueFd&& other) noexcept : fd_(std::exchange(other.fd_, -1)) {}
-    UniqueFd& operator=(UniqueFd&& other) noexcept {
-        if (this != &other) {
-            if (fd_ >= 0) ::close(fd_);
-            fd_ = std::exchange(other.fd_, -1);
-        }
-        return *this;
-    }
-    int get() const { return fd_; }
-    int release() { return std::exchange(fd_, -1); }
-
-private:
-    int fd_ = -1;
-};
+using UniqueFd = marq::UniqueFd;
 
 /// Opens `file` for reading and checks that it is a regular file, so that a
 /// directory or a device gets a clear message instead of a confusing mmap or
