@@ -106,7 +106,7 @@ TEST(PipelineConfig, ErrorsNameTheFileLineAndWhatWasExpected) {
         {"tracker:\n  marker_size: big\n", ":2: 'tracker.marker_size' must be a length in metres"},
         {"tracker:\n  marker_size: -0.1\n", ":2: tracker.marker_size must be positive"},
         {"source:\n  pacing: slow\n", ":2: source.pacing must be 'realtime' or 'fast'"},
-        {"source:\n  type: usb\n", ":2: source.type 'usb' is not known (known: y4m, v4l2)"},
+        {"source:\n  type: usb\n", ":2: source.type 'usb' is not known (known: y4m, raw, v4l2)"},
         {"source:\n  device: /dev/video0\n", ":2: source.device needs source.type: v4l2"},
         {"source:\n  type: v4l2\n  loop: true\n", ":3: source.loop is for recorded video"},
         {"source:\n  type: v4l2\n  formats: [rgb]\n", ":3: unknown pixel format 'rgb'"},

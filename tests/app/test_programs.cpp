@@ -257,6 +257,7 @@ TEST(Help, EveryProgramAndCommandHasIt) {
                                                                   {kMarq, "replay", "--help"},
                                                                   {kMarq, "track", "--help"},
                                                                   {kMarq, "synth", "--help"},
+                                                                  {kMarq, "record", "--help"},
                                                                   {kMarqd, "--help"}}) {
         const auto result = runProgram(args);
         EXPECT_EQ(result.exitCode, 0) << args.back();
@@ -304,6 +305,53 @@ TEST(Marqd, NotifiesReadinessAndStopsOnSigterm) {
     ASSERT_TRUE(statsFile.good());
     const auto stats = nlohmann::json::parse(statsFile);
     EXPECT_GE(stats["frames"].get<int>(), 1);
+}
+
+}  // namespace
+
+namespace {
+
+TEST(MarqRecord, ARawRecordingReplaysBitExactly) {
+    const auto dir = scratchDir("record");
+    const auto raw = dir / "session.raw";
+    auto result =
+        runProgram({kMarq, "record", generated("small.y4m").string(), "--out", raw.string()});
+    ASSERT_EQ(result.exitCode, 0) << result.err;
+    EXPECT_THAT(result.out, HasSubstr("recorded 24 frames (320x240 yuv420)"));
+
+    // The tracker sees exactly what it saw on the original.
+    const std::string calib = generated("small.calib.yaml").string();
+    const auto live = runProgram({kMarq, "track", "--json", "--calib", calib, "--size", "0.08",
+                                  generated("small.y4m").string()});
+    const auto replayed =
+        runProgram({kMarq, "track", "--json", "--calib", calib, "--size", "0.08", raw.string()});
+    ASSERT_EQ(replayed.exitCode, 0) << replayed.err;
+    const auto a = jsonLines(live.out), b = jsonLines(replayed.out);
+    ASSERT_EQ(a.size(), 24u);
+    ASSERT_EQ(b.size(), a.size());
+    for (std::size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i]["markers"], b[i]["markers"]) << i;
+
+    // And back to Y4M: the same bytes as the video it came from.
+    const auto back = dir / "back.y4m";
+    result = runProgram({kMarq, "record", raw.string(), "--out", back.string()});
+    ASSERT_EQ(result.exitCode, 0) << result.err;
+    EXPECT_EQ(marq::testing::slurp(back.string()),
+              marq::testing::slurp(generated("small.y4m").string()));
+
+    // The pipeline plays it too.
+    result = runProgram(
+        {kMarq, "replay", raw.string(), "--calib", calib, "--size", "0.08", "--no-compose"});
+    ASSERT_EQ(result.exitCode, 0) << result.err;
+    EXPECT_THAT(result.out, HasSubstr("frames 24"));
+}
+
+TEST(MarqRecord, RefusesWhatItCannotWrite) {
+    auto result = runProgram({kMarq, "record", generated("small.y4m").string()});
+    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_THAT(result.err, HasSubstr("--out FILE.raw|FILE.y4m is required"));
+    result = runProgram({kMarq, "record", generated("small.y4m").string(), "--out", "x.mp4"});
+    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_THAT(result.err, HasSubstr("must end in .raw or .y4m"));
 }
 
 }  // namespace

@@ -19,7 +19,7 @@ int commandReplay(int argc, char** argv) {
                    "built-in demo (rendered on first use) into out/demo/. Options override the\n"
                    "configuration file. A calibration VIDEO's-stem.calib.yaml beside the video\n"
                    "is used when --calib is not given.");
-    args.positional("VIDEO.y4m", "the recorded video (default: the demo)", false);
+    args.positional("VIDEO.y4m|VIDEO.raw", "the recorded video (default: the demo)", false);
     args.option("config", "FILE", "pipeline configuration (YAML, see docs/config.md)");
     args.option("calib", "FILE", "camera calibration (OpenCV or ROS YAML)");
     args.option("size", "METRES", "marker edge (black square) for poses and cubes");
@@ -45,7 +45,7 @@ int commandReplay(int argc, char** argv) {
         MARQ_LOG(Notice) << "replaying the demo video " << config.source.path.string();
     } else if (!args.positionals().empty()) {
         config.source.path = args.positionals().front();
-        config.source.type = "y4m";
+        config.source.type = config.source.path.extension() == ".raw" ? "raw" : "y4m";
     }
     if (const auto calib = args.value("calib")) {
         config.calibration = *calib;

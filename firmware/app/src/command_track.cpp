@@ -8,6 +8,7 @@
 #include "marq/base/calibration.h"
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
+#include "marq/capture/raw_recording.h"
 #include "marq/capture/still_image.h"
 #include "marq/capture/y4m_source.h"
 #include "marq/track/tracker.h"
@@ -22,15 +23,22 @@ public:
 
     void run(const std::string& input) {
         const std::filesystem::path path(input);
-        if (path.extension() == ".y4m") {
-            capture::Y4mSource source(path);
+        if (path.extension() == ".y4m" || path.extension() == ".raw") {
+            std::unique_ptr<capture::FrameSource> source;
+            if (path.extension() == ".raw") {
+                source = std::make_unique<capture::RawSource>(path);
+            } else {
+                source = std::make_unique<capture::Y4mSource>(path);
+            }
             capture::FrameRef frame;
-            while (source.next(frame)) report(input, *frame);
+            while (source->next(frame)) report(input, *frame);
         } else if (path.extension() == ".pgm") {
             const capture::StillImage image = capture::StillImage::loadPgm(path);
             report(input, image.frame());
         } else {
-            throw Error(input + ": unsupported input (expected a .pgm image or a .y4m video)");
+            throw Error(
+                input +
+                ": unsupported input (expected a .pgm image, a .y4m video or a .raw recording)");
         }
     }
 
@@ -88,7 +96,7 @@ int commandTrack(int argc, char** argv) {
         "{\"image\",\"frame\",\"width\",\"height\",\"ms\",\"markers\":[{\"family\",\n"
         "\"id\",\"corners\",\"R\",\"t\",\"err\"}]}; corners have pixel centres at integer\n"
         "coordinates; R/t (marker in camera frame, metres) need --calib and --size.");
-    args.positional("IMAGE.pgm|VIDEO.y4m", "inputs, processed in order", true, true);
+    args.positional("IMAGE.pgm|VIDEO.y4m|VIDEO.raw", "inputs, processed in order", true, true);
     args.flag("json", "print JSON lines instead of text");
     args.option("calib", "FILE", "camera calibration (OpenCV or ROS YAML)");
     args.option("size", "METRES", "marker edge (black square) for poses");

@@ -74,9 +74,10 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
                     "buffers", "fps", "dmabuf", "exposure", "gain", "lock_auto_exposure"});
         if (source["type"]) {
             config.source.type = r.scalar<std::string>(source["type"], "source.type", "a string");
-            if (config.source.type != "y4m" && config.source.type != "v4l2")
-                r.fail(source["type"],
-                       "source.type '" + config.source.type + "' is not known (known: y4m, v4l2)");
+            if (config.source.type != "y4m" && config.source.type != "raw" &&
+                config.source.type != "v4l2")
+                r.fail(source["type"], "source.type '" + config.source.type +
+                                           "' is not known (known: y4m, raw, v4l2)");
         }
         const bool camera = config.source.type == "v4l2";
         for (const char* key : {"device", "width", "height", "formats", "buffers", "fps", "dmabuf",

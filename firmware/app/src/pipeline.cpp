@@ -5,6 +5,7 @@
 #include "marq/base/calibration.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
+#include "marq/capture/raw_recording.h"
 #include "marq/capture/y4m_source.h"
 
 namespace marq::app {
@@ -14,7 +15,9 @@ std::unique_ptr<capture::FrameSource> openSource(const SourceConfig& config) {
     if (config.path.empty()) throw Error("no video source given (source.path or VIDEO)");
     if (config.type == "y4m")
         return std::make_unique<capture::Y4mSource>(config.path, config.pacing, config.loop);
-    throw Error("unknown source type '" + config.type + "' (known: y4m, v4l2)");
+    if (config.type == "raw")
+        return std::make_unique<capture::RawSource>(config.path, config.pacing, config.loop);
+    throw Error("unknown source type '" + config.type + "' (known: y4m, raw, v4l2)");
 }
 
 CameraModel cameraForVideo(const CameraModel& calibration, int width, int height) {

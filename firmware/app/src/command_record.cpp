@@ -1,0 +1,93 @@
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+
+#include "commands.h"
+#include "marq/app/cli.h"
+#include "marq/app/config.h"
+#include "marq/app/pipeline.h"
+#include "marq/base/error.h"
+#include "marq/base/log.h"
+#include "marq/capture/raw_recording.h"
+#include "marq/capture/y4m_writer.h"
+
+namespace marq::app {
+namespace {
+
+std::atomic<bool> stopRecording{false};
+void requestStop(int) { stopRecording.store(true); }
+
+}  // namespace
+
+int commandRecord(int argc, char** argv) {
+    ArgParser args("marq record",
+                   "Records frames from a source exactly as the pipeline receives them: to a raw\n"
+                   "recording (FILE.raw + FILE.raw.idx: any pixel format, bit-exact, with the\n"
+                   "capture timestamps) or to Y4M (grey and yuv420 sources). The source is a\n"
+                   "recorded video given as INPUT, or the source of a configuration (a camera).\n"
+                   "Stops after --frames, at the end of the input, or on SIGINT/SIGTERM.");
+    args.positional("INPUT.y4m|INPUT.raw", "a recorded video (else the configuration's source)",
+                    false);
+    args.option("config", "FILE", "take the source from this pipeline configuration");
+    args.option("out", "FILE.raw|FILE.y4m", "the recording to write (required)");
+    args.option("frames", "N", "stop after N frames");
+    if (!args.parse(argc, argv)) return 0;
+
+    const auto out = args.value("out");
+    if (!out)
+        throw Error("marq record: --out FILE.raw|FILE.y4m is required (see 'marq record --help')");
+    SourceConfig source;
+    if (const auto file = args.value("config")) source = loadPipelineConfig(*file).source;
+    if (!args.positionals().empty()) {
+        source = SourceConfig{};
+        source.path = args.positionals().front();
+        source.type = source.path.extension() == ".raw" ? "raw" : "y4m";
+    }
+    if (source.type == "y4m" && source.path.empty())
+        throw Error("marq record: give an INPUT or a --config with a source");
+    source.v4l2.stop = &stopRecording;
+    const long limit = args.integer("frames", -1);
+
+    struct sigaction action {};
+    action.sa_handler = requestStop;
+    sigemptyset(&action.sa_mask);
+    sigaction(SIGINT, &action, nullptr);
+    sigaction(SIGTERM, &action, nullptr);
+
+    auto input = openSource(source);
+    const capture::StreamInfo info = input->info();
+    const std::filesystem::path target(*out);
+    std::unique_ptr<capture::RawRecorder> raw;
+    std::unique_ptr<capture::Y4mWriter> y4m;
+    if (target.extension() == ".raw") {
+        raw = std::make_unique<capture::RawRecorder>(target, info);
+    } else if (target.extension() == ".y4m") {
+        if (info.format != capture::PixelFormat::Grey &&
+            info.format != capture::PixelFormat::Yuv420) {
+            throw Error("marq record: " + std::string(capture::pixelFormatName(info.format)) +
+                        " does not fit in Y4M; record to FILE.raw");
+        }
+        y4m =
+            std::make_unique<capture::Y4mWriter>(target, info.width, info.height, info.format,
+                                                 info.fpsNumerator > 0 ? info.fpsNumerator : 30,
+                                                 info.fpsDenominator > 0 ? info.fpsDenominator : 1);
+    } else {
+        throw Error("marq record: --out must end in .raw or .y4m, got " + target.string());
+    }
+
+    capture::FrameRef frame;
+    long frames = 0;
+    while ((limit < 0 || frames < limit) && !stopRecording.load() && input->next(frame)) {
+        if (raw) raw->write(*frame);
+        if (y4m) y4m->write(*frame);
+        ++frames;
+    }
+    if (raw) raw->close();
+    if (y4m) y4m->close();
+    std::printf("recorded %ld frames (%dx%d %s) from %s to %s\n", frames, info.width, info.height,
+                std::string(capture::pixelFormatName(info.format)).c_str(),
+                input->describe().c_str(), target.c_str());
+    return 0;
+}
+
+}  // namespace marq::app
