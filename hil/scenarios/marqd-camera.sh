@@ -40,4 +40,13 @@ check() {
     expect ready "marqd never reported its first frame" grep -q "first frame through the pipeline" "$out/marqd.log"
     [ -f "$out/detections.jsonl" ] || { fail detections "no detections file"; return 0; }
     judge_detections "" "$out/../clip.json" "$out/detections.jsonl" "$capture_frames"
+    # Latency from the driver handing over a buffer to tracking starting on it.
+    local latency
+    latency=$(python3 -c 'import json, sys; s = json.load(open(sys.argv[1]))["stages"]["dequeue_to_tracking"]; print(s["p50_ms"], s["p95_ms"])' "$out/stats.json" 2>/dev/null || true)
+    if [ -n "$latency" ]; then
+        pass capture-latency
+        echo "    dequeue to tracking p50/p95 ms: $latency"
+    else
+        fail capture-latency "stats.json has no dequeue_to_tracking stage"
+    fi
 }

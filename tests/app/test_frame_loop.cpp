@@ -9,7 +9,9 @@
 #include "marq/app/frame_loop.h"
 #include "marq/app/pipeline.h"
 #include "marq/app/run.h"
+#include "marq/base/clock.h"
 #include "marq/base/error.h"
+#include "marq/capture/frame_pool.h"
 #include "support/ground_truth.h"
 
 namespace {
@@ -103,6 +105,63 @@ TEST(RunStats, PercentilesAreNearestRank) {
     EXPECT_DOUBLE_EQ(p.p50Ms, 50);
     EXPECT_DOUBLE_EQ(p.p95Ms, 95);
     EXPECT_DOUBLE_EQ(p.maxMs, 100);
+}
+
+}  // namespace
+
+namespace {
+
+// A live-camera-like source: frames carry the time the driver handed them
+// over, 2 ms before next() returns them.
+class TimestampedSource final : public marq::capture::FrameSource {
+public:
+    TimestampedSource() : pool_(2, {}), pixels_(64 * 48, 128) {
+        info_.width = 64;
+        info_.height = 48;
+    }
+    const marq::capture::StreamInfo& info() const override { return info_; }
+    std::string describe() const override { return "test:timestamped"; }
+    bool next(marq::capture::FrameRef& out) override {
+        if (delivered_ == 5) return false;
+        const std::size_t slot = pool_.findFree();
+        marq::capture::Frame& frame = pool_.frameOf(slot);
+        frame.width = 64;
+        frame.height = 48;
+        frame.planeCount = 1;
+        frame.planes[0] = {pixels_.data(), 64};
+        frame.sequence = delivered_++;
+        frame.dequeuedNs = marq::monotonicNs() - 2'000'000;
+        out = pool_.publish(slot);
+        return true;
+    }
+
+private:
+    marq::capture::StreamInfo info_;
+    marq::capture::FramePool pool_;
+    std::vector<std::uint8_t> pixels_;
+    std::uint64_t delivered_ = 0;
+};
+
+TEST(FrameLoop, RecordsDequeueToTrackingLatencyForLiveSources) {
+    TimestampedSource source;
+    auto tracker = marq::track::createTracker({});
+    marq::app::RunStats stats;
+    marq::app::FrameLoop loop(source, *tracker, nullptr, nullptr, stats);
+    while (loop.runFrame()) {
+    }
+    const auto latency = stats.stagePercentiles(marq::app::Stage::CaptureLatency);
+    ASSERT_TRUE(latency.present);
+    EXPECT_GE(latency.p50Ms, 2.0);
+    EXPECT_LT(latency.p50Ms, 1000.0);
+    EXPECT_THAT(stats.toJson(), ::testing::HasSubstr("\"dequeue_to_tracking\""));
+}
+
+TEST(FrameLoop, RecordedVideoHasNoCaptureLatency) {
+    auto config = smallVideoConfig();
+    config.compose = false;
+    config.maxFrames = 3;
+    const auto stats = marq::app::runPipeline(config, {});
+    EXPECT_FALSE(stats.stagePercentiles(marq::app::Stage::CaptureLatency).present);
 }
 
 }  // namespace

@@ -28,6 +28,7 @@ bool FrameLoop::runFrame() {
     stats_.recordStage(Stage::Video, t - frameStart);
 
     // Update tracking.
+    if (frame_->dequeuedNs > 0) stats_.recordStage(Stage::CaptureLatency, t - frame_->dequeuedNs);
     const std::span<const track::Detection> detections = tracker_.detect(lumaOf(*frame_));
     std::int64_t now = monotonicNs();
     stats_.recordStage(Stage::Tracking, now - t);

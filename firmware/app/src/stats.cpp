@@ -19,6 +19,7 @@ std::string_view stageName(Stage stage) {
         case Stage::Overlay: return "overlay";
         case Stage::Present: return "present";
         case Stage::Frame: return "frame";
+        case Stage::CaptureLatency: return "dequeue_to_tracking";
     }
     return "unknown";
 }
@@ -116,11 +117,11 @@ std::string RunStats::toTable() const {
     std::snprintf(line, sizeof line, "frames %llu, %.1f fps, %.2f markers/frame\n",
                   static_cast<unsigned long long>(frames()), fps(), meanMarkersPerFrame());
     table += line;
-    table += "stage       p50 ms   p95 ms   max ms\n";
+    table += "stage                p50 ms   p95 ms   max ms\n";
     for (int s = 0; s < kStageCount; ++s) {
         const Percentiles p = stagePercentiles(static_cast<Stage>(s));
         if (!p.present) continue;
-        std::snprintf(line, sizeof line, "%-10s %7.2f  %7.2f  %7.2f\n",
+        std::snprintf(line, sizeof line, "%-19s %7.2f  %7.2f  %7.2f\n",
                       std::string(stageName(static_cast<Stage>(s))).c_str(), p.p50Ms, p.p95Ms,
                       p.maxMs);
         table += line;

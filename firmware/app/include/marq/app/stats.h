@@ -12,8 +12,10 @@ namespace marq::app {
 
 /// The steps of one frame (thesis Figure 6.3) that exist so far. Stages that
 /// are not built yet (application update, network requests) are absent.
-enum class Stage : int { Video, Tracking, Render, Overlay, Present, Frame };
-constexpr int kStageCount = 6;
+/// CaptureLatency is not a step: the time from the driver handing over the
+/// buffer (dequeue) to tracking starting on it, recorded for live sources.
+enum class Stage : int { Video, Tracking, Render, Overlay, Present, Frame, CaptureLatency };
+constexpr int kStageCount = 7;
 std::string_view stageName(Stage stage);
 
 struct Percentiles {
