@@ -58,8 +58,8 @@ nodes() {
     cap='' out=''
     for d in /sys/class/video4linux/video*; do
         case $(cat "$d/name" 2>/dev/null) in
-            vivid-*-vid-cap) cap=/dev/${d##*/} ;;
-            vivid-*-vid-out) out=/dev/${d##*/} ;;
+            vivid-000-vid-cap) cap=/dev/${d##*/} ;;
+            vivid-000-vid-out) out=/dev/${d##*/} ;;
         esac
     done
 }

@@ -32,10 +32,9 @@ while [ $i -lt 300 ] && ! grep -q "first frame through the pipeline" "$HIL_OUT/m
 done
 sleep 3
 kill $player; wait $player 2>/dev/null
-pdev=''
-for e in /sys/bus/platform/drivers/vivid/*; do
-    [ -L "$e" ] && [ -e "$e/driver" ] && pdev=${e##*/}
-done
+# The platform device behind the capture node (vivid.0; a second instance,
+# vivid.1, serves the multi-planar scenario).
+pdev=$(basename "$(readlink -f "/sys/class/video4linux/${cap#/dev/}/device")")
 f platform-device "$pdev"
 echo "$pdev" >/sys/bus/platform/drivers/vivid/unbind; f unbind $?
 sleep 2

@@ -22,8 +22,8 @@ f() { echo "$*" >>"$HIL_OUT/facts.txt"; }
 cap='' out=''
 for d in /sys/class/video4linux/video*; do
     case $(cat "$d/name") in
-        vivid-*-vid-cap) cap=/dev/${d##*/} ;;
-        vivid-*-vid-out) out=/dev/${d##*/} ;;
+        vivid-000-vid-cap) cap=/dev/${d##*/} ;;
+        vivid-000-vid-out) out=/dev/${d##*/} ;;
     esac
 done
 f nodes "$cap" "$out"

@@ -73,6 +73,7 @@ public:
     void queue(std::size_t index);
 
     FramePool& pool() { return *pool_; }
+    bool multiPlanar() const { return multiPlanar_; }
     /// After this, releases no longer queue buffers (the fd is dead).
     void markLost() { lost_.store(true); }
     bool idle() const { return pool_->inUseCount() == 0; }
@@ -443,7 +444,9 @@ V4l2Source::V4l2Source(V4l2Config config) : config_(std::move(config)) {
     session_ = std::make_unique<Session>(config_, info_);
     MARQ_LOG(Info) << describe() << ": " << info_.width << "x" << info_.height << " "
                    << pixelFormatName(info_.format) << ", " << info_.fpsNumerator << "/"
-                   << info_.fpsDenominator << " fps";
+                   << info_.fpsDenominator << " fps, "
+                   << (session_->multiPlanar() ? "multi-planar" : "single-planar") << " mmap"
+                   << (config_.exportDmabuf ? " + dma-buf" : "");
 }
 
 V4l2Source::~V4l2Source() = default;
