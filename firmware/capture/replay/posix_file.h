@@ -1,6 +1,6 @@
 #pragma once
 /// \file
-/// Private POSIX helpers shared by the replay backends.
+/// Private helpers shared by the file-backed (replay) sources.
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -12,6 +12,7 @@
 
 #include "marq/base/error.h"
 #include "marq/base/unique_fd.h"
+#include "marq/capture/frame_pool.h"
 
 namespace marq::capture::detail {
 
@@ -29,6 +30,17 @@ inline std::pair<UniqueFd, std::uint64_t> openRegularFile(const std::filesystem:
     if (S_ISDIR(st.st_mode)) throw Error::inFile(file, "is a directory, expected a file");
     if (!S_ISREG(st.st_mode)) throw Error::inFile(file, "not a regular file");
     return {std::move(fd), static_cast<std::uint64_t>(st.st_size)};
+}
+
+/// A slot for the next frame of a file-backed source. Its frames are views of
+/// the mapping, so a full pool means a consumer holds on to every frame.
+inline std::size_t takeFreeSlot(const FramePool& pool, const std::filesystem::path& file) {
+    const std::size_t slot = pool.findFree();
+    if (slot == pool.size()) {
+        throw Error::inFile(file, "all " + std::to_string(pool.size()) +
+                                      " frames are still held by their consumers");
+    }
+    return slot;
 }
 
 }  // namespace marq::capture::detail

@@ -229,11 +229,7 @@ bool RawSource::next(FrameRef& out) {
                                                     std::max(1, s.info.fpsNumerator);
         s.nextIndex = 0;
     }
-    const std::size_t slot = s.pool.findFree();
-    if (slot == s.pool.size()) {
-        throw Error::inFile(s.file, "all " + std::to_string(s.pool.size()) +
-                                        " frames are still held by their consumers");
-    }
+    const std::size_t slot = detail::takeFreeSlot(s.pool, s.file);
     Frame& frame = s.pool.frameOf(slot);
     const std::uint8_t* pixels = s.data + s.nextIndex * s.frameBytes;
     frame.sequence = s.sequence++;
@@ -252,11 +248,7 @@ bool RawSource::next(FrameRef& out) {
     ++s.nextIndex;
     if (s.pacing == Pacing::RealTime) {
         if (frame.sequence == 0) s.startNs = monotonicNs();
-        const std::int64_t due = s.startNs + frame.timestampNs;
-        const timespec ts{static_cast<time_t>(due / 1'000'000'000),
-                          static_cast<long>(due % 1'000'000'000)};
-        while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-        }
+        sleepUntilMonotonicNs(s.startNs + frame.timestampNs);
     }
     out = s.pool.publish(slot);
     return true;

@@ -150,15 +150,6 @@ StreamHeader parseStreamHeader(const std::filesystem::path& file, const unsigned
     return header;
 }
 
-void sleepUntil(std::int64_t monotonicTargetNs) {
-    timespec target{};
-    target.tv_sec = static_cast<time_t>(monotonicTargetNs / 1'000'000'000);
-    target.tv_nsec = static_cast<long>(monotonicTargetNs % 1'000'000'000);
-    // Absolute deadline: a signal that interrupts the sleep does not stretch it.
-    while (::clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &target, nullptr) == EINTR) {
-    }
-}
-
 }  // namespace
 
 struct Y4mSource::Impl {
@@ -288,11 +279,7 @@ const StreamInfo& Y4mSource::info() const { return impl_->info; }
 
 bool Y4mSource::next(FrameRef& out) {
     Impl& s = *impl_;
-    const std::size_t slot = s.pool.findFree();
-    if (slot == s.pool.size()) {
-        throw Error::inFile(s.file, "all " + std::to_string(s.pool.size()) +
-                                        " frames are still held by their consumers");
-    }
+    const std::size_t slot = detail::takeFreeSlot(s.pool, s.file);
     if (s.fileIndex == s.info.frameCount) {
         if (!s.loop || s.info.frameCount == 0) return false;
         s.position = s.firstFrameOffset;
@@ -329,7 +316,7 @@ bool Y4mSource::next(FrameRef& out) {
             s.startNs = monotonicNs();
             s.started = true;
         }
-        sleepUntil(s.startNs + frame.timestampNs);
+        sleepUntilMonotonicNs(s.startNs + frame.timestampNs);
     }
     out = s.pool.publish(slot);
     return true;
