@@ -6,7 +6,8 @@ marq_add_room(app
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 
 add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_track.cpp
-                    src/command_synth.cpp src/command_record.cpp)
+                    src/command_synth.cpp src/command_record.cpp
+                    src/command_bench.cpp src/bench_common.cpp src/bench_capture.cpp)
 target_link_libraries(marq PRIVATE marq::app marq::synth nlohmann_json::nlohmann_json)
 target_compile_definitions(marq PRIVATE MARQ_VERSION="${PROJECT_VERSION}")
 

@@ -20,6 +20,7 @@ constexpr const char* kUsage =
     "  track    detect markers in PGM images or Y4M videos, print JSON lines\n"
     "  synth    render a Y4M video of a marker board with ground truth\n"
     "  record   record frames from a video or a camera, bit-exact (raw) or as Y4M\n"
+    "  bench    measure a subsystem and print a table (capture, ...)\n"
     "\n"
     "'marq COMMAND --help' describes each command. MARQ_LOG_LEVEL=debug|info|notice|\n"
     "warning|error sets how much is logged to stderr (default notice).\n";
@@ -46,6 +47,7 @@ int main(int argc, char** argv) {
         if (command == "track") return marq::app::commandTrack(argc - 2, argv + 2);
         if (command == "synth") return marq::app::commandSynth(argc - 2, argv + 2);
         if (command == "record") return marq::app::commandRecord(argc - 2, argv + 2);
+        if (command == "bench") return marq::app::commandBench(argc - 2, argv + 2);
         MARQ_LOG(Error) << "unknown command '" << command << "' (see 'marq --help')";
         return 2;
     } catch (const marq::Error& e) {
