@@ -7,6 +7,11 @@ set(MARQ_GENERATED_DIR "${CMAKE_CURRENT_BINARY_DIR}/generated")
 # use them skip when it is absent.
 get_filename_component(MARQ_SHARED_TESTDATA "${PROJECT_SOURCE_DIR}/../shared/testdata" ABSOLUTE)
 
+# Replaces the global operator new of the test executables that link it, to
+# count allocations on hot paths (support/alloc_counter.h).
+add_library(marq_test_alloc_counter OBJECT support/alloc_counter.cpp)
+target_include_directories(marq_test_alloc_counter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
 # marq_add_test(NAME SOURCES ... LIBS ... [FIXTURES ...] [LABELS ...])
 function(marq_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;FIXTURES;LABELS" ${ARGN})

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "alloc_counter.h"
 #include "marq/base/error.h"
 #include "marq/gfx/frame_sink.h"
+#include "support/alloc_counter.h"
 
 namespace marq::gfx {
 namespace {
