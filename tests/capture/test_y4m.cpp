@@ -13,49 +13,7 @@
 #include "marq/base/error.h"
 #include "marq/capture/y4m_source.h"
 #include "marq/capture/y4m_writer.h"
-
-// Counting replacements of the global allocation functions, so a test can
-// prove that a code path allocates nothing. Counting is off except inside the
-// measured window.
-namespace {
-std::atomic<bool> gCountAllocations{false};
-std::atomic<long> gAllocations{0};
-
-void* countedAlloc(std::size_t size) {
-    if (gCountAllocations.load(std::memory_order_relaxed)) {
-        gAllocations.fetch_add(1, std::memory_order_relaxed);
-    }
-    if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-    throw std::bad_alloc();
-}
-
-void* countedAlignedAlloc(std::size_t size, std::align_val_t align) {
-    if (gCountAllocations.load(std::memory_order_relaxed)) {
-        gAllocations.fetch_add(1, std::memory_order_relaxed);
-    }
-    const auto alignment = static_cast<std::size_t>(align);
-    const std::size_t rounded = (size + alignment - 1) / alignment * alignment;
-    if (void* p = std::aligned_alloc(alignment, rounded == 0 ? alignment : rounded)) return p;
-    throw std::bad_alloc();
-}
-}  // namespace
-
-void* operator new(std::size_t size) { return countedAlloc(size); }
-void* operator new[](std::size_t size) { return countedAlloc(size); }
-void* operator new(std::size_t size, std::align_val_t align) {
-    return countedAlignedAlloc(size, align);
-}
-void* operator new[](std::size_t size, std::align_val_t align) {
-    return countedAlignedAlloc(size, align);
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+#include "support/alloc_counter.h"
 
 namespace marq::capture {
 namespace {
@@ -383,30 +341,25 @@ TEST(Y4m, NextAndWriteDoNotAllocate) {
     TestFrame padded(9, 7, PixelFormat::Yuv420, 0, 3);
     {
         Y4mWriter writer(file, 9, 7, PixelFormat::Yuv420, 25, 1);
-        gAllocations = 0;
-        gCountAllocations = true;
+        marq::test::startCountingAllocations();
         for (int i = 0; i < 20; ++i) writer.write(padded.frame);
-        gCountAllocations = false;
-        EXPECT_EQ(gAllocations.load(), 0) << "Y4mWriter::write allocated";
+        EXPECT_EQ(marq::test::stopCountingAllocations(), 0) << "Y4mWriter::write allocated";
     }
 
     Y4mSource source(file, Pacing::AsFastAsPossible, /*loop=*/true);
     FrameRef frame;
     int delivered = 0;
-    gAllocations = 0;
-    gCountAllocations = true;
+    marq::test::startCountingAllocations();
     for (int i = 0; i < 100; ++i) delivered += source.next(frame) ? 1 : 0;
-    gCountAllocations = false;
-    EXPECT_EQ(gAllocations.load(), 0) << "Y4mSource::next allocated";
+    EXPECT_EQ(marq::test::stopCountingAllocations(), 0) << "Y4mSource::next allocated";
     EXPECT_EQ(delivered, 100);
 
     // The counter does count: a control allocation is seen.
-    gAllocations = 0;
-    gCountAllocations = true;
+    marq::test::startCountingAllocations();
     auto* probe = new std::vector<int>(4);
-    gCountAllocations = false;
+    const long controlAllocations = marq::test::stopCountingAllocations();
     delete probe;
-    EXPECT_GE(gAllocations.load(), 1);
+    EXPECT_GE(controlAllocations, 1);
 }
 
 // --------------------------------------------------------------- bad input

@@ -1,5 +1,5 @@
-// The global operator new of every test executable that links
-// marq_test_alloc_counter: counts allocations of the calling thread while
+// The global allocation functions of every test executable that links
+// marq_test_alloc_counter: they count the calling thread's allocations while
 // counting is on (see alloc_counter.h).
 
 #include "support/alloc_counter.h"
@@ -17,16 +17,34 @@ void* countedAlloc(std::size_t size) {
     if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
     throw std::bad_alloc();
 }
+
+void* countedAlignedAlloc(std::size_t size, std::align_val_t align) {
+    if (tCounting) gAllocations.fetch_add(1, std::memory_order_relaxed);
+    const auto alignment = static_cast<std::size_t>(align);
+    const std::size_t rounded = (size + alignment - 1) / alignment * alignment;
+    if (void* p = std::aligned_alloc(alignment, rounded == 0 ? alignment : rounded)) return p;
+    throw std::bad_alloc();
+}
 }  // namespace
 
-// libstdc++'s nothrow, array and sized forms forward to these, and its aligned
-// forms use aligned_alloc/free, which is compatible with free() below.
+// libstdc++'s nothrow forms forward to these; every block comes from malloc or
+// aligned_alloc, so one free() releases them all.
 void* operator new(std::size_t size) { return countedAlloc(size); }
 void* operator new[](std::size_t size) { return countedAlloc(size); }
+void* operator new(std::size_t size, std::align_val_t align) {
+    return countedAlignedAlloc(size, align);
+}
+void* operator new[](std::size_t size, std::align_val_t align) {
+    return countedAlignedAlloc(size, align);
+}
 void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+void operator delete(void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::align_val_t) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t, std::align_val_t) noexcept { std::free(p); }
 
 namespace marq::test {
 void startCountingAllocations() {

@@ -3,14 +3,11 @@
 #include "marq/base/clock.h"
 
 namespace marq::app {
-namespace {
 
-track::LumaView lumaOf(const capture::Frame& frame) {
+track::LumaView lumaViewOf(const capture::Frame& frame) {
     return {frame.luma().data, frame.width, frame.height, frame.luma().stride,
             frame.luma().pixelStep};
 }
-
-}  // namespace
 
 FrameLoop::FrameLoop(capture::FrameSource& source, track::Tracker& tracker,
                      gfx::Compositor* compositor, gfx::FrameSink* sink, RunStats& stats)
@@ -29,7 +26,7 @@ bool FrameLoop::runFrame() {
 
     // Update tracking.
     if (frame_->dequeuedNs > 0) stats_.recordStage(Stage::CaptureLatency, t - frame_->dequeuedNs);
-    const std::span<const track::Detection> detections = tracker_.detect(lumaOf(*frame_));
+    const std::span<const track::Detection> detections = tracker_.detect(lumaViewOf(*frame_));
     std::int64_t now = monotonicNs();
     stats_.recordStage(Stage::Tracking, now - t);
     t = now;

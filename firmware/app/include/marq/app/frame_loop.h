@@ -15,6 +15,10 @@
 
 namespace marq::app {
 
+/// The tracker's view of a frame: its luminance plane read in place (no copy,
+/// no allocation), whatever the pixel format.
+track::LumaView lumaViewOf(const capture::Frame& frame);
+
 /// Called after tracking with the frame and its detections (both valid for the call).
 using FrameObserver = std::function<void(const capture::Frame&, std::span<const track::Detection>)>;
 
