@@ -46,6 +46,32 @@ else()
   _marq_note("systemd notify" OFF "libsystemd not found")
 endif()
 
+# marq_pkg_option(OPTION PREFIX MODULE LABEL DEBIAN_PACKAGE HELP): an optional
+# backend found through pkg-config. OPTION defaults ON when MODULE is found;
+# forcing it ON without MODULE is a configure error naming the package.
+macro(marq_pkg_option option prefix module label package help)
+  pkg_check_modules(${prefix} IMPORTED_TARGET ${module})
+  if(${prefix}_FOUND)
+    option(${option} "${help}" ON)
+  else()
+    option(${option} "${help}" OFF)
+  endif()
+  if(${option} AND NOT ${prefix}_FOUND)
+    message(FATAL_ERROR "${option}=ON but ${module} was not found (${package})")
+  endif()
+  if(${option})
+    _marq_note("${label}" ON "${module} ${${prefix}_VERSION} found")
+  elseif(${prefix}_FOUND)
+    _marq_note("${label}" OFF "disabled by ${option}=OFF")
+  else()
+    _marq_note("${label}" OFF "${module} not found")
+  endif()
+endmacro()
+
+# libcamera: the capture room's libcamera backend (Debian 12: 0.0.3).
+marq_pkg_option(MARQ_WITH_LIBCAMERA LIBCAMERA libcamera "capture: libcamera" libcamera-dev
+  "Camera capture through libcamera (firmware/capture/libcamera)")
+
 function(marq_print_summary)
   message(STATUS "marq ${PROJECT_VERSION} configuration:\n"
     "  build type: ${CMAKE_BUILD_TYPE}\n"

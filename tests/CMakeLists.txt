@@ -67,9 +67,10 @@ if(NOT CMAKE_CROSSCOMPILING)
     set_tests_properties(lint_clang_format PROPERTIES LABELS lint)
   endif()
   if(MARQ_RUN_CLANG_TIDY)
-    # Every firmware source, with the flags it is compiled with.
+    # Every firmware and service source, with the flags it is compiled with.
     add_test(NAME lint_clang_tidy
-      COMMAND ${MARQ_RUN_CLANG_TIDY} -quiet -j 2 -p ${CMAKE_BINARY_DIR} "${PROJECT_SOURCE_DIR}/firmware/.*\\.cpp$")
+      COMMAND ${MARQ_RUN_CLANG_TIDY} -quiet -j 2 -p ${CMAKE_BINARY_DIR}
+              "${PROJECT_SOURCE_DIR}/(firmware|services)/.*\\.cpp$")
     set_tests_properties(lint_clang_tidy PROPERTIES LABELS lint TIMEOUT 900)
   endif()
 endif()

@@ -1,6 +1,7 @@
 # Fails if any C++ file is not formatted as .clang-format says.
 file(GLOB_RECURSE sources
-  "${TOP}/firmware/*.cpp" "${TOP}/firmware/*.h" "${TOP}/tests/*.cpp" "${TOP}/tests/*.h")
+  "${TOP}/firmware/*.cpp" "${TOP}/firmware/*.h" "${TOP}/services/*.cpp" "${TOP}/services/*.h"
+  "${TOP}/tests/*.cpp" "${TOP}/tests/*.h")
 execute_process(COMMAND "${CLANG_FORMAT}" --dry-run -Werror ${sources}
   RESULT_VARIABLE rc ERROR_VARIABLE diagnostics)
 if(NOT rc EQUAL 0)

@@ -97,6 +97,28 @@ TEST(PipelineConfig, EmptyFileGivesDefaults) {
     EXPECT_EQ(config.tracker.backend, "apriltag");
 }
 
+TEST(PipelineConfig, LibcameraSourceKeys) {
+    const auto file = writeConfig("libcamera.yaml",
+                                  "source:\n  type: libcamera\n  camera_id: vimc\n  width: 320\n"
+                                  "  height: 240\n  formats: [nv12, grey]\n  buffers: 3\n"
+                                  "  rotation: 180\n  hflip: true\n  exposure_us: 8000\n"
+                                  "  analogue_gain: 2.5\n");
+    const auto config = marq::app::loadPipelineConfig(file);
+    const auto& lc = config.source.libcamera;
+    EXPECT_TRUE(config.source.live());
+    EXPECT_EQ(lc.camera, "vimc");
+    EXPECT_EQ(lc.width, 320);
+    EXPECT_EQ(lc.height, 240);
+    EXPECT_EQ(lc.buffers, 3);
+    ASSERT_EQ(lc.formats.size(), 2u);
+    EXPECT_EQ(lc.formats[0], marq::capture::PixelFormat::Nv12);
+    EXPECT_EQ(lc.rotationDegrees, 180);
+    EXPECT_TRUE(lc.horizontalFlip);
+    EXPECT_FALSE(lc.verticalFlip);
+    EXPECT_EQ(lc.exposureUs, 8000);
+    EXPECT_FLOAT_EQ(lc.analogueGain.value_or(0), 2.5f);
+}
+
 TEST(PipelineConfig, ErrorsNameTheFileLineAndWhatWasExpected) {
     struct Case {
         std::string text, message;
@@ -106,7 +128,15 @@ TEST(PipelineConfig, ErrorsNameTheFileLineAndWhatWasExpected) {
         {"tracker:\n  marker_size: big\n", ":2: 'tracker.marker_size' must be a length in metres"},
         {"tracker:\n  marker_size: -0.1\n", ":2: tracker.marker_size must be positive"},
         {"source:\n  pacing: slow\n", ":2: source.pacing must be 'realtime' or 'fast'"},
-        {"source:\n  type: usb\n", ":2: source.type 'usb' is not known (known: y4m, raw, v4l2)"},
+        {"source:\n  type: usb\n",
+         ":2: source.type 'usb' is not known (known: y4m, raw, v4l2, libcamera)"},
+        {"source:\n  rotation: 180\n", ":2: source.rotation needs source.type: v4l2 or libcamera"},
+        {"source:\n  type: v4l2\n  camera_id: vimc\n",
+         ":3: source.camera_id needs source.type: libcamera"},
+        {"source:\n  type: libcamera\n  rotation: 90\n", ":3: source.rotation must be 0 or 180"},
+        {"source:\n  type: libcamera\n  device: /dev/video0\n",
+         ":3: source.device needs source.type: v4l2"},
+        {"source:\n  width: 320\n", ":2: source.width needs source.type: v4l2 or libcamera"},
         {"source:\n  device: /dev/video0\n", ":2: source.device needs source.type: v4l2"},
         {"source:\n  type: v4l2\n  loop: true\n", ":3: source.loop is for recorded video"},
         {"source:\n  type: v4l2\n  formats: [rgb]\n", ":3: unknown pixel format 'rgb'"},

@@ -1,11 +1,15 @@
-// Capture from a real V4L2 driver: frames reach the tracker's luminance view
-// without a copy and without an allocation. Needs a camera, so it runs on the
-// emulated board against vivid (hil scenario capture-zero-copy) and is skipped
-// elsewhere: MARQ_TEST_V4L2_DEVICE names the device node.
+// Capture from real drivers: V4L2 frames reach the tracker's luminance view
+// without a copy and without an allocation, libcamera frames flow without an
+// allocation. They need cameras, so they run on the emulated board (hil
+// scenarios capture-zero-copy: vivid; capture-libcamera: vimc) and are skipped
+// elsewhere: MARQ_TEST_V4L2_DEVICE names the device node,
+// MARQ_TEST_LIBCAMERA_CAMERA the libcamera camera.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -18,6 +22,7 @@
 
 #include "marq/app/frame_loop.h"
 #include "marq/base/error.h"
+#include "marq/capture/libcamera_source.h"
 #include "marq/capture/v4l2_source.h"
 #include "support/alloc_counter.h"
 
@@ -130,5 +135,119 @@ TEST(V4l2Device, FramesReachTheTrackerViewWithoutCopyOrAllocation) {
     EXPECT_GE(formatsTested, 1) << device << " offered none of grey, nv12, yuv420, yuyv";
 }
 
+// Mean luminance of each column over the middle quarter of a frame's rows:
+// vivid's test pattern there is vertical colour bars, and the band maps onto
+// itself under a vertical flip (its text overlay is at the top).
+std::vector<double> middleColumnMeans(const V4l2Config& config) {
+    V4l2Source source(config);
+    FrameRef frame;
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(source.next(frame));
+    const track::LumaView view = app::lumaViewOf(*frame);
+    std::vector<double> means(static_cast<std::size_t>(view.width), 0.0);
+    const int top = view.height * 3 / 8, bottom = view.height * 5 / 8;
+    for (int y = top; y < bottom; ++y)
+        for (int x = 0; x < view.width; ++x) means[x] += view.at(x, y);
+    for (double& m : means) m /= bottom - top;
+    return means;
+}
+
+double meanAbsDifference(const std::vector<double>& a, const std::vector<double>& b,
+                         bool mirrored) {
+    double sum = 0;
+    for (std::size_t x = 0; x < a.size(); ++x)
+        sum += std::abs(a[x] - b[mirrored ? a.size() - 1 - x : x]);
+    return sum / static_cast<double>(a.size());
+}
+
+TEST(V4l2Device, OrientationOverridesAreAppliedByTheDriver) {
+    const char* device = std::getenv("MARQ_TEST_V4L2_DEVICE");
+    if (device == nullptr) GTEST_SKIP() << "MARQ_TEST_V4L2_DEVICE names no camera (hil runs this)";
+    V4l2Config config;
+    config.device = device;
+    const std::vector<double> upright = middleColumnMeans(config);
+    // The pattern must not be symmetric, or the test could not see a flip.
+    ASSERT_GT(meanAbsDifference(upright, upright, true), 20.0);
+
+    V4l2Config mirrored = config;
+    mirrored.horizontalFlip = true;
+    const std::vector<double> flipped = middleColumnMeans(mirrored);
+    EXPECT_LT(meanAbsDifference(upright, flipped, true), 6.0) << "hflip did not mirror the columns";
+
+    V4l2Config turned = config;
+    turned.rotationDegrees = 180;
+    const std::vector<double> rotated = middleColumnMeans(turned);
+    EXPECT_LT(meanAbsDifference(upright, rotated, true), 6.0) << "rotation 180 did not mirror";
+
+    V4l2Config upsideDown = config;
+    upsideDown.verticalFlip = true;
+    const std::vector<double> vflipped = middleColumnMeans(upsideDown);
+    EXPECT_LT(meanAbsDifference(upright, vflipped, false), 6.0) << "vflip changed the columns";
+
+    V4l2Config sideways = config;
+    sideways.rotationDegrees = 90;
+    EXPECT_THROW(V4l2Source{sideways}, Error);
+    std::printf(
+        "%s: orientation: hflip %.1f, rotate-180 %.1f, vflip %.1f (mean |diff| of "
+        "mirrored/straight column means; upright vs mirrored %.1f)\n",
+        device, meanAbsDifference(upright, flipped, true),
+        meanAbsDifference(upright, rotated, true), meanAbsDifference(upright, vflipped, false),
+        meanAbsDifference(upright, upright, true));
+}
+
 }  // namespace
 }  // namespace marq::capture
+
+#ifdef MARQ_WITH_LIBCAMERA
+namespace marq::capture {
+namespace {
+
+// libcamera on a real camera (vimc on the emulated board): frames flow in
+// order, the luminance plane carries the picture, and next() allocates nothing.
+TEST(LibcameraDevice, FramesFlowWithoutAllocation) {
+    const char* camera = std::getenv("MARQ_TEST_LIBCAMERA_CAMERA");
+    if (camera == nullptr)
+        GTEST_SKIP() << "MARQ_TEST_LIBCAMERA_CAMERA names no camera (hil runs this)";
+    LibcameraConfig config;
+    config.camera = camera;
+    config.width = 640;
+    config.height = 480;
+    LibcameraSource source(config);
+    const StreamInfo info = source.info();
+    FrameRef frame;
+    for (int i = 0; i < 3; ++i) ASSERT_TRUE(source.next(frame));
+
+    constexpr int kFrames = 30;
+    std::array<std::uint64_t, kFrames> sequences{};
+    std::array<int, kFrames> lumaSpread{};
+    marq::test::startCountingAllocations();
+    for (int i = 0; i < kFrames; ++i) {
+        if (!source.next(frame)) break;
+        sequences[i] = frame->sequence;
+        const track::LumaView view = app::lumaViewOf(*frame);
+        int lo = 255, hi = 0;
+        for (int y = 0; y < view.height; y += 8) {
+            for (int x = 0; x < view.width; x += 8) {
+                lo = std::min<int>(lo, view.at(x, y));
+                hi = std::max<int>(hi, view.at(x, y));
+            }
+        }
+        lumaSpread[i] = hi - lo;
+    }
+    const long allocations = marq::test::stopCountingAllocations();
+    EXPECT_EQ(allocations, 0) << "LibcameraSource::next allocated";
+    for (int i = 1; i < kFrames; ++i) EXPECT_GT(sequences[i], sequences[i - 1]) << "frame " << i;
+    // vimc's test pattern is colour bars: a flat luminance plane means the
+    // buffer was not filled or the conversion is broken.
+    for (int i = 0; i < kFrames; ++i) EXPECT_GT(lumaSpread[i], 64) << "frame " << i;
+    std::printf(
+        "libcamera %s: %s %dx%d as %s, %d frames, %ld allocations, %llu dropped, "
+        "%llu converted\n",
+        source.describe().c_str(), source.nativeFormat().c_str(), info.width, info.height,
+        std::string(pixelFormatName(info.format)).c_str(), kFrames, allocations,
+        static_cast<unsigned long long>(source.counters().dropped),
+        static_cast<unsigned long long>(source.counters().converted));
+}
+
+}  // namespace
+}  // namespace marq::capture
+#endif

@@ -55,3 +55,28 @@ TEST(V4l2Source, ImpossibleBufferCountsAreRefused) {
 }
 
 }  // namespace
+
+#ifdef MARQ_WITH_LIBCAMERA
+#include "marq/capture/libcamera_source.h"
+
+// This machine has no camera libcamera can see (vimc is tested on the board):
+// opening one is a clear error that names libcamera and what is missing.
+TEST(LibcameraSource, NoCameraIsAClearError) {
+    if (!marq::capture::LibcameraSource::listCameras().empty())
+        GTEST_SKIP() << "a camera is present; the board scenario capture-libcamera streams it";
+    marq::capture::LibcameraConfig config;
+    EXPECT_THAT([&] { marq::capture::LibcameraSource source(config); },
+                ThrowsMessage<marq::Error>(HasSubstr("libcamera: no cameras")));
+}
+
+TEST(LibcameraSource, ImpossibleSettingsAreRefusedBeforeTouchingACamera) {
+    marq::capture::LibcameraConfig config;
+    config.rotationDegrees = 90;
+    EXPECT_THAT([&] { marq::capture::LibcameraSource source(config); },
+                ThrowsMessage<marq::Error>(HasSubstr("rotation 90 is not possible")));
+    config.rotationDegrees = 0;
+    config.buffers = 1;
+    EXPECT_THAT([&] { marq::capture::LibcameraSource source(config); },
+                ThrowsMessage<marq::Error>(HasSubstr("buffers must be 2..32")));
+}
+#endif

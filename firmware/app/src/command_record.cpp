@@ -45,7 +45,7 @@ int commandRecord(int argc, char** argv) {
     }
     if (source.type == "y4m" && source.path.empty())
         throw Error("marq record: give an INPUT or a --config with a source");
-    source.v4l2.stop = &stopRecording;
+    source.setStopFlag(&stopRecording);
     const long limit = args.integer("frames", -1);
 
     struct sigaction action {};

@@ -69,26 +69,45 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
                 "max_frames", "log_level"});
 
     if (const YAML::Node source = root["source"]) {
-        r.onlyKeys(source, "source",
-                   {"type", "path", "pacing", "loop", "device", "width", "height", "formats",
-                    "buffers", "fps", "dmabuf", "exposure", "gain", "lock_auto_exposure"});
+        r.onlyKeys(source, "source", {"type",        "path",
+                                      "pacing",      "loop",
+                                      "device",      "width",
+                                      "height",      "formats",
+                                      "buffers",     "fps",
+                                      "dmabuf",      "exposure",
+                                      "gain",        "lock_auto_exposure",
+                                      "camera_id",   "rotation",
+                                      "hflip",       "vflip",
+                                      "exposure_us", "analogue_gain"});
         if (source["type"]) {
             config.source.type = r.scalar<std::string>(source["type"], "source.type", "a string");
             if (config.source.type != "y4m" && config.source.type != "raw" &&
-                config.source.type != "v4l2")
+                config.source.type != "v4l2" && config.source.type != "libcamera")
                 r.fail(source["type"], "source.type '" + config.source.type +
-                                           "' is not known (known: y4m, raw, v4l2)");
+                                           "' is not known (known: y4m, raw, v4l2, libcamera)");
         }
-        const bool camera = config.source.type == "v4l2";
-        for (const char* key : {"device", "width", "height", "formats", "buffers", "fps", "dmabuf",
-                                "exposure", "gain", "lock_auto_exposure"}) {
+        const bool camera = config.source.live();
+        const bool isV4l2 = config.source.type == "v4l2";
+        const bool isLibcamera = config.source.type == "libcamera";
+        for (const char* key :
+             {"width", "height", "formats", "buffers", "rotation", "hflip", "vflip"}) {
             if (source[key] && !camera)
+                r.fail(source[key],
+                       std::string("source.") + key + " needs source.type: v4l2 or libcamera");
+        }
+        for (const char* key :
+             {"device", "fps", "dmabuf", "exposure", "gain", "lock_auto_exposure"}) {
+            if (source[key] && !isV4l2)
                 r.fail(source[key], std::string("source.") + key + " needs source.type: v4l2");
+        }
+        for (const char* key : {"camera_id", "exposure_us", "analogue_gain"}) {
+            if (source[key] && !isLibcamera)
+                r.fail(source[key], std::string("source.") + key + " needs source.type: libcamera");
         }
         for (const char* key : {"path", "pacing", "loop"}) {
             if (source[key] && camera)
                 r.fail(source[key],
-                       std::string("source.") + key + " is for recorded video, not v4l2");
+                       std::string("source.") + key + " is for recorded video, not a camera");
         }
         auto& v = config.source.v4l2;
         if (source["device"])
@@ -122,6 +141,34 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
                 }
             }
         }
+        auto& lc = config.source.libcamera;
+        lc.width = v.width;
+        lc.height = v.height;
+        lc.buffers = v.buffers;
+        if (source["formats"]) lc.formats = v.formats;
+        if (source["camera_id"])
+            lc.camera = r.scalar<std::string>(source["camera_id"], "source.camera_id",
+                                              "a libcamera camera id, part of one, or an index");
+        if (source["rotation"]) {
+            v.rotationDegrees = r.scalar<int>(source["rotation"], "source.rotation", "0 or 180");
+            if (v.rotationDegrees != 0 && v.rotationDegrees != 180)
+                r.fail(source["rotation"],
+                       "source.rotation must be 0 or 180 (cameras rotate by flipping; 90 and 270 "
+                       "need a transpose)");
+        }
+        if (source["hflip"])
+            v.horizontalFlip = r.scalar<bool>(source["hflip"], "source.hflip", "true or false");
+        if (source["vflip"])
+            v.verticalFlip = r.scalar<bool>(source["vflip"], "source.vflip", "true or false");
+        lc.rotationDegrees = v.rotationDegrees;
+        lc.horizontalFlip = v.horizontalFlip;
+        lc.verticalFlip = v.verticalFlip;
+        if (source["exposure_us"])
+            lc.exposureUs = r.scalar<int>(source["exposure_us"], "source.exposure_us",
+                                          "an exposure time in microseconds");
+        if (source["analogue_gain"])
+            lc.analogueGain = r.scalar<float>(source["analogue_gain"], "source.analogue_gain",
+                                              "a gain factor, e.g. 2.0");
         if (camera && (v.width <= 0 || v.height <= 0))
             r.fail(source, "source.width and source.height must be positive");
         if (camera && (v.buffers < 2 || v.buffers > 32))
@@ -182,7 +229,10 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
             t.threads = r.scalar<int>(tracker["threads"], "tracker.threads", "an integer");
     }
     if (const YAML::Node compositor = root["compositor"]) {
-        r.onlyKeys(compositor, "compositor", {"backend", "enabled"});
+        r.onlyKeys(compositor, "compositor", {"backend", "enabled", "device"});
+        if (compositor["device"])
+            config.compositorDevice =
+                r.scalar<std::string>(compositor["device"], "compositor.device", "a string");
         if (compositor["backend"])
             config.compositorBackend =
                 r.scalar<std::string>(compositor["backend"], "compositor.backend", "a string");

@@ -36,7 +36,7 @@ int main(int argc, char** argv) {
         const std::string configFile = args.value("config").value_or("/etc/marq/marqd.yaml");
         marq::app::PipelineConfig config = marq::app::loadPipelineConfig(configFile);
         if (config.logLevel && !std::getenv("MARQ_LOG_LEVEL")) marq::setLogLevel(*config.logLevel);
-        config.source.v4l2.stop = &stopRequested;
+        config.source.setStopFlag(&stopRequested);
 
         struct sigaction action {};
         action.sa_handler = requestStop;

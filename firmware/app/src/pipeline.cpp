@@ -12,12 +12,21 @@ namespace marq::app {
 
 std::unique_ptr<capture::FrameSource> openSource(const SourceConfig& config) {
     if (config.type == "v4l2") return std::make_unique<capture::V4l2Source>(config.v4l2);
+    if (config.type == "libcamera") {
+#ifdef MARQ_WITH_LIBCAMERA
+        return std::make_unique<capture::LibcameraSource>(config.libcamera);
+#else
+        throw Error(
+            "source.type libcamera: this build has no libcamera backend "
+            "(configure with MARQ_WITH_LIBCAMERA=ON and libcamera-dev)");
+#endif
+    }
     if (config.path.empty()) throw Error("no video source given (source.path or VIDEO)");
     if (config.type == "y4m")
         return std::make_unique<capture::Y4mSource>(config.path, config.pacing, config.loop);
     if (config.type == "raw")
         return std::make_unique<capture::RawSource>(config.path, config.pacing, config.loop);
-    throw Error("unknown source type '" + config.type + "' (known: y4m, raw, v4l2)");
+    throw Error("unknown source type '" + config.type + "' (known: y4m, raw, v4l2, libcamera)");
 }
 
 CameraModel cameraForVideo(const CameraModel& calibration, int width, int height) {

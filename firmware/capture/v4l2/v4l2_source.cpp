@@ -270,6 +270,15 @@ void V4l2Source::Session::configure(const V4l2Config& config, StreamInfo& info,
     if (config.gain) setControl(V4L2_CID_GAIN, *config.gain, "gain");
     if (config.lockAutoExposure)
         setControl(V4L2_CID_3A_LOCK, V4L2_LOCK_EXPOSURE, "auto-exposure lock");
+    if (config.rotationDegrees != 0 && config.rotationDegrees != 180)
+        fail("rotation " + std::to_string(config.rotationDegrees) +
+             " needs a transpose the driver cannot do (0 or 180; flips are possible)");
+    const bool rotate180 = config.rotationDegrees == 180;
+    // Only touched when asked for: a driver's own default orientation stays.
+    if (rotate180 || config.horizontalFlip || config.verticalFlip) {
+        setControl(V4L2_CID_HFLIP, rotate180 != config.horizontalFlip ? 1 : 0, "horizontal flip");
+        setControl(V4L2_CID_VFLIP, rotate180 != config.verticalFlip ? 1 : 0, "vertical flip");
+    }
 }
 
 void V4l2Source::Session::allocate(const V4l2Config& config, const StreamInfo& info) {

@@ -9,17 +9,26 @@
 
 #include "marq/base/log.h"
 #include "marq/capture/frame_source.h"
+#include "marq/capture/libcamera_source.h"
 #include "marq/capture/v4l2_source.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
 
 struct SourceConfig {
-    std::string type = "y4m";    ///< "y4m" (recorded video) or "v4l2" (a camera)
-    std::filesystem::path path;  ///< y4m
+    /// "y4m" or "raw" (recorded video), "v4l2" or "libcamera" (a camera)
+    std::string type = "y4m";
+    std::filesystem::path path;                                  ///< y4m
     capture::Pacing pacing = capture::Pacing::AsFastAsPossible;  ///< y4m
     bool loop = false;                                           ///< y4m
     capture::V4l2Config v4l2;                                    ///< v4l2
+    capture::LibcameraConfig libcamera;                          ///< libcamera
+    /// Checked by live sources while they wait; true ends the stream.
+    void setStopFlag(const std::atomic<bool>* stop) {
+        v4l2.stop = stop;
+        libcamera.stop = stop;
+    }
+    bool live() const { return type == "v4l2" || type == "libcamera"; }
 };
 
 struct PipelineConfig {
@@ -27,6 +36,7 @@ struct PipelineConfig {
     std::optional<std::filesystem::path> calibration;
     track::TrackerConfig tracker;  ///< camera is filled in from `calibration`
     std::string compositorBackend = "software";
+    std::string compositorDevice;  ///< kms: /dev/dri/cardN; empty = first connected display
     bool compose = true;                                  ///< false: tracking only
     std::optional<std::filesystem::path> output;          ///< .y4m file or PNG directory
     std::optional<std::filesystem::path> statsFile;       ///< JSON written at the end

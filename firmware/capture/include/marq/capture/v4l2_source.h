@@ -36,7 +36,13 @@ struct V4l2Config {
     std::optional<int>
         exposure;             ///< V4L2_CID_EXPOSURE_ABSOLUTE, 100 µs units; sets manual exposure
     std::optional<int> gain;  ///< V4L2_CID_GAIN
-    bool lockAutoExposure = false;                 ///< V4L2_CID_3A_LOCK with V4L2_LOCK_EXPOSURE
+    bool lockAutoExposure = false;  ///< V4L2_CID_3A_LOCK with V4L2_LOCK_EXPOSURE
+    /// Orientation overrides for sensors mounted upside down or mirrored,
+    /// applied by the driver (V4L2_CID_HFLIP / V4L2_CID_VFLIP), so frames
+    /// still reach the tracker in place. 180 is both flips.
+    int rotationDegrees = 0;  ///< 0 or 180
+    bool horizontalFlip = false;
+    bool verticalFlip = false;
     std::chrono::milliseconds frameTimeout{2000};  ///< no frame for this long is a stall
     std::chrono::milliseconds maxBackoff{5000};
     /// Checked while waiting; when it becomes true next() returns false.

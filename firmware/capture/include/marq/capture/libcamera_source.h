@@ -1,0 +1,90 @@
+#pragma once
+/// \file
+/// Frames from a camera through libcamera (the only way to reach the ISPs of
+/// Raspberry Pi class boards; on the emulated board, vimc).
+///
+/// Buffers are allocated by libcamera (FrameBufferAllocator), mapped once,
+/// and handed out in place through a FramePool: a frame's FrameRef holds the
+/// request, and releasing the last reference queues the request again (from
+/// the source's own thread, because libcamera allocates while queueing). The
+/// camera completes requests on libcamera's thread; next() takes the newest
+/// completed one and re-queues older ones at once (counted as dropped), so a
+/// slow consumer never holds the sensor up.
+///
+/// Luminance formats (R8, NV12, YUV420) reach the tracker without a copy.
+/// Cameras that only offer RGB (vimc) are converted to a luminance plane by
+/// one table-driven pass into a buffer made once per request; the log says so.
+///
+/// Compiled only with MARQ_WITH_LIBCAMERA; version differences of the
+/// libcamera API are confined to libcamera/libcamera_compat.h.
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "marq/capture/frame_source.h"
+
+namespace marq::capture {
+
+struct LibcameraConfig {
+    /// Camera id (as `cam -l` prints it), a substring of it, or its index
+    /// ("0"); empty takes the first camera.
+    std::string camera;
+    int width = 640;
+    int height = 480;
+    /// In order of preference; the first the camera accepts unchanged is used.
+    std::vector<PixelFormat> formats{PixelFormat::Grey, PixelFormat::Nv12, PixelFormat::Yuv420};
+    int buffers = 4;
+    /// Applied by the camera pipeline where it can (sensor flips), else refused.
+    int rotationDegrees = 0;  ///< 0 or 180
+    bool horizontalFlip = false;
+    bool verticalFlip = false;
+    std::optional<int> exposureUs;  ///< manual exposure (turns auto exposure off)
+    std::optional<float> analogueGain;
+    std::chrono::milliseconds frameTimeout{3000};  ///< no frame for this long is an error
+    /// Checked while waiting; when it becomes true next() returns false.
+    const std::atomic<bool>* stop = nullptr;
+};
+
+struct LibcameraCounters {
+    std::uint64_t frames = 0;     ///< delivered by next()
+    std::uint64_t dropped = 0;    ///< completed but superseded by a newer frame
+    std::uint64_t converted = 0;  ///< frames converted from RGB to luminance
+};
+
+class LibcameraSource final : public FrameSource {
+public:
+    /// Starts the camera manager, acquires and configures the camera and
+    /// starts streaming. Throws marq::Error naming the camera and what failed
+    /// (no cameras, no match for config.camera, a rejected configuration or
+    /// control).
+    explicit LibcameraSource(LibcameraConfig config);
+    /// Stops the camera. Every FrameRef taken from this source must have been
+    /// released.
+    ~LibcameraSource() override;
+    LibcameraSource(const LibcameraSource&) = delete;
+    LibcameraSource& operator=(const LibcameraSource&) = delete;
+
+    const StreamInfo& info() const override;
+    bool next(FrameRef& out) override;
+    std::string describe() const override;
+
+    const LibcameraCounters& counters() const { return counters_; }
+    /// The stream format libcamera delivers ("NV12", "BGR888"...).
+    std::string nativeFormat() const;
+
+    /// Ids of the cameras libcamera sees, for `marq record --list-cameras`
+    /// style tools. Must not be called while a LibcameraSource exists (one
+    /// camera manager per process).
+    static std::vector<std::string> listCameras();
+
+private:
+    class Impl;
+    std::unique_ptr<Impl> impl_;
+    LibcameraCounters counters_;
+};
+
+}  // namespace marq::capture
