@@ -2,7 +2,9 @@
 # /init of the HIL initramfs (installed by hil/board/make-initramfs).
 # Mounts the pseudo file systems, loads the modules listed in
 # /etc/hil/modules, mounts the host's 9p share (mount_tag "share") on /share,
-# runs /share/scenario.sh with its output in /share/out/, and powers off.
+# runs /share/scenario.sh with its output in /share/out/, and powers off;
+# or, with hil.root=DISK on the kernel command line (the full board), hands
+# over to systemd on that disk.
 # Console markers: "@@HIL <event> <uptime>" for the host's log.
 /bin/busybox --install -s
 export PATH=/usr/local/bin:/usr/bin:/bin:/usr/sbin:/sbin
@@ -49,6 +51,22 @@ fi
 mkdir -p "$HIL_OUT"
 cp /tmp/modules.txt /tmp/modules.err "$HIL_OUT/"
 { cat /etc/hil/board.txt; echo "uname $(uname -r)"; } >"$HIL_OUT/board.txt"
+
+# The full board: the kernel command line names a root disk. The modules
+# stay loaded (with their parameters); systemd takes over on the disk and
+# its hil-scenario.service runs the scenario.
+root_disk=$(sed -n 's/.*hil\.root=\([^ ]*\).*/\1/p' /proc/cmdline)
+if [ -n "$root_disk" ]; then
+    mkdir -p /newroot
+    if ! mount -t ext4 "$root_disk" /newroot; then
+        echo "@@HIL error: cannot mount the root disk $root_disk"
+        halt
+    fi
+    umount /share
+    mark switch-root
+    for m in /dev /proc /sys /run; do mount --move "$m" "/newroot$m"; done
+    exec switch_root /newroot /lib/systemd/systemd
+fi
 
 if [ -f /share/scenario.sh ]; then
     mark scenario-start

@@ -1,0 +1,72 @@
+# marqd-unit: marqd as its real systemd unit on the full board (Debian 12
+# arm64 root disk with systemd and udev, hil/board/make-image). The unit is
+# installed by `cmake --install` and enabled as a product would have it, and
+# starts at boot on its shipped configuration (the demo video, pre-rendered).
+# The guest checks: the start reached READY (active/running) as the unit's
+# own user, the watchdog is armed and fed (still running after longer than
+# WatchdogSec), the journal has marqd's lines with their levels, a stalled
+# process (SIGSTOP) is killed by the watchdog and restarted, and a stop is
+# clean (Result=success).
+# shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
+description="marqd as its systemd unit on the full board: READY, watchdog fed, stall -> watchdog restart, clean stop"
+board=full
+timeout=600
+
+prepare() { :; }
+
+guest() {
+    cat <<'EOF'
+f() { echo "$*" >>"$HIL_OUT/facts.txt"; }
+prop() { systemctl show -p "$1" --value marqd.service; }
+for _ in $(seq 90); do
+    [ "$(prop ActiveState)" = active ] && break
+    sleep 1
+done
+f active "$(prop ActiveState)/$(prop SubState)"
+pid=$(prop MainPID)
+f user "$(ps -o user= -p "$pid" | tr -d ' ')"
+f watchdog-usec "$(prop WatchdogUSec)"
+f type "$(prop Type)"
+# Longer than WatchdogSec=10s: only a fed watchdog keeps it running.
+sleep 14
+f after-14s "$(prop ActiveState)/$(prop SubState) pid=$(prop MainPID) restarts=$(prop NRestarts)"
+f first-pid "$pid"
+
+# A stalled main loop: the process stops, its watchdog pings stop, systemd
+# must kill it (SIGABRT) and start it again (Restart=on-failure).
+kill -STOP "$pid"
+for _ in $(seq 60); do
+    [ "$(prop NRestarts)" -ge 1 ] && [ "$(prop ActiveState)" = active ] && break
+    sleep 1
+done
+f after-stall "$(prop ActiveState)/$(prop SubState) pid=$(prop MainPID) restarts=$(prop NRestarts)"
+
+systemctl stop marqd.service
+f stop "$(prop ActiveState) result=$(prop Result) status=$(prop ExecMainStatus)"
+journalctl -b -u marqd.service --no-pager -o short-monotonic >"$HIL_OUT/marqd-journal.txt" 2>&1
+journalctl -b -u marqd.service --no-pager -o json >"$HIL_OUT/marqd-journal.json" 2>&1
+systemd-analyze security --no-pager marqd.service >"$HIL_OUT/security.txt" 2>&1
+EOF
+}
+
+check() {
+    expect ready "marqd.service is '$(fact active)' after boot, not active/running" \
+        [ "$(fact active)" = active/running ]
+    expect user "marqd runs as '$(fact user)', not marq" [ "$(fact user)" = marq ]
+    expect notify "unit type '$(fact type)', watchdog '$(fact watchdog-usec)'" \
+        [ "$(fact type) $(fact watchdog-usec)" = "notify 10s" ]
+    local first
+    first=$(fact first-pid)
+    expect watchdog-fed "after 14 s: $(fact after-14s) (first pid $first)" \
+        [ "$(fact after-14s)" = "active/running pid=$first restarts=0" ]
+    expect watchdog-restart "after the stall: $(fact after-stall)" \
+        grep -q "^after-stall active/running pid=[0-9]* restarts=1$" "$out/facts.txt"
+    expect watchdog-logged "systemd did not log a watchdog timeout for marqd" \
+        grep -q "Watchdog timeout" "$out/marqd-journal.txt"
+    expect journal-levels "no marqd notice-level (PRIORITY 5) lines in the journal" \
+        grep -q '"PRIORITY":"5"' "$out/marqd-journal.json"
+    expect clean-stop "stop: $(fact stop)" [ "$(fact stop)" = "inactive result=success status=0" ]
+    echo "    $(grep -m1 'Watchdog timeout' "$out/marqd-journal.txt" 2>/dev/null)"
+    echo "    $(grep -m1 'Overall exposure' "$out/security.txt" 2>/dev/null)"
+    echo "    boot: $(head -n1 "$out/boot-time.txt" 2>/dev/null)"
+}
