@@ -97,6 +97,17 @@ TEST(PipelineConfig, EmptyFileGivesDefaults) {
     EXPECT_EQ(config.tracker.backend, "apriltag");
 }
 
+TEST(PipelineConfig, V4l2ModeOverrideReplacesTheDriversList) {
+    const auto file = writeConfig("modes.yaml",
+                                  "source:\n  type: v4l2\n  modes: [1280x720, 640x480]\n"
+                                  "  hflip: true\n");
+    const auto config = marq::app::loadPipelineConfig(file);
+    ASSERT_EQ(config.source.v4l2.modes.size(), 2u);
+    EXPECT_EQ(config.source.v4l2.modes[0], (marq::capture::FrameSize{1280, 720}));
+    EXPECT_EQ(config.source.v4l2.modes[1], (marq::capture::FrameSize{640, 480}));
+    EXPECT_TRUE(config.source.v4l2.horizontalFlip);
+}
+
 TEST(PipelineConfig, LibcameraSourceKeys) {
     const auto file = writeConfig("libcamera.yaml",
                                   "source:\n  type: libcamera\n  camera_id: vimc\n  width: 320\n"
@@ -131,6 +142,10 @@ TEST(PipelineConfig, ErrorsNameTheFileLineAndWhatWasExpected) {
         {"source:\n  type: usb\n",
          ":2: source.type 'usb' is not known (known: y4m, raw, v4l2, libcamera)"},
         {"source:\n  rotation: 180\n", ":2: source.rotation needs source.type: v4l2 or libcamera"},
+        {"source:\n  type: v4l2\n  modes: [640x480, big]\n",
+         ":3: source.modes: 'big' is not a size WxH"},
+        {"source:\n  type: libcamera\n  modes: [640x480]\n",
+         ":3: source.modes needs source.type: v4l2"},
         {"source:\n  type: v4l2\n  camera_id: vimc\n",
          ":3: source.camera_id needs source.type: libcamera"},
         {"source:\n  type: libcamera\n  rotation: 90\n", ":3: source.rotation must be 0 or 180"},

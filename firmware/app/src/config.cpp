@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstdio>
 #include <set>
 
 #include "marq/base/error.h"
@@ -69,16 +70,17 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
                 "max_frames", "log_level"});
 
     if (const YAML::Node source = root["source"]) {
-        r.onlyKeys(source, "source", {"type",        "path",
-                                      "pacing",      "loop",
-                                      "device",      "width",
-                                      "height",      "formats",
-                                      "buffers",     "fps",
-                                      "dmabuf",      "exposure",
-                                      "gain",        "lock_auto_exposure",
-                                      "camera_id",   "rotation",
-                                      "hflip",       "vflip",
-                                      "exposure_us", "analogue_gain"});
+        r.onlyKeys(source, "source", {"type",         "path",
+                                      "pacing",       "loop",
+                                      "device",       "width",
+                                      "height",       "formats",
+                                      "buffers",      "fps",
+                                      "dmabuf",       "exposure",
+                                      "gain",         "lock_auto_exposure",
+                                      "camera_id",    "rotation",
+                                      "hflip",        "vflip",
+                                      "modes",        "exposure_us",
+                                      "analogue_gain"});
         if (source["type"]) {
             config.source.type = r.scalar<std::string>(source["type"], "source.type", "a string");
             if (config.source.type != "y4m" && config.source.type != "raw" &&
@@ -96,7 +98,7 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
                        std::string("source.") + key + " needs source.type: v4l2 or libcamera");
         }
         for (const char* key :
-             {"device", "fps", "dmabuf", "exposure", "gain", "lock_auto_exposure"}) {
+             {"device", "fps", "dmabuf", "exposure", "gain", "lock_auto_exposure", "modes"}) {
             if (source[key] && !isV4l2)
                 r.fail(source[key], std::string("source.") + key + " needs source.type: v4l2");
         }
@@ -139,6 +141,19 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
                 } catch (const Error& e) {
                     r.fail(f, e.what());
                 }
+            }
+        }
+        if (const YAML::Node modes = source["modes"]) {
+            if (!modes.IsSequence())
+                r.fail(modes, "source.modes must be a list of sizes, e.g. [1280x720, 640x480]");
+            for (const auto& m : modes) {
+                const auto text = r.scalar<std::string>(m, "source.modes", "a size WxH");
+                int w = 0, h = 0;
+                char x = 0, rest = 0;
+                if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || x != 'x' ||
+                    w <= 0 || h <= 0)
+                    r.fail(m, "source.modes: '" + text + "' is not a size WxH, e.g. 640x480");
+                v.modes.push_back({w, h});
             }
         }
         auto& lc = config.source.libcamera;

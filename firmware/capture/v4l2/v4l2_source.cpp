@@ -185,10 +185,11 @@ void V4l2Source::Session::configure(const V4l2Config& config, StreamInfo& info,
         fail("offers none of the configured pixel formats (it has: " + list + ")");
     }
 
-    std::vector<FrameSize> modes;
+    std::vector<FrameSize> modes = config.modes;
     v4l2_frmsizeenum size{};
     size.pixel_format = fourcc_;
-    for (; xioctl(fd_, VIDIOC_ENUM_FRAMESIZES, &size) == 0; ++size.index) {
+    // A configured mode list replaces what the driver claims.
+    for (; config.modes.empty() && xioctl(fd_, VIDIOC_ENUM_FRAMESIZES, &size) == 0; ++size.index) {
         if (size.type == V4L2_FRMSIZE_TYPE_DISCRETE) {
             modes.push_back(
                 {static_cast<int>(size.discrete.width), static_cast<int>(size.discrete.height)});

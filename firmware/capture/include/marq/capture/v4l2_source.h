@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "marq/capture/frame_source.h"
+#include "marq/capture/mode_selection.h"
 
 namespace marq::capture {
 
@@ -31,6 +32,9 @@ struct V4l2Config {
     std::vector<PixelFormat> formats{PixelFormat::Grey, PixelFormat::Nv12, PixelFormat::Yuv420,
                                      PixelFormat::Yuyv};
     int buffers = 4;
+    /// Frame sizes to choose from instead of the ones the driver enumerates,
+    /// for drivers that report modes they cannot deliver (or none at all).
+    std::vector<FrameSize> modes;
     std::optional<int> fps;    ///< frame interval request; driver default otherwise
     bool exportDmabuf = true;  ///< VIDIOC_EXPBUF every plane (for KMS/EGL import)
     std::optional<int>
