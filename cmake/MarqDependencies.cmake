@@ -46,6 +46,25 @@ else()
   _marq_note("systemd notify" OFF "libsystemd not found")
 endif()
 
+# libgpiod: GPIO lines in firmware/hal. Debian 12 ships the v1.6 API, Yocto
+# v2; firmware/hal compiles the backend that matches LIBGPIOD_VERSION.
+pkg_check_modules(LIBGPIOD IMPORTED_TARGET libgpiod)
+if(LIBGPIOD_FOUND)
+  option(MARQ_WITH_GPIOD "GPIO lines through libgpiod (firmware/hal)" ON)
+else()
+  option(MARQ_WITH_GPIOD "GPIO lines through libgpiod (firmware/hal)" OFF)
+endif()
+if(MARQ_WITH_GPIOD AND NOT LIBGPIOD_FOUND)
+  message(FATAL_ERROR "MARQ_WITH_GPIOD=ON but libgpiod was not found (libgpiod-dev)")
+endif()
+if(MARQ_WITH_GPIOD)
+  _marq_note("GPIO (libgpiod)" ON "libgpiod ${LIBGPIOD_VERSION} found")
+elseif(LIBGPIOD_FOUND)
+  _marq_note("GPIO (libgpiod)" OFF "disabled by MARQ_WITH_GPIOD=OFF")
+else()
+  _marq_note("GPIO (libgpiod)" OFF "libgpiod not found")
+endif()
+
 # marq_pkg_option(OPTION PREFIX MODULE LABEL DEBIAN_PACKAGE HELP): an optional
 # backend found through pkg-config. OPTION defaults ON when MODULE is found;
 # forcing it ON without MODULE is a configure error naming the package.
@@ -72,11 +91,37 @@ endmacro()
 marq_pkg_option(MARQ_WITH_LIBCAMERA LIBCAMERA libcamera "capture: libcamera" libcamera-dev
   "Camera capture through libcamera (firmware/capture/libcamera)")
 
+# Compositor backends (firmware/gfx/kms, firmware/gfx/egl).
+marq_pkg_option(MARQ_WITH_KMS MARQ_LIBDRM libdrm "compositor: kms" libdrm-dev
+  "DRM/KMS compositor backend: atomic modesetting, dumb buffers (firmware/gfx/kms)")
+marq_pkg_option(MARQ_WITH_EGL MARQ_EGL "egl;glesv2;gbm" "compositor: egl (GLES2)"
+  "libegl-dev libgles-dev libgbm-dev" "EGL/GLES2 compositor backend, headless (firmware/gfx/egl)")
+
+# Cyclone DDS: the shared-state transport (firmware/net/dds, marq-stated).
+# CONFIG package (Debian cyclonedds-dev); idlc comes from the host
+# (cyclonedds-tools) even when cross-compiling.
+find_package(CycloneDDS CONFIG QUIET)
+if(CycloneDDS_FOUND)
+  option(MARQ_WITH_DDS "Shared state over Cyclone DDS (firmware/net/dds, marq-stated)" ON)
+else()
+  option(MARQ_WITH_DDS "Shared state over Cyclone DDS (firmware/net/dds, marq-stated)" OFF)
+endif()
+if(MARQ_WITH_DDS AND NOT CycloneDDS_FOUND)
+  message(FATAL_ERROR "MARQ_WITH_DDS=ON but CycloneDDS was not found (cyclonedds-dev, cyclonedds-tools)")
+endif()
+if(MARQ_WITH_DDS)
+  _marq_note("shared state (Cyclone DDS)" ON "CycloneDDS ${CycloneDDS_VERSION} found")
+elseif(CycloneDDS_FOUND)
+  _marq_note("shared state (Cyclone DDS)" OFF "disabled by MARQ_WITH_DDS=OFF")
+else()
+  _marq_note("shared state (Cyclone DDS)" OFF "CycloneDDS not found")
+endif()
+
 function(marq_print_summary)
   message(STATUS "marq ${PROJECT_VERSION} configuration:\n"
     "  build type: ${CMAKE_BUILD_TYPE}\n"
     "  tests: ${BUILD_TESTING}\n"
     "  tracker backends: apriltag (libapriltag ${APRILTAG_LIBRARY})\n"
-    "  compositor backends: software (always)\n"
+    "  compositor backends: software (always); kms, egl below\n"
     "${_marq_summary}")
 endfunction()

@@ -55,6 +55,7 @@ add_subdirectory(gfx)
 add_subdirectory(synth)
 add_subdirectory(app)
 add_subdirectory(net)
+add_subdirectory(hal)
 
 # Lint: the code passes the repository's .clang-format and .clang-tidy.
 if(NOT CMAKE_CROSSCOMPILING)

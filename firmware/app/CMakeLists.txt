@@ -7,8 +7,14 @@ marq_add_room(app
 
 add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_track.cpp
                     src/command_synth.cpp src/command_record.cpp
-                    src/command_bench.cpp src/bench_common.cpp src/bench_capture.cpp)
+                    src/command_bench.cpp src/bench_common.cpp src/bench_capture.cpp src/bench_gfx.cpp
+                    src/bench_track.cpp
+                    src/command_gpio.cpp src/command_input.cpp)
 target_link_libraries(marq PRIVATE marq::app marq::synth nlohmann_json::nlohmann_json)
+target_link_libraries(marq PRIVATE marq::hal)
+# `marq state` / `marq bench state`: the shared-state client (firmware/net).
+target_sources(marq PRIVATE src/command_state.cpp src/bench_state.cpp)
+target_link_libraries(marq PRIVATE marq::net)
 target_compile_definitions(marq PRIVATE MARQ_VERSION="${PROJECT_VERSION}")
 
 add_executable(marqd src/marqd_main.cpp)

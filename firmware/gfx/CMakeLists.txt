@@ -1,5 +1,24 @@
+set(_gfx_sources
+  compositor.cpp draw_list.cpp
+  raster/triangle.cpp raster/mesh_renderer.cpp raster/video.cpp
+  scene/marker_scene.cpp scene/primitives.cpp overlay/marker_overlay.cpp
+  software/software_renderer.cpp software/raster.cpp software/font.cpp
+  sinks/frame_sink.cpp sinks/y4m_sink.cpp sinks/png_sink.cpp)
+set(_gfx_private_deps PNG::PNG)
+if(MARQ_WITH_KMS)
+  list(APPEND _gfx_sources kms/kms_device.cpp kms/dumb_buffer.cpp kms/kms_compositor.cpp)
+  list(APPEND _gfx_private_deps PkgConfig::MARQ_LIBDRM)
+endif()
+if(MARQ_WITH_EGL)
+  list(APPEND _gfx_sources egl/headless_egl.cpp egl/gl_program.cpp egl/egl_compositor.cpp)
+  list(APPEND _gfx_private_deps PkgConfig::MARQ_EGL)
+endif()
 marq_add_room(gfx
-  SOURCES compositor.cpp software/software_compositor.cpp software/raster.cpp
-          software/font.cpp sinks/frame_sink.cpp sinks/y4m_sink.cpp sinks/png_sink.cpp
+  SOURCES ${_gfx_sources}
   PUBLIC_DEPS marq::base marq::capture marq::track
-  PRIVATE_DEPS PNG::PNG)
+  PRIVATE_DEPS ${_gfx_private_deps})
+target_compile_definitions(marq_gfx PRIVATE $<$<BOOL:${MARQ_WITH_KMS}>:MARQ_WITH_KMS>
+                                            $<$<BOOL:${MARQ_WITH_EGL}>:MARQ_WITH_EGL>)
+# The per-pixel loops: -O2's vectorizer (GCC 12: "very cheap" cost model)
+# leaves the video background's byte-to-XRGB loop scalar; -O3 vectorizes it.
+set_source_files_properties(raster/video.cpp raster/triangle.cpp PROPERTIES COMPILE_OPTIONS "-O3")

@@ -1,9 +1,16 @@
 #include "marq/gfx/compositor.h"
 
 #include <string>
+#include <vector>
 
 #include "marq/base/error.h"
 #include "software/software_compositor.h"
+#ifdef MARQ_WITH_KMS
+#include "kms/kms_compositor.h"
+#endif
+#ifdef MARQ_WITH_EGL
+#include "egl/egl_compositor.h"
+#endif
 
 namespace marq::gfx {
 namespace {
@@ -22,7 +29,28 @@ std::unique_ptr<Compositor> createCompositor(const CompositorConfig& config) {
                     std::to_string(kMaxDimension));
     }
     if (config.backend == "software") return std::make_unique<SoftwareCompositor>(config);
-    throw Error("unknown compositor backend \"" + config.backend + "\" (known backends: software)");
+#ifdef MARQ_WITH_KMS
+    if (config.backend == "kms") return createKmsCompositor(config);
+#endif
+#ifdef MARQ_WITH_EGL
+    if (config.backend == "egl") return createEglCompositor(config);
+#endif
+    std::string known;
+    for (const std::string& name : compositorBackends())
+        known += (known.empty() ? "" : ", ") + name;
+    throw Error("unknown compositor backend \"" + config.backend + "\" (known backends: " + known +
+                ")");
+}
+
+std::vector<std::string> compositorBackends() {
+    std::vector<std::string> names{"software"};
+#ifdef MARQ_WITH_KMS
+    names.emplace_back("kms");
+#endif
+#ifdef MARQ_WITH_EGL
+    names.emplace_back("egl");
+#endif
+    return names;
 }
 
 }  // namespace marq::gfx

@@ -135,10 +135,17 @@ void JournalWriter::append(std::uint64_t seq, std::string_view payload) {
     detail::writeAll(fd_, record, file_);
     // fdatasync also writes the new file size, which is all the metadata an
     // append needs; it skips the timestamps fsync would flush.
+    size_ += record.size();
+    dirty_ = true;
+    if (!deferred_) flush();
+}
+
+void JournalWriter::flush() {
+    if (!dirty_) return;
     if (sync_ && ::fdatasync(fd_) != 0) {
         throw Error::fromErrno(file_.string() + ": fdatasync", errno);
     }
-    size_ += record.size();
+    dirty_ = false;
 }
 
 void JournalWriter::reset() {
@@ -154,6 +161,7 @@ void JournalWriter::reset() {
     ::close(fd_);
     fd_ = fd.release();  // the descriptor now names the renamed file, at its end
     size_ = kJournalMagic.size();
+    dirty_ = false;  // what was written before is in the (fsync'ed) snapshot
     detail::fsyncDirectory(file_.parent_path().empty() ? "." : file_.parent_path());
 }
 

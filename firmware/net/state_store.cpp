@@ -1,7 +1,9 @@
 #include "marq/net/state_store.h"
 
+#include <algorithm>
 #include <utility>
 
+#include "file_io.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/net/snapshot.h"
@@ -11,6 +13,61 @@ namespace marq::net {
 namespace {
 constexpr const char* kSnapshotName = "state.snapshot";
 constexpr const char* kJournalName = "state.journal";
+constexpr const char* kSessionsName = "state.sessions";
+constexpr std::string_view kSessionsMagic = "MARQSES1";
+
+void writeSessions(const std::filesystem::path& file,
+                   const std::map<std::string, std::uint64_t, std::less<>>& sessions) {
+    std::string data(kSessionsMagic);
+    detail::putU32(data, static_cast<std::uint32_t>(sessions.size()));
+    for (const auto& [session, request] : sessions) {
+        detail::putU32(data, static_cast<std::uint32_t>(session.size()));
+        data.append(session);
+        detail::putU64(data, request);
+    }
+    detail::putU32(data, detail::crc32c(data));
+    std::filesystem::path temp = file;
+    temp += ".tmp";
+    {
+        const detail::UniqueFd fd(
+            ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0640));
+        if (fd.get() < 0) throw Error::fromErrno(temp.string() + ": cannot create", errno);
+        detail::writeAll(fd.get(), data, temp);
+        if (::fsync(fd.get()) != 0) throw Error::fromErrno(temp.string() + ": fsync", errno);
+    }
+    if (::rename(temp.c_str(), file.c_str()) != 0)
+        throw Error::fromErrno(temp.string() + ": rename", errno);
+    detail::fsyncDirectory(file.parent_path().empty() ? "." : file.parent_path());
+}
+
+void readSessions(const std::filesystem::path& file,
+                  std::map<std::string, std::uint64_t, std::less<>>& sessions) {
+    std::string data;
+    if (!detail::readFile(file, data)) return;
+    const auto bad = [&](std::size_t at, const std::string& what) {
+        return Error::atByte(file, at, what);
+    };
+    if (data.size() < kSessionsMagic.size() + 8 ||
+        std::string_view(data).substr(0, kSessionsMagic.size()) != kSessionsMagic) {
+        throw bad(0, "not a marq sessions file (expected header MARQSES1)");
+    }
+    const std::size_t body = data.size() - 4;
+    if (detail::crc32c(std::string_view(data).substr(0, body)) != detail::getLE(data, body, 4))
+        throw bad(body, "sessions checksum mismatch: the file is damaged");
+    std::size_t at = kSessionsMagic.size();
+    const std::uint64_t count = detail::getLE(data, at, 4);
+    at += 4;
+    for (std::uint64_t i = 0; i < count; ++i) {
+        if (body - at < 4) throw bad(at, "truncated session entry");
+        const std::uint64_t length = detail::getLE(data, at, 4);
+        at += 4;
+        if (body - at < length + 8) throw bad(at, "truncated session entry");
+        std::string session = data.substr(at, length);
+        at += length;
+        sessions[std::move(session)] = detail::getLE(data, at, 8);
+        at += 8;
+    }
+}
 }  // namespace
 
 StateStore::StateStore(StoreOptions options) : options_(std::move(options)) {
@@ -27,6 +84,9 @@ void StateStore::recover() {
     const std::filesystem::path snapshotFile = options_.directory / kSnapshotName;
     const std::filesystem::path journalFile = options_.directory / kJournalName;
 
+    // Written before the snapshot, so it may be ahead of it; the journal's
+    // tags below only ever raise the numbers, which keeps both consistent.
+    readSessions(options_.directory / kSessionsName, lastRequests_);
     if (std::optional<Snapshot> snap = readSnapshot(snapshotFile)) {
         Result loaded = doc_.load(snap->xml);
         if (!loaded.ok()) throw Error::inFile(snapshotFile, loaded.message);
@@ -45,7 +105,13 @@ void StateStore::recover() {
         }
         std::vector<Operation> ops;
         try {
-            ops = decodeBatch(record.payload, kJournalLimits);
+            RequestTag tag;
+            const std::size_t tagBytes = decodeRequestTag(record.payload, tag);
+            ops = decodeBatch(std::string_view(record.payload).substr(tagBytes), kJournalLimits);
+            if (tagBytes > 0) {
+                std::uint64_t& last = lastRequests_[tag.session];
+                last = std::max(last, tag.request);
+            }
         } catch (const Error& e) {
             throw Error::inFile(journalFile,
                                 "unit " + std::to_string(record.seq) + ": " + e.what());
@@ -91,7 +157,8 @@ Result StateStore::runOne(StateDocument& doc, const Operation& op,
     return result;
 }
 
-BatchResult StateStore::applyBatch(std::span<const Operation> ops, std::string_view group) {
+BatchResult StateStore::applyBatch(std::span<const Operation> ops, std::string_view group,
+                                   const RequestTag* tag) {
     checkUsable();
     std::vector<Operation> applied;
     const auto run = [&](StateDocument& doc, const Operation& op) {
@@ -107,7 +174,9 @@ BatchResult StateStore::applyBatch(std::span<const Operation> ops, std::string_v
 
     if (journal_) {
         try {
-            journal_->append(seq_ + 1, encodeBatch(applied, kJournalLimits));
+            std::string payload = tag ? encodeRequestTag(*tag) : std::string();
+            payload += encodeBatch(applied, kJournalLimits);
+            journal_->append(seq_ + 1, payload);
         } catch (const Error& e) {
             failed_ = true;
             MARQ_LOG(Error) << "state store: " << e.what();
@@ -115,6 +184,10 @@ BatchResult StateStore::applyBatch(std::span<const Operation> ops, std::string_v
         }
     }
     ++seq_;
+    if (tag) {
+        std::uint64_t& last = lastRequests_[tag->session];
+        last = std::max(last, tag->request);
+    }
     for (Notification& n : watches_.evaluate(group, doc_)) pending_.push_back(std::move(n));
     if (journal_ && options_.snapshotEvery > 0 && ++sinceSnapshot_ >= options_.snapshotEvery) {
         // The unit is durable already, so a failed snapshot must not turn its
@@ -159,11 +232,34 @@ std::vector<Notification> StateStore::takeNotifications() {
     return out;
 }
 
+std::uint64_t StateStore::lastRequest(std::string_view session) const {
+    const auto it = lastRequests_.find(session);
+    return it == lastRequests_.end() ? 0 : it->second;
+}
+
+void StateStore::deferSync(bool deferred) {
+    if (journal_) journal_->deferSync(deferred);
+}
+
+void StateStore::commit() {
+    checkUsable();
+    if (!journal_) return;
+    try {
+        journal_->flush();
+    } catch (const Error& e) {
+        failed_ = true;
+        MARQ_LOG(Error) << "state store: " << e.what();
+        throw;
+    }
+}
+
 void StateStore::snapshot() {
     checkUsable();
     if (!journal_) return;
     // Order matters: the snapshot (with its seq) is durable before the
     // journal is emptied; a crash in between leaves records recovery skips.
+    // The sessions go first: they must not fall behind the snapshot.
+    writeSessions(options_.directory / kSessionsName, lastRequests_);
     writeSnapshot(options_.directory / kSnapshotName, seq_, doc_.toXml());
     try {
         journal_->reset();

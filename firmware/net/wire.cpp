@@ -12,6 +12,8 @@ constexpr std::uint8_t kVersion = 1;
 constexpr std::uint8_t kTagOperation = 'O';
 constexpr std::uint8_t kTagBatch = 'B';
 constexpr std::uint8_t kTagResult = 'R';
+constexpr std::uint8_t kTagBatchResult = 'S';
+constexpr std::uint8_t kTagRequest = 'T';
 constexpr std::uint8_t kFlagOnlyFirst = 1;
 
 class Writer {
@@ -23,6 +25,15 @@ public:
     void u8(std::uint8_t v) { out_.push_back(static_cast<char>(v)); }
     void u32(std::size_t v) {
         for (int shift = 0; shift < 32; shift += 8) u8(static_cast<std::uint8_t>(v >> shift));
+    }
+    void u64(std::uint64_t v) {
+        for (int shift = 0; shift < 64; shift += 8) u8(static_cast<std::uint8_t>(v >> shift));
+    }
+    void result(const Result& r) {
+        u8(static_cast<std::uint8_t>(r.status));
+        u32(r.affected);
+        str(r.message);
+        list(r.values);
     }
     void str(std::string_view s) {
         check(s.size());
@@ -82,6 +93,21 @@ public:
             v |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes_[pos_++])) << (8 * i);
         }
         return v;
+    }
+    std::uint64_t u64() {
+        const std::uint64_t low = u32();
+        return low | (static_cast<std::uint64_t>(u32()) << 32);
+    }
+    std::size_t position() const { return pos_; }
+    Result result() {
+        Result r;
+        const std::uint8_t status = u8();
+        if (status >= kStatusCount) fail("unknown status " + std::to_string(status));
+        r.status = static_cast<Status>(status);
+        r.affected = u32();
+        r.message = str();
+        r.values = list();
+        return r;
     }
     std::string str() {
         const std::uint32_t size = u32();
@@ -176,11 +202,50 @@ std::string encodeBatch(std::span<const Operation> ops, WireLimits limits) {
 
 std::string encodeResult(const Result& result) {
     Writer w(kTagResult);
-    w.u8(static_cast<std::uint8_t>(result.status));
-    w.u32(result.affected);
-    w.str(result.message);
-    w.list(result.values);
+    w.result(result);
     return w.take();
+}
+
+std::string encodeBatchResult(const BatchResult& batch) {
+    if (batch.results.size() > kMaxListItems) {
+        throw Error("cannot encode the results of " + std::to_string(batch.results.size()) +
+                    " operations, at most " + std::to_string(kMaxListItems));
+    }
+    Writer w(kTagBatchResult);
+    w.u8(static_cast<std::uint8_t>(batch.status));
+    w.u32(batch.failedIndex);
+    w.u32(batch.results.size());
+    for (const Result& r : batch.results) w.result(r);
+    return w.take();
+}
+
+BatchResult decodeBatchResult(std::string_view bytes) {
+    Reader r(bytes, kTagBatchResult, "batch result message");
+    BatchResult batch;
+    const std::uint8_t status = r.u8();
+    if (status >= kStatusCount) r.fail("unknown status " + std::to_string(status));
+    batch.status = static_cast<Status>(status);
+    batch.failedIndex = r.u32();
+    const std::uint32_t n = r.count();
+    batch.results.reserve(r.plausible(n, 13));  // the smallest encoded result
+    for (std::uint32_t i = 0; i < n; ++i) batch.results.push_back(r.result());
+    r.end();
+    return batch;
+}
+
+std::string encodeRequestTag(const RequestTag& tag) {
+    Writer w(kTagRequest);
+    w.str(tag.session);
+    w.u64(tag.request);
+    return w.take();
+}
+
+std::size_t decodeRequestTag(std::string_view bytes, RequestTag& tag) {
+    if (bytes.empty() || static_cast<std::uint8_t>(bytes[0]) != kTagRequest) return 0;
+    Reader r(bytes, kTagRequest, "request tag", kJournalLimits);
+    tag.session = r.str();
+    tag.request = r.u64();
+    return r.position();
 }
 
 Operation decodeOperation(std::string_view bytes) {
@@ -202,13 +267,7 @@ std::vector<Operation> decodeBatch(std::string_view bytes, WireLimits limits) {
 
 Result decodeResult(std::string_view bytes) {
     Reader r(bytes, kTagResult, "result message");
-    Result result;
-    const std::uint8_t status = r.u8();
-    if (status >= kStatusCount) r.fail("unknown status " + std::to_string(status));
-    result.status = static_cast<Status>(status);
-    result.affected = r.u32();
-    result.message = r.str();
-    result.values = r.list();
+    Result result = r.result();
     r.end();
     return result;
 }

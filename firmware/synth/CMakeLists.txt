@@ -1,4 +1,5 @@
 marq_add_room(synth
   SOURCES src/board_renderer.cpp src/camera_path.cpp src/recorder.cpp src/frame_stamp.cpp
+          src/bench_scenes.cpp
   PUBLIC_DEPS marq::base marq::capture
   PRIVATE_DEPS Apriltag::apriltag nlohmann_json::nlohmann_json)

@@ -4,19 +4,31 @@
 
 #include "apriltag/apriltag_tracker.h"
 #include "marq/base/error.h"
+#include "marq/marq_tracker.h"
 
 namespace marq::track {
 
 std::string_view familyName(MarkerFamily family) {
     switch (family) {
         case MarkerFamily::Tag36h11: return "tag36h11";
+        case MarkerFamily::Tag36h10: return "tag36h10";
+        case MarkerFamily::Tag25h9: return "tag25h9";
+        case MarkerFamily::Tag16h5: return "tag16h5";
+        case MarkerFamily::ArtkSimple: return "artk-simple";
+        case MarkerFamily::ArtkSimpleThin: return "artk-simple-thin";
+        case MarkerFamily::ArtkBch: return "artk-bch";
     }
     return "unknown";
 }
 
 MarkerFamily parseFamily(std::string_view name) {
-    if (name == "tag36h11") return MarkerFamily::Tag36h11;
-    throw Error("unknown marker family '" + std::string(name) + "' (known: tag36h11)");
+    for (MarkerFamily family : {MarkerFamily::Tag36h11, MarkerFamily::Tag36h10,
+                                MarkerFamily::Tag25h9, MarkerFamily::Tag16h5}) {
+        if (name == familyName(family)) return family;
+    }
+    throw Error(
+        "unknown marker family '" + std::string(name) +
+        "' (known: tag36h11, tag36h10, tag25h9, tag16h5, artk-simple, artk-simple-thin, artk-bch)");
 }
 
 std::unique_ptr<Tracker> createTracker(const TrackerConfig& config) {
@@ -29,8 +41,11 @@ std::unique_ptr<Tracker> createTracker(const TrackerConfig& config) {
     if (!(config.decimate >= 1.0f && config.decimate <= 8.0f))
         throw Error("tracker decimate must be 1..8, got " + std::to_string(config.decimate));
     if (config.families.empty()) throw Error("no marker family configured");
+    if (config.fixedThreshold < 1 || config.fixedThreshold > 254)
+        throw Error("fixed threshold must be 1..254, got " + std::to_string(config.fixedThreshold));
     if (config.backend == "apriltag") return std::make_unique<AprilTagTracker>(config);
-    throw Error("unknown tracker backend '" + config.backend + "' (known: apriltag)");
+    if (config.backend == "marq") return std::make_unique<MarqTracker>(config);
+    throw Error("unknown tracker backend '" + config.backend + "' (known: apriltag, marq)");
 }
 
 }  // namespace marq::track

@@ -1,2 +1,19 @@
-marq_add_test(test_track SOURCES test_tracker.cpp test_pose.cpp
+marq_add_test(test_track SOURCES test_tracker.cpp test_pose.cpp test_square_pose.cpp
   LIBS marq::track marq::capture nlohmann_json::nlohmann_json FIXTURES synth_videos)
+marq_add_test(test_marq_tracker SOURCES test_marq_tracker.cpp
+  LIBS marq::track marq::capture Apriltag::apriltag nlohmann_json::nlohmann_json
+       marq_test_alloc_counter
+  FIXTURES synth_videos)
+
+# The marq tracker's detection and fixed-point pose hold no floating point.
+find_program(MARQ_AARCH64_CXX NAMES aarch64-linux-gnu-g++)
+if(CMAKE_CROSSCOMPILING AND CMAKE_SYSTEM_PROCESSOR MATCHES "aarch64|arm64")
+  set(MARQ_AARCH64_CXX "${CMAKE_CXX_COMPILER}")
+endif()
+add_test(NAME lint_track_fixed_point_without_float
+  COMMAND ${CMAKE_COMMAND} "-DCOMPILER=${MARQ_AARCH64_CXX}" -DTOP=${PROJECT_SOURCE_DIR}
+          -DOUT=${CMAKE_CURRENT_BINARY_DIR}
+          "-DSOURCES=firmware/track/marq/quad_detector.cpp|firmware/track/pose/fixed_pose.cpp"
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/no_float_check.cmake)
+set_tests_properties(lint_track_fixed_point_without_float PROPERTIES LABELS lint
+  SKIP_REGULAR_EXPRESSION "skipped")

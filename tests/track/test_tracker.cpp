@@ -30,9 +30,10 @@ struct Accuracy {
     double worstCornerPx = 0, worstTranslationM = 0;
 };
 
-Accuracy measure(const std::string& name, bool withPose) {
+Accuracy measure(const std::string& name, bool withPose, const std::string& backend = "apriltag") {
     const auto truth = loadGroundTruth(generated(name + ".json"));
     marq::track::TrackerConfig config;
+    config.backend = backend;
     if (withPose) {
         config.camera = marq::loadCalibration(generated(name + ".calib.yaml"));
         config.markerSizeM = truth.markerSize;
@@ -101,6 +102,35 @@ TEST(AprilTagTracker, CopesWithNoiseBlurLowLightAndVignetting) {
     EXPECT_GE(acc.detected, acc.visible * 8 / 10);
     EXPECT_EQ(acc.wrongId, 0);
     EXPECT_LT(acc.worstCornerPx, 1.5);
+}
+
+TEST(MarqTracker, FindsEveryFullyVisibleMarkerWithCornersWithinHalfAPixel) {
+    const Accuracy acc = measure("small", false, "marq");
+    ASSERT_GT(acc.visible, 40);
+    EXPECT_EQ(acc.detected, acc.visible);
+    EXPECT_EQ(acc.wrongId, 0);
+    EXPECT_LT(acc.worstCornerPx, 0.5);
+}
+
+TEST(MarqTracker, PosesMatchGroundTruthWithinACentimetre) {
+    const Accuracy acc = measure("small", true, "marq");
+    EXPECT_EQ(acc.detected, acc.visible);
+    EXPECT_LT(acc.worstTranslationM, 0.01);
+}
+
+TEST(MarqTracker, ReadsMonoVideo) {
+    const Accuracy acc = measure("small_mono", false, "marq");
+    ASSERT_GT(acc.visible, 5);
+    EXPECT_EQ(acc.detected, acc.visible);
+}
+
+TEST(MarqTracker, FindsMoreThanTheReferenceUnderNoiseBlurLowLightAndVignetting) {
+    const Accuracy reference = measure("hard", false, "apriltag");
+    const Accuracy acc = measure("hard", false, "marq");
+    ASSERT_GT(acc.visible, 20);
+    EXPECT_GE(acc.detected, reference.detected);
+    EXPECT_EQ(acc.wrongId, 0);
+    EXPECT_LT(acc.worstCornerPx, 1.0);
 }
 
 TEST(AprilTagTracker, EmptyPictureHasNoDetections) {

@@ -19,6 +19,9 @@ struct BenchSubject {
 
 constexpr BenchSubject kSubjects[] = {
     {"capture", "frame source throughput and per-frame cost, replay and V4L2", benchCapture},
+    {"state", "shared-state server: CPU, notification latency, lost updates", benchState},
+    {"gfx", "ms per frame of the compositor backends (thesis table 6.3 ladder)", benchGfx},
+    {"track", "marq tracker vs libapriltag: recall, false positives, corner RMSE, ms", benchTrack},
 };
 
 void printUsage(std::FILE* to) {

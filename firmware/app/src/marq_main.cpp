@@ -21,6 +21,9 @@ constexpr const char* kUsage =
     "  synth    render a Y4M video of a marker board with ground truth\n"
     "  record   record frames from a video or a camera, bit-exact (raw) or as Y4M\n"
     "  bench    measure a subsystem and print a table (capture, ...)\n"
+    "  state    query, change and watch the shared game state (marq-stated)\n"
+    "  gpio     GPIO lines: list, get, set, watch, safe (board files, libgpiod)\n"
+    "  input    show the UI actions of the board's keys and touch screen\n"
     "\n"
     "'marq COMMAND --help' describes each command. MARQ_LOG_LEVEL=debug|info|notice|\n"
     "warning|error sets how much is logged to stderr (default notice).\n";
@@ -48,6 +51,9 @@ int main(int argc, char** argv) {
         if (command == "synth") return marq::app::commandSynth(argc - 2, argv + 2);
         if (command == "record") return marq::app::commandRecord(argc - 2, argv + 2);
         if (command == "bench") return marq::app::commandBench(argc - 2, argv + 2);
+        if (command == "state") return marq::app::commandState(argc - 2, argv + 2);
+        if (command == "gpio") return marq::app::commandGpio(argc - 2, argv + 2);
+        if (command == "input") return marq::app::commandInput(argc - 2, argv + 2);
         MARQ_LOG(Error) << "unknown command '" << command << "' (see 'marq --help')";
         return 2;
     } catch (const marq::Error& e) {

@@ -66,6 +66,7 @@ Pipeline buildPipeline(const PipelineConfig& config) {
     if (config.compose) {
         gfx::CompositorConfig compositorConfig;
         compositorConfig.backend = config.compositorBackend;
+        compositorConfig.device = config.compositorDevice;
         compositorConfig.width = info.width;
         compositorConfig.height = info.height;
         compositorConfig.camera = pipeline.camera;

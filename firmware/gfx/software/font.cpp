@@ -3,8 +3,6 @@
 #include <array>
 #include <cstdint>
 
-#include "raster.h"
-
 namespace marq::gfx::font {
 namespace {
 
@@ -151,14 +149,19 @@ int textWidth(std::string_view text, int scale) {
 
 void drawText(const FramebufferView& fb, int x, int y, std::string_view text, Xrgb color,
               int scale) {
+    FramebufferCanvas canvas(fb);
+    drawText(canvas, x, y, text, color, scale);
+}
+
+void drawText(Canvas& canvas, int x, int y, std::string_view text, Xrgb color, int scale) {
     if (scale <= 0) return;
     // 64-bit positions: a label far outside the picture must not overflow.
     const std::int64_t cell = std::int64_t{kAdvance} * scale;
     const std::int64_t top = y;
-    if (top >= fb.height || top + std::int64_t{kGlyphHeight} * scale <= 0) return;
+    if (top >= canvas.height() || top + std::int64_t{kGlyphHeight} * scale <= 0) return;
     for (std::size_t i = 0; i < text.size(); ++i) {
         const std::int64_t left = x + static_cast<std::int64_t>(i) * cell;
-        if (left >= fb.width) break;
+        if (left >= canvas.width()) break;
         if (left + cell <= 0) continue;
         const Glyph& glyph = glyphFor(text[i]);
         for (int r = 0; r < kGlyphHeight; ++r) {
@@ -166,8 +169,8 @@ void drawText(const FramebufferView& fb, int x, int y, std::string_view text, Xr
                 if (((glyph.rows[static_cast<std::size_t>(r)] >> (kGlyphWidth - 1 - c)) & 1) == 0) {
                     continue;
                 }
-                raster::fillRect(fb, static_cast<int>(left + c * scale),
-                                 static_cast<int>(top + r * scale), scale, scale, color);
+                canvas.fillRect(static_cast<int>(left + c * scale),
+                                static_cast<int>(top + r * scale), scale, scale, color);
             }
         }
     }

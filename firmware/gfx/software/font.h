@@ -6,6 +6,7 @@
 
 #include <string_view>
 
+#include "marq/gfx/canvas.h"
 #include "marq/gfx/framebuffer.h"
 
 namespace marq::gfx::font {
@@ -28,5 +29,6 @@ inline int textHeight(int scale) { return kGlyphHeight * scale; }
 /// scale x scale block, clipped to the framebuffer. Does not allocate.
 void drawText(const FramebufferView& fb, int x, int y, std::string_view text, Xrgb color,
               int scale);
+void drawText(Canvas& canvas, int x, int y, std::string_view text, Xrgb color, int scale);
 
 }  // namespace marq::gfx::font

@@ -81,14 +81,10 @@ bool usable(const Vec2& p) {
            std::abs(p.y()) < kMaxCoordinate;
 }
 
-bool inside(const FramebufferView& fb, int x, int y) {
-    return x >= 0 && y >= 0 && x < fb.width && y < fb.height;
-}
-
 }  // namespace
 
 void plot(const FramebufferView& fb, int x, int y, Xrgb color) {
-    if (inside(fb, x, y)) fb.at(x, y) = color;
+    if (x >= 0 && y >= 0 && x < fb.width && y < fb.height) fb.at(x, y) = color;
 }
 
 void fillRect(const FramebufferView& fb, int x, int y, int w, int h, Xrgb color) {
@@ -105,23 +101,25 @@ void fillRect(const FramebufferView& fb, int x, int y, int w, int h, Xrgb color)
     }
 }
 
-void fillSquare(const FramebufferView& fb, const Vec2& centre, int size, Xrgb color) {
+void fillSquare(Canvas& canvas, const Vec2& centre, int size, Xrgb color) {
     if (size <= 0 || !usable(centre)) return;
     const std::int64_t cx = std::llround(centre.x());
     const std::int64_t cy = std::llround(centre.y());
     const std::int64_t half = (size - 1) / 2;
     // Anything further away than the picture size cannot touch it; this also
     // keeps the int conversion below in range.
-    const std::int64_t limit = std::int64_t{std::max(fb.width, fb.height)} + size;
+    const std::int64_t limit = std::int64_t{std::max(canvas.width(), canvas.height())} + size;
     if (cx < -limit || cy < -limit || cx > limit || cy > limit) return;
-    fillRect(fb, static_cast<int>(cx - half), static_cast<int>(cy - half), size, size, color);
+    canvas.fillRect(static_cast<int>(cx - half), static_cast<int>(cy - half), size, size, color);
 }
 
-void drawLine(const FramebufferView& fb, const Vec2& a, const Vec2& b, Xrgb color, int thickness) {
-    if (fb.width <= 0 || fb.height <= 0 || !usable(a) || !usable(b)) return;
+void drawLine(Canvas& canvas, const Vec2& a, const Vec2& b, Xrgb color, int thickness) {
+    const int width = canvas.width();
+    const int height = canvas.height();
+    if (width <= 0 || height <= 0 || !usable(a) || !usable(b)) return;
     thickness = std::clamp(thickness, 1, 3);
-    const ClipRect rect{-kClipMargin, -kClipMargin, fb.width - 1 + kClipMargin,
-                        fb.height - 1 + kClipMargin};
+    const ClipRect rect{-kClipMargin, -kClipMargin, width - 1 + kClipMargin,
+                        height - 1 + kClipMargin};
     double fx0 = a.x();
     double fy0 = a.y();
     double fx1 = b.x();
@@ -144,12 +142,11 @@ void drawLine(const FramebufferView& fb, const Vec2& a, const Vec2& b, Xrgb colo
     const int hi = thickness / 2;
     int err = dx + dy;
     for (;;) {
-        for (int o = lo; o <= hi; ++o) {
-            if (xMajor) {
-                plot(fb, x0, y0 + o, color);
-            } else {
-                plot(fb, x0 + o, y0, color);
-            }
+        // One rectangle per step: the brush across the minor axis.
+        if (xMajor) {
+            canvas.fillRect(x0, y0 + lo, 1, hi - lo + 1, color);
+        } else {
+            canvas.fillRect(x0 + lo, y0, hi - lo + 1, 1, color);
         }
         if (x0 == x1 && y0 == y1) break;
         const int e2 = 2 * err;
@@ -164,11 +161,34 @@ void drawLine(const FramebufferView& fb, const Vec2& a, const Vec2& b, Xrgb colo
     }
 }
 
-void drawClosedPolygon(const FramebufferView& fb, const Vec2* points, int count, Xrgb color,
-                       int thickness) {
+void drawClosedPolygon(Canvas& canvas, const Vec2* points, int count, Xrgb color, int thickness) {
     for (int i = 0; i < count; ++i) {
-        drawLine(fb, points[i], points[(i + 1) % count], color, thickness);
+        drawLine(canvas, points[i], points[(i + 1) % count], color, thickness);
     }
 }
 
+void fillSquare(const FramebufferView& fb, const Vec2& centre, int size, Xrgb color) {
+    FramebufferCanvas canvas(fb);
+    fillSquare(canvas, centre, size, color);
+}
+
+void drawLine(const FramebufferView& fb, const Vec2& a, const Vec2& b, Xrgb color, int thickness) {
+    FramebufferCanvas canvas(fb);
+    drawLine(canvas, a, b, color, thickness);
+}
+
+void drawClosedPolygon(const FramebufferView& fb, const Vec2* points, int count, Xrgb color,
+                       int thickness) {
+    FramebufferCanvas canvas(fb);
+    drawClosedPolygon(canvas, points, count, color, thickness);
+}
+
 }  // namespace marq::gfx::raster
+
+namespace marq::gfx {
+
+void FramebufferCanvas::fillRect(int x, int y, int w, int h, Xrgb color) {
+    raster::fillRect(target_, x, y, w, h, color);
+}
+
+}  // namespace marq::gfx

@@ -5,6 +5,7 @@
 /// writes pixels inside [0,width) x [0,height); none allocates.
 
 #include "marq/base/geometry.h"
+#include "marq/gfx/canvas.h"
 #include "marq/gfx/framebuffer.h"
 
 namespace marq::gfx::raster {
@@ -27,6 +28,12 @@ void drawLine(const FramebufferView& fb, const Vec2& a, const Vec2& b, Xrgb colo
 
 /// Lines between consecutive points and from the last back to the first.
 void drawClosedPolygon(const FramebufferView& fb, const Vec2* points, int count, Xrgb color,
+                       int thickness = 1);
+
+/// The same drawing on any canvas (the GL backend batches the rectangles).
+void fillSquare(Canvas& canvas, const Vec2& centre, int size, Xrgb color);
+void drawLine(Canvas& canvas, const Vec2& a, const Vec2& b, Xrgb color, int thickness = 1);
+void drawClosedPolygon(Canvas& canvas, const Vec2* points, int count, Xrgb color,
                        int thickness = 1);
 
 }  // namespace marq::gfx::raster

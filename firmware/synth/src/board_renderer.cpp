@@ -16,6 +16,39 @@ namespace {
 constexpr float kInk = 28.0f;
 constexpr float kPaper = 228.0f;
 
+std::uint32_t hashCell(std::int64_t i, std::int64_t j) {
+    auto h = static_cast<std::uint32_t>(i * 73856093LL ^ j * 19349663LL);
+    h ^= h >> 13;
+    h *= 0x5bd1e995U;
+    h ^= h >> 15;
+    return h;
+}
+
+/// Office clutter on the table: per 4 cm cell a random dark or light
+/// rectangle, a thin line or a small checkerboard.
+float clutterTexture(double x, double y, float base) {
+    constexpr double kCell = 0.04;
+    const auto i = static_cast<std::int64_t>(std::floor(x / kCell));
+    const auto j = static_cast<std::int64_t>(std::floor(y / kCell));
+    const std::uint32_t h = hashCell(i, j);
+    const double u = x / kCell - static_cast<double>(i), v = y / kCell - static_cast<double>(j);
+    const double a = 0.1 + 0.3 * ((h >> 4) & 15) / 15.0, b = 0.1 + 0.3 * ((h >> 8) & 15) / 15.0;
+    switch (h & 3) {
+        case 0:  // rectangle
+            if (std::abs(u - 0.5) < a && std::abs(v - 0.5) < b)
+                return (h & 0x1000) ? 235.0f : 20.0f;
+            break;
+        case 1:  // line
+            if (std::abs(u - v * a * 2) < 0.05) return 25.0f;
+            break;
+        case 2:  // checkers
+            if (((static_cast<int>(u * 4) + static_cast<int>(v * 4)) & 1) != 0) return 30.0f;
+            return 220.0f;
+        default: break;
+    }
+    return base;
+}
+
 float tableTexture(double x, double y) {
     // Low-frequency wood-like pattern: gives the detector edges to reject.
     return static_cast<float>(105.0 + 25.0 * std::sin(x * 23.0 + 2.0 * std::sin(y * 9.0)) +
@@ -56,7 +89,53 @@ void gaussianBlur(std::vector<float>& image, int width, int height, double sigma
     }
 }
 
+/// Box blur of `length` pixels along the angle, sampled bilinearly at
+/// quarter-pixel steps: a camera moving during the exposure.
+void motionBlur(std::vector<float>& image, int width, int height, double length, double angle) {
+    const std::vector<float> source = image;
+    const int steps = std::max(2, static_cast<int>(std::ceil(length * 4)));
+    const double dx = std::cos(angle) * length, dy = std::sin(angle) * length;
+    auto at = [&](double x, double y) {
+        x = std::clamp(x, 0.0, width - 1.0);
+        y = std::clamp(y, 0.0, height - 1.0);
+        const int x0 = std::min(static_cast<int>(x), width - 2),
+                  y0 = std::min(static_cast<int>(y), height - 2);
+        const double fx = x - x0, fy = y - y0;
+        const float* p = &source[static_cast<std::size_t>(y0) * width + x0];
+        return (1 - fy) * ((1 - fx) * p[0] + fx * p[1]) +
+               fy * ((1 - fx) * p[width] + fx * p[width + 1]);
+    };
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+            double acc = 0;
+            for (int k = 0; k <= steps; ++k) {
+                const double s = static_cast<double>(k) / steps - 0.5;
+                acc += at(x + s * dx, y + s * dy);
+            }
+            image[static_cast<std::size_t>(y) * width + x] = static_cast<float>(acc / (steps + 1));
+        }
+    }
+}
+
 }  // namespace
+
+BoardLayout gridBoardLayout(double markerSizeM, const std::vector<int>& ids, int columns) {
+    BoardLayout layout;
+    layout.markerSizeM = markerSizeM;
+    const double pitch = markerSizeM * 1.6;
+    const int count = static_cast<int>(ids.size());
+    columns = std::max(1, columns);
+    const int rows = (count + columns - 1) / columns;
+    for (int i = 0; i < count; ++i) {
+        const int column = i % columns, line = i / columns;
+        const double col = column - (columns - 1) / 2.0;
+        const double row = (rows - 1) / 2.0 - line;
+        layout.markers.push_back({ids[i], Vec3{col * pitch, row * pitch, 0.0}});
+    }
+    layout.paperWidthM = columns * pitch + markerSizeM * 0.8;
+    layout.paperHeightM = rows * pitch + markerSizeM * 0.8;
+    return layout;
+}
 
 BoardLayout defaultBoardLayout(double markerSizeM) {
     BoardLayout layout;
@@ -105,7 +184,8 @@ BoardTexture::~BoardTexture() = default;
 
 float BoardTexture::sample(double x, double y) const {
     if (std::abs(x) > layout_.paperWidthM / 2 || std::abs(y) > layout_.paperHeightM / 2) {
-        return tableTexture(x, y);
+        return layout_.clutteredTable ? clutterTexture(x, y, tableTexture(x, y))
+                                      : tableTexture(x, y);
     }
     for (const MarkerCells& marker : markers_) {
         const double u = (x - marker.left) / cellSize_;
@@ -166,6 +246,8 @@ void renderBoardView(const BoardTexture& texture, const CameraModel& camera,
     }
 
     if (effects.blurSigma > 0) gaussianBlur(image, width, height, effects.blurSigma);
+    if (effects.motionBlurPx > 0)
+        motionBlur(image, width, height, effects.motionBlurPx, effects.motionBlurAngleRad);
 
     const double halfDiagonal2 = 0.25 * (double(width) * width + double(height) * height);
     std::mt19937_64 rng(noiseSeed);
@@ -180,6 +262,15 @@ void renderBoardView(const BoardTexture& texture, const CameraModel& camera,
                 const double dy = py - (height - 1) / 2.0;
                 value *= static_cast<float>(1.0 - effects.vignetting * (dx * dx + dy * dy) /
                                                       halfDiagonal2);
+            }
+            if (effects.gradient > 0) {
+                // 0 at one edge of the picture, 1 at the other, along the angle.
+                const double gx = std::cos(effects.gradientAngleRad),
+                             gy = std::sin(effects.gradientAngleRad);
+                const double extent = std::abs(gx) * (width - 1) + std::abs(gy) * (height - 1);
+                const double along =
+                    ((px - (width - 1) / 2.0) * gx + (py - (height - 1) / 2.0) * gy) / extent + 0.5;
+                value *= static_cast<float>(1.0 - effects.gradient * along);
             }
             value *= static_cast<float>(effects.lightGain);
             if (effects.noiseSigma > 0) value += noise(rng);

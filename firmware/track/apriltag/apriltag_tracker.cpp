@@ -1,6 +1,9 @@
 #include "apriltag/apriltag_tracker.h"
 
 #include <apriltag/apriltag.h>
+#include <apriltag/tag16h5.h>
+#include <apriltag/tag25h9.h>
+#include <apriltag/tag36h10.h>
 #include <apriltag/tag36h11.h>
 
 #include <algorithm>
@@ -28,6 +31,14 @@ AprilTagTracker::AprilTagTracker(const TrackerConfig& config) : config_(config) 
         apriltag_family_t* table = nullptr;
         switch (family) {
             case MarkerFamily::Tag36h11: table = tag36h11_create(); break;
+            case MarkerFamily::Tag36h10: table = tag36h10_create(); break;
+            case MarkerFamily::Tag25h9: table = tag25h9_create(); break;
+            case MarkerFamily::Tag16h5: table = tag16h5_create(); break;
+            case MarkerFamily::ArtkSimple:
+            case MarkerFamily::ArtkSimpleThin:
+            case MarkerFamily::ArtkBch:
+                throw Error("the apriltag backend cannot read " + std::string(familyName(family)) +
+                            " markers (the marq backend can)");
         }
         apriltag_detector_add_family_bits(detector_, table, config.maxBitErrors);
         families_.emplace_back(family, table);
@@ -40,6 +51,10 @@ AprilTagTracker::~AprilTagTracker() {
     for (auto& [family, table] : families_) {
         switch (family) {
             case MarkerFamily::Tag36h11: tag36h11_destroy(table); break;
+            case MarkerFamily::Tag36h10: tag36h10_destroy(table); break;
+            case MarkerFamily::Tag25h9: tag25h9_destroy(table); break;
+            case MarkerFamily::Tag16h5: tag16h5_destroy(table); break;
+            default: break;
         }
     }
 }

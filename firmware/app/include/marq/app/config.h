@@ -37,7 +37,7 @@ struct PipelineConfig {
     track::TrackerConfig tracker;  ///< camera is filled in from `calibration`
     std::string compositorBackend = "software";
     std::string compositorDevice;  ///< kms: /dev/dri/cardN; empty = first connected display
-    bool compose = true;                                  ///< false: tracking only
+    bool compose = true;           ///< false: tracking only
     std::optional<std::filesystem::path> output;          ///< .y4m file or PNG directory
     std::optional<std::filesystem::path> statsFile;       ///< JSON written at the end
     std::optional<std::filesystem::path> detectionsFile;  ///< JSON lines, one per frame

@@ -2,15 +2,23 @@
 /// \file
 /// The graphics room's compositor interface. One frame is drawn in the order
 /// of the main loop: video background, 3D scene, 2D overlay, then finish().
-/// Backends: "software" (memory framebuffer) now; KMS and EGL later.
+/// Backends, chosen by name (each in its own folder, the optional ones built
+/// when their libraries are found):
+/// - "software": the CPU renderer into memory (tests, `marq replay` output);
+/// - "kms": the CPU renderer straight into DRM/KMS dumb scanout buffers,
+///   atomic modesetting and page flips (MARQ_WITH_KMS);
+/// - "egl": OpenGL ES 2 through headless EGL (surfaceless or pbuffer) into
+///   memory (MARQ_WITH_EGL).
 
 #include <memory>
 #include <optional>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "marq/base/camera_model.h"
 #include "marq/capture/frame.h"
+#include "marq/gfx/draw_list.h"
 #include "marq/gfx/framebuffer.h"
 #include "marq/track/detection.h"
 
@@ -24,6 +32,9 @@ struct CompositorConfig {
     /// overlay is drawn.
     std::optional<CameraModel> camera;
     double markerSizeM = 0;  ///< cube edge = marker edge
+    /// "kms": the DRM device (/dev/dri/cardN); empty = the first one with a
+    /// connected display.
+    std::string device;
 };
 
 class Compositor {
@@ -31,15 +42,22 @@ public:
     virtual ~Compositor() = default;
     /// Video background from the frame's luminance plane.
     virtual void drawVideo(const capture::Frame& frame) = 0;
-    /// A wireframe cube standing on each posed marker.
+    /// A lit, textured cube standing on each posed marker.
     virtual void drawScene(std::span<const track::Detection> detections) = 0;
+    /// Any 3D content (a scene graph's draw list), depth-tested against what
+    /// drawScene drew this frame. Needs the camera (no-op without it).
+    virtual void drawMeshes(const DrawList& list) = 0;
     /// Marker outlines, corner dots and ids.
     virtual void drawOverlay(std::span<const track::Detection> detections) = 0;
     /// The finished picture, valid until the next drawVideo().
     virtual FramebufferView finish() = 0;
 };
 
-/// Throws marq::Error for an unknown backend or a bad size.
+/// The backend names this build offers, "software" first.
+std::vector<std::string> compositorBackends();
+
+/// Throws marq::Error for an unknown backend, a bad size, or a backend that
+/// cannot start here (no DRM device, no EGL display) with the reason.
 std::unique_ptr<Compositor> createCompositor(const CompositorConfig& config);
 
 }  // namespace marq::gfx

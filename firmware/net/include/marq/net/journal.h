@@ -49,6 +49,10 @@ public:
     /// Appends one record in a single write and waits until it is on disk.
     /// Throws marq::Error; the record may then be partly written.
     void append(std::uint64_t seq, std::string_view payload);
+    /// Group commit: while deferred, append() only writes and flush() makes
+    /// everything written so far durable with one fdatasync.
+    void deferSync(bool deferred) { deferred_ = deferred; }
+    void flush();
     /// Replaces the journal by an empty one, atomically (after a snapshot).
     void reset();
     std::uint64_t size() const { return size_; }
@@ -58,6 +62,8 @@ private:
 
     std::filesystem::path file_;
     bool sync_;
+    bool deferred_ = false;
+    bool dirty_ = false;
     int fd_ = -1;
     std::uint64_t size_ = 0;
 };

@@ -8,7 +8,9 @@
 /// units the whole document is written as a snapshot and the journal starts
 /// over. Opening a store recovers: last snapshot, then the journal after it.
 ///
-/// Directory layout: `state.snapshot`, `state.journal` (snapshot.h, journal.h).
+/// Directory layout: `state.snapshot`, `state.journal` (snapshot.h, journal.h),
+/// `state.sessions` (each client session's last journaled request at the
+/// snapshot: "MARQSES1" count:u32 (length:u32 session id:u64)* crc:u32).
 ///
 /// If writing the journal fails, the in-memory document is ahead of the disk;
 /// the store then refuses all further calls (they throw marq::Error) and the
@@ -20,6 +22,7 @@
 #include <cstdint>
 #include <deque>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <span>
 #include <string>
@@ -32,6 +35,7 @@
 #include "marq/net/script.h"
 #include "marq/net/state_document.h"
 #include "marq/net/watch.h"
+#include "marq/net/wire.h"
 
 namespace marq::net {
 
@@ -63,7 +67,22 @@ public:
     /// One operation (InvokeScript included) as a unit, made by a client of `group`.
     Result apply(const Operation& op, std::string_view group = {});
     /// All-or-nothing (batch.h); one journal record, one watch evaluation.
-    BatchResult applyBatch(std::span<const Operation> ops, std::string_view group = {});
+    /// With a `tag`, the journal remembers which client request made the
+    /// change (lastRequest()), across restarts.
+    BatchResult applyBatch(std::span<const Operation> ops, std::string_view group = {},
+                           const RequestTag* tag = nullptr);
+
+    /// The highest request id of `session` whose change is journaled (0 if
+    /// none): a request at or below it was applied already and must not be
+    /// applied again. Kept in the journal and, at snapshots, in
+    /// `state.sessions`.
+    std::uint64_t lastRequest(std::string_view session) const;
+
+    /// Group commit: while deferred, journaled units are written but not yet
+    /// fdatasync'ed, and commit() makes all of them durable at once. A server
+    /// acknowledges the units of a group only after commit() returned.
+    void deferSync(bool deferred);
+    void commit();
 
     /// Registers a Muddleware script (script.h). Scripts are not persisted:
     /// clients register them again after a server restart.
@@ -98,6 +117,7 @@ private:
     std::uint64_t seq_ = 0;
     std::uint64_t sinceSnapshot_ = 0;
     RecoveryReport recovery_;
+    std::map<std::string, std::uint64_t, std::less<>> lastRequests_;
     bool failed_ = false;
 };
 

@@ -14,11 +14,13 @@
 /// Errors throw marq::Error naming the byte offset and what was expected.
 
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "marq/net/batch.h"
 #include "marq/net/operation.h"
 
 namespace marq::net {
@@ -43,6 +45,23 @@ inline constexpr WireLimits kJournalLimits{std::size_t{64} << 20, std::size_t{1}
 std::string encodeOperation(const Operation& op);
 std::string encodeBatch(std::span<const Operation> ops, WireLimits limits = kNetworkLimits);
 std::string encodeResult(const Result& result);
+
+/// A batch's outcome (tag 'S'): status:u8 failedIndex:u32 count:u32 result*count.
+std::string encodeBatchResult(const BatchResult& batch);
+BatchResult decodeBatchResult(std::string_view bytes);
+
+/// Who asked for a journaled unit: the client session and its request id, so
+/// a request sent again after a crash or an offline period is recognised and
+/// not applied twice. Journal payload = [tag] batch; tag = 'T' 1 session:str id:u64.
+struct RequestTag {
+    std::string session;
+    std::uint64_t request = 0;
+    bool operator==(const RequestTag&) const = default;
+};
+std::string encodeRequestTag(const RequestTag& tag);
+/// If `bytes` starts with a request tag, decodes it into `tag` and returns
+/// its size; 0 when there is none. Throws marq::Error on a damaged tag.
+std::size_t decodeRequestTag(std::string_view bytes, RequestTag& tag);
 
 Operation decodeOperation(std::string_view bytes);
 std::vector<Operation> decodeBatch(std::string_view bytes, WireLimits limits = kNetworkLimits);

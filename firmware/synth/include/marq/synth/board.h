@@ -26,7 +26,13 @@ struct BoardLayout {
     double markerSizeM = 0.08;
     double paperWidthM = 0.30;
     double paperHeightM = 0.30;
+    /// The table around the paper strewn with dark and light rectangles,
+    /// lines and checkers (edges and corners a detector must reject).
+    bool clutteredTable = false;
 };
+
+/// `count` markers (ids given) on a grid of `columns`, pitch 1.6 x marker size.
+BoardLayout gridBoardLayout(double markerSizeM, const std::vector<int>& ids, int columns);
 
 /// 2 x 2 markers, ids 0, 7, 42, 123 (ids far apart in the code table).
 BoardLayout defaultBoardLayout(double markerSizeM);
@@ -62,6 +68,13 @@ struct Effects {
     double blurSigma = 0;    ///< Gaussian blur, pixels
     double lightGain = 1.0;  ///< 1 = well lit; 0.3 = dim room
     double vignetting = 0;   ///< 0..1: brightness lost at the image corners
+    /// Linear motion blur (box of this length, pixels, centred on the pose).
+    double motionBlurPx = 0;
+    double motionBlurAngleRad = 0;
+    /// Illumination falling linearly across the picture: 0..1 of the
+    /// brightness lost at one edge, along gradientAngleRad.
+    double gradient = 0;
+    double gradientAngleRad = 0;
 };
 
 /// Renders the board as seen by a pinhole camera (no distortion) at

@@ -2,17 +2,10 @@
 /// \file
 /// What tracking produces per marker and frame.
 
-#include <string_view>
-
 #include "marq/base/geometry.h"
+#include "marq/track/marker_family.h"
 
 namespace marq::track {
-
-enum class MarkerFamily { Tag36h11 };
-
-std::string_view familyName(MarkerFamily family);
-/// "tag36h11" -> Tag36h11; throws marq::Error naming the known families otherwise.
-MarkerFamily parseFamily(std::string_view name);
 
 struct Detection {
     MarkerFamily family = MarkerFamily::Tag36h11;

@@ -1,7 +1,8 @@
 #pragma once
 /// \file
 /// The tracking room's interface: a luminance view in, detections out.
-/// Backends are chosen by name; "apriltag" wraps libapriltag.
+/// Backends are chosen by name: "apriltag" wraps libapriltag, "marq" is the
+/// project's own luminance-only, fixed-point tracker.
 
 #include <memory>
 #include <optional>
@@ -13,6 +14,7 @@
 #include "marq/base/camera_model.h"
 #include "marq/track/detection.h"
 #include "marq/track/luma_view.h"
+#include "marq/track/pose.h"
 
 namespace marq::track {
 
@@ -25,6 +27,17 @@ struct TrackerConfig {
     std::optional<CameraModel> camera;
     float decimate = 1.0f;  ///< quad search on a decimated image (speed vs. small markers)
     int threads = 1;
+    /// How the marq backend separates dark from light (the apriltag backend
+    /// always thresholds adaptively).
+    enum class Threshold {
+        Adaptive,  ///< local: midpoint of each neighbourhood's min and max
+        Fixed,     ///< fixedThreshold everywhere
+        Automatic  ///< thesis heuristic: from the last marker's grey levels, random while lost
+    };
+    Threshold threshold = Threshold::Adaptive;
+    int fixedThreshold = 100;  ///< grey level, 1..254
+    /// Arithmetic of the marq backend's pose estimator (estimateSquarePose).
+    PoseArithmetic poseArithmetic = PoseArithmetic::FixedPoint;
 };
 
 class Tracker {

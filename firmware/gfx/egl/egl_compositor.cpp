@@ -1,0 +1,396 @@
+#include "egl/egl_compositor.h"
+
+#include <GLES2/gl2.h>
+#include <GLES2/gl2ext.h>
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <unordered_map>
+#include <vector>
+
+#include "egl/gl_program.h"
+#include "egl/headless_egl.h"
+#include "egl/shaders.h"
+#include "marq/base/error.h"
+#include "marq/base/log.h"
+#include "overlay/marker_overlay.h"
+#include "raster/video.h"
+#include "scene/marker_scene.h"
+
+namespace marq::gfx {
+namespace {
+
+// Rectangles per overlay draw call; more are drawn in several calls.
+constexpr std::size_t kRectBatch = 8192;
+constexpr int kFloatsPerRectVertex = 5;  // x, y, r, g, b
+constexpr int kVerticesPerRect = 6;
+
+/// Collects overlay rectangles as two triangles each, in pixel coordinates.
+class RectBatch final : public Canvas {
+public:
+    RectBatch(int width, int height, const egl::GlProgram& program)
+        : width_(width), height_(height), program_(program) {
+        floats_.reserve(kRectBatch * kVerticesPerRect * kFloatsPerRectVertex);
+    }
+    int width() const override { return width_; }
+    int height() const override { return height_; }
+    void fillRect(int x, int y, int w, int h, Xrgb color) override {
+        const int x0 = std::max(x, 0);
+        const int y0 = std::max(y, 0);
+        const int x1 = static_cast<int>(std::min<std::int64_t>(std::int64_t{x} + w, width_));
+        const int y1 = static_cast<int>(std::min<std::int64_t>(std::int64_t{y} + h, height_));
+        if (w <= 0 || h <= 0 || x0 >= x1 || y0 >= y1) return;
+        if (floats_.size() + kVerticesPerRect * kFloatsPerRectVertex > floats_.capacity()) flush();
+        const float r = static_cast<float>((color >> 16) & 0xFF) / 255.0F;
+        const float g = static_cast<float>((color >> 8) & 0xFF) / 255.0F;
+        const float b = static_cast<float>(color & 0xFF) / 255.0F;
+        const auto corner = [&](int cx, int cy) {
+            floats_.insert(floats_.end(),
+                           {static_cast<float>(cx), static_cast<float>(cy), r, g, b});
+        };
+        corner(x0, y0);
+        corner(x1, y0);
+        corner(x1, y1);
+        corner(x0, y0);
+        corner(x1, y1);
+        corner(x0, y1);
+    }
+    void flush() {
+        if (floats_.empty()) return;
+        glUseProgram(program_.id());
+        glUniform2f(program_.uniform("pixelToNdc"), 2.0F / static_cast<float>(width_),
+                    2.0F / static_cast<float>(height_));
+        const auto position = static_cast<GLuint>(program_.attribute("position"));
+        const auto rgb = static_cast<GLuint>(program_.attribute("rgb"));
+        glBindBuffer(GL_ARRAY_BUFFER, 0);
+        constexpr GLsizei kStride = kFloatsPerRectVertex * sizeof(float);
+        glEnableVertexAttribArray(position);
+        glEnableVertexAttribArray(rgb);
+        glVertexAttribPointer(position, 2, GL_FLOAT, GL_FALSE, kStride, floats_.data());
+        glVertexAttribPointer(rgb, 3, GL_FLOAT, GL_FALSE, kStride, floats_.data() + 2);
+        glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(floats_.size() / kFloatsPerRectVertex));
+        glDisableVertexAttribArray(position);
+        glDisableVertexAttribArray(rgb);
+        floats_.clear();
+    }
+
+private:
+    int width_, height_;
+    const egl::GlProgram& program_;
+    std::vector<float> floats_;
+};
+
+struct GlMesh {
+    GLuint vertices = 0;
+    GLuint indices = 0;
+    GLsizei indexCount = 0;
+    GLenum indexType = GL_UNSIGNED_INT;
+    std::size_t vertexCount = 0;
+};
+
+class EglCompositor final : public Compositor {
+public:
+    explicit EglCompositor(const CompositorConfig& config)
+        : width_(config.width),
+          height_(config.height),
+          videoProgram_("video", egl::shaders::kVideoVertex, egl::shaders::kVideoFragment),
+          meshProgram_("mesh", egl::shaders::kMeshVertex, egl::shaders::kMeshFragment),
+          rectProgram_("overlay", egl::shaders::kRectVertex, egl::shaders::kRectFragment),
+          rects_(config.width, config.height, rectProgram_),
+          markers_(config.markerSizeM),
+          picture_(config.width, config.height),
+          readback_(static_cast<std::size_t>(config.width) * config.height * 4) {
+        if (config.camera) projection_ = projectionFor(*config.camera, width_, height_);
+        markerList_.items.reserve(markers_.capacity());
+        elementIndexUint_ = egl_.hasGlExtension("GL_OES_element_index_uint");
+        unpackSubimage_ = egl_.hasGlExtension("GL_EXT_unpack_subimage");
+        createTarget();
+        MARQ_LOG(Info) << "egl compositor: " << egl_.renderer() << " (" << egl_.platform() << "), "
+                       << width_ << "x" << height_ << ", dma-buf import "
+                       << (egl_.hasEglExtension("EGL_EXT_image_dma_buf_import") ? "offered"
+                                                                                : "not offered");
+    }
+
+    ~EglCompositor() override {
+        for (auto& [mesh, gl] : meshes_) {
+            glDeleteBuffers(1, &gl.vertices);
+            glDeleteBuffers(1, &gl.indices);
+        }
+        for (auto& [texture, id] : textures_) glDeleteTextures(1, &id);
+        glDeleteTextures(1, &videoTexture_);
+        glDeleteTextures(1, &colorTexture_);
+        glDeleteRenderbuffers(1, &depthBuffer_);
+        glDeleteFramebuffers(1, &framebuffer_);
+        glDeleteBuffers(1, &quad_);
+    }
+
+    void drawVideo(const capture::Frame& frame) override {
+        raster::checkVideoFrame(frame, width_, height_);
+        uploadVideo(frame);
+        glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+        glViewport(0, 0, width_, height_);
+        glDepthMask(GL_TRUE);
+        glClear(GL_DEPTH_BUFFER_BIT);
+        glDisable(GL_DEPTH_TEST);
+        glDisable(GL_BLEND);
+        glDisable(GL_CULL_FACE);
+        glUseProgram(videoProgram_.id());
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, videoTexture_);
+        glUniform1i(videoProgram_.uniform("luma"), 0);
+        const auto position = static_cast<GLuint>(videoProgram_.attribute("position"));
+        glBindBuffer(GL_ARRAY_BUFFER, quad_);
+        glEnableVertexAttribArray(position);
+        glVertexAttribPointer(position, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+        glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+        glDisableVertexAttribArray(position);
+        glBindBuffer(GL_ARRAY_BUFFER, 0);
+    }
+
+    void drawScene(std::span<const track::Detection> detections) override {
+        if (!projection_) return;
+        markers_.build(detections, markerList_);
+        drawMeshes(markerList_);
+    }
+
+    void drawMeshes(const DrawList& list) override {
+        if (!projection_) return;
+        glEnable(GL_DEPTH_TEST);
+        glDepthFunc(GL_LESS);
+        glEnable(GL_CULL_FACE);
+        glCullFace(GL_BACK);
+        // Rows go down in NDC y (see projectionFor), which mirrors the
+        // picture: counter-clockwise faces appear clockwise.
+        glFrontFace(GL_CW);
+        glBlendFunc(GL_SRC_ALPHA, GL_ONE_MINUS_SRC_ALPHA);
+        glUseProgram(meshProgram_.id());
+        const Vec3f& l = list.light.towardsLight;
+        glUniform3f(meshProgram_.uniform("towardsLight"), l.x(), l.y(), l.z());
+        glUniform1f(meshProgram_.uniform("intensity"), list.light.intensity);
+        glUniform1i(meshProgram_.uniform("colorTexture"), 0);
+        const auto position = static_cast<GLuint>(meshProgram_.attribute("position"));
+        const auto normal = static_cast<GLuint>(meshProgram_.attribute("normal"));
+        const auto uv = static_cast<GLuint>(meshProgram_.attribute("uv"));
+        glEnableVertexAttribArray(position);
+        glEnableVertexAttribArray(normal);
+        glEnableVertexAttribArray(uv);
+        for (const DrawItem& item : list.items) {
+            if (item.mesh == nullptr || item.mesh->indices.empty()) continue;
+            const GlMesh& mesh = meshFor(*item.mesh);
+            const Mat4f clipFromModel = *projection_ * item.modelView;
+            const Eigen::Matrix3f normalMatrix = item.modelView.topLeftCorner<3, 3>();
+            glUniformMatrix4fv(meshProgram_.uniform("clipFromModel"), 1, GL_FALSE,
+                               clipFromModel.data());
+            glUniformMatrix3fv(meshProgram_.uniform("normalMatrix"), 1, GL_FALSE,
+                               normalMatrix.data());
+            const Material& m = item.material;
+            glUniform4f(meshProgram_.uniform("diffuse"), m.diffuse.x(), m.diffuse.y(),
+                        m.diffuse.z(), m.diffuse.w());
+            glUniform1f(meshProgram_.uniform("ambient"), m.ambient);
+            const bool textured = m.texture != nullptr && m.texture->width > 0;
+            glUniform1i(meshProgram_.uniform("textured"), textured ? 1 : 0);
+            if (textured) {
+                glActiveTexture(GL_TEXTURE0);
+                glBindTexture(GL_TEXTURE_2D, textureFor(*m.texture));
+            }
+            if (textured || m.diffuse.w() < 1.0F) {
+                glEnable(GL_BLEND);
+            } else {
+                glDisable(GL_BLEND);
+            }
+            glBindBuffer(GL_ARRAY_BUFFER, mesh.vertices);
+            glVertexAttribPointer(position, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                                  reinterpret_cast<const void*>(offsetof(Vertex, position)));
+            glVertexAttribPointer(normal, 3, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                                  reinterpret_cast<const void*>(offsetof(Vertex, normal)));
+            glVertexAttribPointer(uv, 2, GL_FLOAT, GL_FALSE, sizeof(Vertex),
+                                  reinterpret_cast<const void*>(offsetof(Vertex, uv)));
+            glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, mesh.indices);
+            glDrawElements(GL_TRIANGLES, mesh.indexCount, mesh.indexType, nullptr);
+        }
+        glDisableVertexAttribArray(position);
+        glDisableVertexAttribArray(normal);
+        glDisableVertexAttribArray(uv);
+        glBindBuffer(GL_ARRAY_BUFFER, 0);
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
+    }
+
+    void drawOverlay(std::span<const track::Detection> detections) override {
+        glDisable(GL_DEPTH_TEST);
+        glDisable(GL_CULL_FACE);
+        glDisable(GL_BLEND);
+        drawMarkerOverlay(rects_, detections);
+        rects_.flush();
+    }
+
+    FramebufferView finish() override {
+        // Row 0 of the FBO is picture row 0 (rows go down in NDC y), so the
+        // read-back needs no flip.
+        glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, readback_.data());
+        const FramebufferView view = picture_.view();
+        const std::uint8_t* p = readback_.data();
+        for (int y = 0; y < height_; ++y) {
+            Xrgb* row = &view.at(0, y);
+            for (int x = 0; x < width_; ++x, p += 4) row[x] = rgb(p[0], p[1], p[2]);
+        }
+        return view;
+    }
+
+private:
+    void createTarget() {
+        glGenTextures(1, &colorTexture_);
+        glBindTexture(GL_TEXTURE_2D, colorTexture_);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, width_, height_, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                     nullptr);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        glGenRenderbuffers(1, &depthBuffer_);
+        glBindRenderbuffer(GL_RENDERBUFFER, depthBuffer_);
+        glRenderbufferStorage(
+            GL_RENDERBUFFER,
+            egl_.hasGlExtension("GL_OES_depth24") ? GL_DEPTH_COMPONENT24_OES : GL_DEPTH_COMPONENT16,
+            width_, height_);
+        glGenFramebuffers(1, &framebuffer_);
+        glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+        glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colorTexture_,
+                               0);
+        glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER,
+                                  depthBuffer_);
+        const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+        if (status != GL_FRAMEBUFFER_COMPLETE) {
+            throw Error("GLES2: the " + std::to_string(width_) + "x" + std::to_string(height_) +
+                        " render target is incomplete (status " + std::to_string(status) + ")");
+        }
+        glGenTextures(1, &videoTexture_);
+        const std::array<float, 8> quad = {-1, -1, 1, -1, -1, 1, 1, 1};
+        glGenBuffers(1, &quad_);
+        glBindBuffer(GL_ARRAY_BUFFER, quad_);
+        glBufferData(GL_ARRAY_BUFFER, sizeof quad, quad.data(), GL_STATIC_DRAW);
+        glBindBuffer(GL_ARRAY_BUFFER, 0);
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
+        glPixelStorei(GL_PACK_ALIGNMENT, 1);
+    }
+
+    void uploadVideo(const capture::Frame& frame) {
+        const capture::Plane& luma = frame.luma();
+        // YUYV: two bytes per pixel, Y first: a luminance-alpha texel each.
+        const bool packed = luma.pixelStep == 2;
+        const GLenum format = packed ? GL_LUMINANCE_ALPHA : GL_LUMINANCE;
+        const int bytesPerTexel = packed ? 2 : 1;
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, videoTexture_);
+        if (videoFormat_ != format) {
+            glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(format), width_, height_, 0, format,
+                         GL_UNSIGNED_BYTE, nullptr);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+            glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+            videoFormat_ = format;
+        }
+        if (luma.stride == width_ * bytesPerTexel) {
+            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, width_, height_, format, GL_UNSIGNED_BYTE,
+                            luma.data);
+        } else if (unpackSubimage_ && luma.stride % bytesPerTexel == 0) {
+            glPixelStorei(GL_UNPACK_ROW_LENGTH_EXT, luma.stride / bytesPerTexel);
+            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, width_, height_, format, GL_UNSIGNED_BYTE,
+                            luma.data);
+            glPixelStorei(GL_UNPACK_ROW_LENGTH_EXT, 0);
+        } else {
+            for (int y = 0; y < height_; ++y) {
+                glTexSubImage2D(GL_TEXTURE_2D, 0, 0, y, width_, 1, format, GL_UNSIGNED_BYTE,
+                                luma.data + static_cast<std::ptrdiff_t>(y) * luma.stride);
+            }
+        }
+    }
+
+    // GL copies of meshes and textures are made the first time they are
+    // drawn and kept for the compositor's life (keyed by address: content
+    // must not change under the same address).
+    const GlMesh& meshFor(const Mesh& mesh) {
+        auto found = meshes_.find(&mesh);
+        if (found != meshes_.end() && found->second.vertexCount == mesh.vertices.size()) {
+            return found->second;
+        }
+        GlMesh gl = found != meshes_.end() ? found->second : GlMesh{};
+        if (gl.vertices == 0) glGenBuffers(1, &gl.vertices);
+        if (gl.indices == 0) glGenBuffers(1, &gl.indices);
+        glBindBuffer(GL_ARRAY_BUFFER, gl.vertices);
+        glBufferData(GL_ARRAY_BUFFER,
+                     static_cast<GLsizeiptr>(mesh.vertices.size() * sizeof(Vertex)),
+                     mesh.vertices.data(), GL_STATIC_DRAW);
+        glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gl.indices);
+        if (elementIndexUint_) {
+            glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                         static_cast<GLsizeiptr>(mesh.indices.size() * sizeof(std::uint32_t)),
+                         mesh.indices.data(), GL_STATIC_DRAW);
+            gl.indexType = GL_UNSIGNED_INT;
+        } else {
+            if (mesh.vertices.size() > 65536) {
+                throw Error("GLES2: a mesh of " + std::to_string(mesh.vertices.size()) +
+                            " vertices needs GL_OES_element_index_uint, which this GPU lacks");
+            }
+            const std::vector<std::uint16_t> shortIndices(mesh.indices.begin(), mesh.indices.end());
+            glBufferData(GL_ELEMENT_ARRAY_BUFFER,
+                         static_cast<GLsizeiptr>(shortIndices.size() * sizeof(std::uint16_t)),
+                         shortIndices.data(), GL_STATIC_DRAW);
+            gl.indexType = GL_UNSIGNED_SHORT;
+        }
+        gl.indexCount = static_cast<GLsizei>(mesh.indices.size());
+        gl.vertexCount = mesh.vertices.size();
+        return meshes_[&mesh] = gl;
+    }
+
+    GLuint textureFor(const Texture& texture) {
+        auto found = textures_.find(&texture);
+        if (found != textures_.end()) return found->second;
+        std::vector<std::uint8_t> rgba(texture.texels.size() * 4);
+        for (std::size_t i = 0; i < texture.texels.size(); ++i) {
+            const Argb t = texture.texels[i];
+            rgba[i * 4 + 0] = static_cast<std::uint8_t>(t >> 16);
+            rgba[i * 4 + 1] = static_cast<std::uint8_t>(t >> 8);
+            rgba[i * 4 + 2] = static_cast<std::uint8_t>(t);
+            rgba[i * 4 + 3] = static_cast<std::uint8_t>(t >> 24);
+        }
+        GLuint id = 0;
+        glGenTextures(1, &id);
+        glBindTexture(GL_TEXTURE_2D, id);
+        glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, texture.width, texture.height, 0, GL_RGBA,
+                     GL_UNSIGNED_BYTE, rgba.data());
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+        // GLES2 repeats only power-of-two textures.
+        const bool pot = (texture.width & (texture.width - 1)) == 0 &&
+                         (texture.height & (texture.height - 1)) == 0;
+        const GLint wrap = pot ? GL_REPEAT : GL_CLAMP_TO_EDGE;
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, wrap);
+        glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wrap);
+        textures_[&texture] = id;
+        return id;
+    }
+
+    int width_, height_;
+    egl::HeadlessEgl egl_;
+    egl::GlProgram videoProgram_, meshProgram_, rectProgram_;
+    RectBatch rects_;
+    MarkerScene markers_;
+    DrawList markerList_;
+    std::optional<Mat4f> projection_;
+    MemoryFramebuffer picture_;
+    std::vector<std::uint8_t> readback_;
+    GLuint framebuffer_ = 0, colorTexture_ = 0, depthBuffer_ = 0, videoTexture_ = 0, quad_ = 0;
+    GLenum videoFormat_ = 0;
+    bool elementIndexUint_ = false;
+    bool unpackSubimage_ = false;
+    std::unordered_map<const Mesh*, GlMesh> meshes_;
+    std::unordered_map<const Texture*, GLuint> textures_;
+};
+
+}  // namespace
+
+std::unique_ptr<Compositor> createEglCompositor(const CompositorConfig& config) {
+    return std::make_unique<EglCompositor>(config);
+}
+
+}  // namespace marq::gfx

@@ -1,0 +1,32 @@
+#pragma once
+/// \file
+/// Everything the CPU draws for one frame, into a target it is handed each
+/// time: the memory picture of the "software" backend or the back scanout
+/// buffer of "kms".
+
+#include <optional>
+#include <span>
+
+#include "marq/gfx/compositor.h"
+#include "raster/mesh_renderer.h"
+#include "scene/marker_scene.h"
+
+namespace marq::gfx {
+
+class SoftwareRenderer {
+public:
+    explicit SoftwareRenderer(const CompositorConfig& config);
+
+    void drawVideo(const FramebufferView& target, const capture::Frame& frame);
+    void drawScene(const FramebufferView& target, std::span<const track::Detection> detections);
+    void drawMeshes(const FramebufferView& target, const DrawList& list);
+    void drawOverlay(const FramebufferView& target, std::span<const track::Detection> detections);
+
+private:
+    std::optional<Mat4f> projection_;  ///< none without a calibration
+    MarkerScene markers_;
+    DrawList markerList_;
+    raster::MeshRenderer meshes_;
+};
+
+}  // namespace marq::gfx

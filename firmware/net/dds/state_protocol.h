@@ -1,0 +1,111 @@
+#pragma once
+// Private: what marq-stated and its clients agree on — topic names, QoS,
+// partitions, request kinds — and views between the generated C types and
+// C++ strings (no copies on the way out: DDS serialises from the views).
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+#include "marq/net/dds_entity.h"
+#include "marq_state.h"
+
+namespace marq::net::protocol {
+
+enum class RequestKind : std::uint8_t {
+    Batch = 0,           ///< body: a wire-encoded batch
+    RegisterScript = 1,  ///< text: the script's XML
+    AddWatch = 2,        ///< text: the XPath; mode: 0 async, 1 sync
+    RemoveWatch = 3,     ///< watch: the id
+    Ping = 4,            ///< nothing: fetches the session's synchronous notes
+};
+inline constexpr std::uint8_t kRequestKindCount = 5;
+
+inline std::string requestTopic(const std::string& prefix) { return prefix + "/state/request"; }
+inline std::string replyTopic(const std::string& prefix) { return prefix + "/state/reply"; }
+inline std::string noticeTopic(const std::string& prefix) { return prefix + "/state/notice"; }
+inline std::string heartbeatTopic(const std::string& prefix) {
+    return prefix + "/telemetry/heartbeat";
+}
+inline std::string poseTopic(const std::string& prefix) { return prefix + "/telemetry/pose"; }
+inline std::string markersTopic(const std::string& prefix) { return prefix + "/telemetry/markers"; }
+
+/// Notices of interest group G are published in partition "marq.g.G" only,
+/// so a device receives (and the network carries) only its groups' changes.
+inline std::string groupPartition(std::string_view group) { return "marq.g." + std::string(group); }
+/// Replies to one connection travel in its own partition.
+inline std::string replyPartition(std::string_view connection) {
+    return "marq.r." + std::string(connection);
+}
+
+/// Group names become partition names: no DDS wildcards, no separators.
+inline bool validGroupName(std::string_view group) {
+    if (group.empty() || group.size() > 64) return false;
+    for (const char c : group) {
+        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                        (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
+        if (!ok) return false;
+    }
+    return true;
+}
+
+/// Requests: reliable, every one kept until taken; a request written while
+/// no server is matched is not delivered (the client queues it instead).
+inline dds::Qos requestQos() {
+    dds::Qos q;
+    q.reliable(std::chrono::milliseconds(1000)).volatileDurability().keepAll();
+    return q;
+}
+/// Replies: transient-local, so the first replies reach a connection whose
+/// reader is matched a moment after the server created the writer.
+inline dds::Qos replyWriterQos() {
+    dds::Qos q;
+    q.reliable(std::chrono::milliseconds(20)).transientLocal().keepLast(256);
+    return q;
+}
+inline dds::Qos replyReaderQos() {
+    dds::Qos q;
+    q.reliable().transientLocal().keepAll();
+    return q;
+}
+/// Notices: the current state per (group, xpath) for late joiners.
+inline dds::Qos noticeWriterQos() {
+    dds::Qos q;
+    q.reliable(std::chrono::milliseconds(100)).transientLocal().keepLast(1).noAutodispose();
+    return q;
+}
+/// A few per key, so a burst of changes is not collapsed before it is read.
+inline dds::Qos noticeReaderQos() {
+    dds::Qos q;
+    q.reliable().transientLocal().keepLast(16);
+    return q;
+}
+/// Telemetry: best effort, newest only.
+inline dds::Qos telemetryQos() {
+    dds::Qos q;
+    q.bestEffort().volatileDurability().keepLast(1);
+    return q;
+}
+
+inline std::string_view bytesOf(const dds_sequence_octet& seq) {
+    return {reinterpret_cast<const char*>(seq._buffer), seq._length};
+}
+/// A view of `bytes` as a DDS octet sequence for writing; `bytes` must outlive it.
+inline dds_sequence_octet octetsOf(const std::string& bytes) {
+    dds_sequence_octet seq{};
+    seq._maximum = static_cast<uint32_t>(bytes.size());
+    seq._length = static_cast<uint32_t>(bytes.size());
+    // NOLINTNEXTLINE(cppcoreguidelines-pro-type-const-cast): DDS only reads it when writing
+    seq._buffer = reinterpret_cast<uint8_t*>(const_cast<char*>(bytes.data()));
+    seq._release = false;
+    return seq;
+}
+/// A view of `text` as the char* a generated struct holds; DDS only reads it.
+inline char* cstr(const std::string& text) {
+    // NOLINTNEXTLINE(cppcoreguidelines-pro-type-const-cast): DDS only reads it when writing
+    return const_cast<char*>(text.c_str());
+}
+inline std::string str(const char* text) { return text ? std::string(text) : std::string(); }
+
+}  // namespace marq::net::protocol

@@ -1,0 +1,144 @@
+#include "marq/net/telemetry.h"
+
+#include <time.h>
+
+#include <algorithm>
+
+#include "state_protocol.h"
+
+namespace marq::net {
+namespace {
+
+std::uint64_t realtimeNs() {
+    timespec ts{};
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return static_cast<std::uint64_t>(ts.tv_sec) * 1000000000ULL +
+           static_cast<std::uint64_t>(ts.tv_nsec);
+}
+
+dds::Participant joinDomain(const TransportConfig& config) {
+    return dds::Participant(dds::Domain::acquire(config.domain, cycloneConfigXml(config)),
+                            dds::Qos().lease(config.lease));
+}
+
+}  // namespace
+
+struct TelemetryPublisher::Impl {
+    Impl(const TransportConfig& config, std::string name)
+        : device(std::move(name)),
+          participant(joinDomain(config)),
+          heartbeatTopic(dds::createTopic(participant, marq_state_Heartbeat_desc,
+                                          protocol::heartbeatTopic(config.topicPrefix),
+                                          protocol::telemetryQos())),
+          poseTopic(dds::createTopic(participant, marq_state_Pose_desc,
+                                     protocol::poseTopic(config.topicPrefix),
+                                     protocol::telemetryQos())),
+          markersTopic(dds::createTopic(participant, marq_state_VisibleMarkers_desc,
+                                        protocol::markersTopic(config.topicPrefix),
+                                        protocol::telemetryQos())),
+          heartbeats(participant.get(), heartbeatTopic, protocol::telemetryQos()),
+          poses(participant.get(), poseTopic, protocol::telemetryQos()),
+          markers(participant.get(), markersTopic, protocol::telemetryQos()) {}
+
+    std::string device;
+    dds::Participant participant;
+    dds::Entity heartbeatTopic, poseTopic, markersTopic;
+    dds::Writer<marq_state_Heartbeat> heartbeats;
+    dds::Writer<marq_state_Pose> poses;
+    dds::Writer<marq_state_VisibleMarkers> markers;
+};
+
+TelemetryPublisher::TelemetryPublisher(const TransportConfig& config, std::string device)
+    : impl_(std::make_unique<Impl>(config, std::move(device))) {}
+TelemetryPublisher::~TelemetryPublisher() = default;
+
+void TelemetryPublisher::heartbeat(std::uint32_t frame, float fps, const std::string& status) {
+    marq_state_Heartbeat s{};
+    s.device = protocol::cstr(impl_->device);
+    s.time_ns = realtimeNs();
+    s.frame = frame;
+    s.fps = fps;
+    s.status = protocol::cstr(status);
+    impl_->heartbeats.write(s);
+}
+
+void TelemetryPublisher::pose(const std::array<float, 3>& positionM,
+                              const std::array<float, 4>& orientation) {
+    marq_state_Pose s{};
+    s.device = protocol::cstr(impl_->device);
+    s.time_ns = realtimeNs();
+    std::copy(positionM.begin(), positionM.end(), s.position_m);
+    std::copy(orientation.begin(), orientation.end(), s.orientation);
+    impl_->poses.write(s);
+}
+
+void TelemetryPublisher::markers(std::span<const std::int32_t> ids) {
+    marq_state_VisibleMarkers s{};
+    s.device = protocol::cstr(impl_->device);
+    s.time_ns = realtimeNs();
+    s.ids._length = s.ids._maximum = static_cast<uint32_t>(ids.size());
+    // NOLINTNEXTLINE(cppcoreguidelines-pro-type-const-cast): DDS only reads it when writing
+    s.ids._buffer = const_cast<std::int32_t*>(ids.data());
+    s.ids._release = false;
+    impl_->markers.write(s);
+}
+
+struct TelemetryListener::Impl {
+    explicit Impl(const TransportConfig& config)
+        : participant(joinDomain(config)),
+          heartbeatTopic(dds::createTopic(participant, marq_state_Heartbeat_desc,
+                                          protocol::heartbeatTopic(config.topicPrefix),
+                                          protocol::telemetryQos())),
+          poseTopic(dds::createTopic(participant, marq_state_Pose_desc,
+                                     protocol::poseTopic(config.topicPrefix),
+                                     protocol::telemetryQos())),
+          markersTopic(dds::createTopic(participant, marq_state_VisibleMarkers_desc,
+                                        protocol::markersTopic(config.topicPrefix),
+                                        protocol::telemetryQos())),
+          heartbeats(participant.get(), heartbeatTopic, protocol::telemetryQos()),
+          poses(participant.get(), poseTopic, protocol::telemetryQos()),
+          markers(participant.get(), markersTopic, protocol::telemetryQos()) {}
+
+    dds::Participant participant;
+    dds::Entity heartbeatTopic, poseTopic, markersTopic;
+    dds::Reader<marq_state_Heartbeat> heartbeats;
+    dds::Reader<marq_state_Pose> poses;
+    dds::Reader<marq_state_VisibleMarkers> markers;
+};
+
+TelemetryListener::TelemetryListener(const TransportConfig& config)
+    : impl_(std::make_unique<Impl>(config)) {}
+TelemetryListener::~TelemetryListener() = default;
+
+std::vector<HeartbeatSample> TelemetryListener::takeHeartbeats() {
+    std::vector<HeartbeatSample> out;
+    impl_->heartbeats.take([&](const marq_state_Heartbeat& s, const dds_sample_info_t&) {
+        out.push_back(
+            {protocol::str(s.device), s.time_ns, s.frame, s.fps, protocol::str(s.status)});
+    });
+    return out;
+}
+
+std::vector<PoseSample> TelemetryListener::takePoses() {
+    std::vector<PoseSample> out;
+    impl_->poses.take([&](const marq_state_Pose& s, const dds_sample_info_t&) {
+        PoseSample p;
+        p.device = protocol::str(s.device);
+        p.timeNs = s.time_ns;
+        std::copy(std::begin(s.position_m), std::end(s.position_m), p.positionM.begin());
+        std::copy(std::begin(s.orientation), std::end(s.orientation), p.orientation.begin());
+        out.push_back(std::move(p));
+    });
+    return out;
+}
+
+std::vector<MarkersSample> TelemetryListener::takeMarkers() {
+    std::vector<MarkersSample> out;
+    impl_->markers.take([&](const marq_state_VisibleMarkers& s, const dds_sample_info_t&) {
+        out.push_back({protocol::str(s.device), s.time_ns,
+                       std::vector<std::int32_t>(s.ids._buffer, s.ids._buffer + s.ids._length)});
+    });
+    return out;
+}
+
+}  // namespace marq::net

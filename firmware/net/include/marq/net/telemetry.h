@@ -1,0 +1,74 @@
+#pragma once
+/// \file
+/// Device telemetry over DDS, best effort at frame rate (docs/state.md,
+/// "Telemetry"): heartbeat, camera pose and visible markers, one keyed
+/// instance per device, newest sample only. Publishing copies nothing and
+/// allocates nothing per frame: DDS serialises straight from the arguments.
+///
+/// Thread safety: one thread per publisher / listener.
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "marq/net/state_transport.h"
+
+namespace marq::net {
+
+struct HeartbeatSample {
+    std::string device;
+    std::uint64_t timeNs = 0;  ///< CLOCK_REALTIME of the sender
+    std::uint32_t frame = 0;
+    float fps = 0;
+    std::string status;
+};
+
+struct PoseSample {
+    std::string device;
+    std::uint64_t timeNs = 0;
+    std::array<float, 3> positionM{};    ///< venue frame, metres
+    std::array<float, 4> orientation{};  ///< unit quaternion x, y, z, w
+};
+
+struct MarkersSample {
+    std::string device;
+    std::uint64_t timeNs = 0;
+    std::vector<std::int32_t> ids;
+};
+
+class TelemetryPublisher {
+public:
+    TelemetryPublisher(const TransportConfig& config, std::string device);
+    ~TelemetryPublisher();
+    TelemetryPublisher(const TelemetryPublisher&) = delete;
+    TelemetryPublisher& operator=(const TelemetryPublisher&) = delete;
+
+    void heartbeat(std::uint32_t frame, float fps, const std::string& status);
+    void pose(const std::array<float, 3>& positionM, const std::array<float, 4>& orientation);
+    void markers(std::span<const std::int32_t> ids);
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+class TelemetryListener {
+public:
+    explicit TelemetryListener(const TransportConfig& config);
+    ~TelemetryListener();
+    TelemetryListener(const TelemetryListener&) = delete;
+    TelemetryListener& operator=(const TelemetryListener&) = delete;
+
+    std::vector<HeartbeatSample> takeHeartbeats();
+    std::vector<PoseSample> takePoses();
+    std::vector<MarkersSample> takeMarkers();
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace marq::net

@@ -1,0 +1,27 @@
+#pragma once
+/// \file
+/// The square-marker families the tracking room can read.
+
+#include <string_view>
+
+namespace marq::track {
+
+/// AprilTag families with a black border on white (the codes come from
+/// libapriltag's tables) and ARToolKitPlus's id markers: simple id (9 bits,
+/// four-fold redundancy) with the standard border (1/4 of the marker width)
+/// or the thin one (1/8), and BCH id (12 bits, thin border).
+enum class MarkerFamily {
+    Tag36h11,
+    Tag36h10,
+    Tag25h9,
+    Tag16h5,
+    ArtkSimple,
+    ArtkSimpleThin,
+    ArtkBch
+};
+
+std::string_view familyName(MarkerFamily family);
+/// "tag36h11" -> Tag36h11; throws marq::Error naming the known families otherwise.
+MarkerFamily parseFamily(std::string_view name);
+
+}  // namespace marq::track

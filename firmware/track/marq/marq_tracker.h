@@ -1,0 +1,26 @@
+#pragma once
+// Private to the tracking room: the project's own tracker ("marq").
+
+#include <vector>
+
+#include "marq/track/tracker.h"
+#include "quad_detector.h"
+
+namespace marq::track {
+
+/// Luminance-only, integer marker detection (quad_detector.h) behind the
+/// tracking interface; the view is read in place whatever its pixel step.
+class MarqTracker final : public Tracker {
+public:
+    explicit MarqTracker(const TrackerConfig& config);
+
+    std::string_view name() const override { return "marq"; }
+    std::span<const Detection> detect(const LumaView& view) override;
+
+private:
+    TrackerConfig config_;
+    QuadDetector detector_;
+    std::vector<Detection> detections_;
+};
+
+}  // namespace marq::track

@@ -1,0 +1,739 @@
+// The marq tracker's hot path. This translation unit must stay free of
+// floating point: tests compile it for aarch64 with -mgeneral-regs-only.
+
+#include "quad_detector.h"
+
+#include <algorithm>
+#include <cstring>
+#include <utility>
+
+namespace marq::track {
+namespace {
+
+using fixed::PointQ8;
+
+// Moore neighbourhood, clockwise on screen (y grows downwards).
+constexpr int kDirX[8] = {1, 1, 0, -1, -1, -1, 0, 1};
+constexpr int kDirY[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+constexpr int kMaxDetections = 256;
+constexpr int kOne = 256;  // 1.0 in Q8
+
+inline int lumaAt(const LumaView& view, int x, int y) {
+    return view.pixels[static_cast<std::ptrdiff_t>(y) * view.stride +
+                       static_cast<std::ptrdiff_t>(x) * view.pixelStep];
+}
+
+/// Bilinear grey level (Q8) at a Q8 position; -1 outside the picture.
+inline int bilinearQ8(const LumaView& view, std::int32_t xQ8, std::int32_t yQ8) {
+    if (xQ8 < 0 || yQ8 < 0) return -1;
+    const int x0 = xQ8 >> 8, y0 = yQ8 >> 8;
+    if (x0 >= view.width - 1 || y0 >= view.height - 1) return -1;
+    const int fx = xQ8 & 255, fy = yQ8 & 255;
+    const std::uint8_t* p = view.pixels + static_cast<std::ptrdiff_t>(y0) * view.stride +
+                            static_cast<std::ptrdiff_t>(x0) * view.pixelStep;
+    const int top = p[0] * (kOne - fx) + p[view.pixelStep] * fx;
+    const int bottom = p[view.stride] * (kOne - fx) + p[view.stride + view.pixelStep] * fx;
+    return (top * (kOne - fy) + bottom * fy) >> 8;
+}
+
+inline std::int64_t cross(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by) {
+    return ax * by - ay * bx;
+}
+
+/// A line through `point` (Q8) along the unit vector `dir` (Q14).
+struct LineQ {
+    std::int64_t px = 0, py = 0;
+    std::int64_t dx = 0, dy = 0;
+};
+
+bool intersect(const LineQ& a, const LineQ& b, PointQ8& out) {
+    const std::int64_t den = cross(a.dx, a.dy, b.dx, b.dy);  // Q28
+    // Sides meeting at less than ~6 degrees make an ill-conditioned corner.
+    if ((den < 0 ? -den : den) < (std::int64_t{1} << 28) / 10) return false;
+    const std::int64_t num = cross(b.px - a.px, b.py - a.py, b.dx, b.dy);  // Q22
+    const std::int64_t s = fixed::divRound(num * (1 << 14), den);          // Q8 along a
+    out.x = static_cast<std::int32_t>(a.px + fixed::divRound(s * a.dx, 1 << 14));
+    out.y = static_cast<std::int32_t>(a.py + fixed::divRound(s * a.dy, 1 << 14));
+    return true;
+}
+
+/// Scales three moments down until they fit comfortably in 31 bits.
+void shrink(std::int64_t& a, std::int64_t& b, std::int64_t& c) {
+    auto mag = [](std::int64_t v) { return static_cast<std::uint64_t>(v < 0 ? -v : v); };
+    const std::uint64_t largest = std::max({mag(a), mag(b), mag(c)});
+    const int shift = std::max(0, fixed::bitWidth(largest) - 30);
+    a >>= shift;
+    b >>= shift;
+    c >>= shift;
+}
+
+/// Square-to-quad homography (Heckbert) with integer homogeneous
+/// coefficients: unit square corners (0,0) (1,0) (1,1) (0,1) map to q0..q3.
+struct HomographyQ {
+    std::int64_t a, b, c, d, e, f, g, h, w;
+
+    /// Image position (Q4) of marker-plane point (u, v) in Q8 units of the square.
+    bool project(std::int32_t uQ8, std::int32_t vQ8, std::int32_t& xQ4, std::int32_t& yQ4) const {
+        const std::int64_t den = g * uQ8 + h * vQ8 + w * kOne;
+        if (den == 0) return false;
+        xQ4 = static_cast<std::int32_t>(fixed::divRound(a * uQ8 + b * vQ8 + c * kOne, den));
+        yQ4 = static_cast<std::int32_t>(fixed::divRound(d * uQ8 + e * vQ8 + f * kOne, den));
+        return true;
+    }
+};
+
+bool squareToQuad(const std::array<PointQ8, 4>& q, HomographyQ& H) {
+    std::int64_t x[4], y[4];
+    for (int i = 0; i < 4; ++i) {
+        x[i] = (q[i].x + 8) >> 4;  // Q4 keeps the coefficients inside 64 bits
+        y[i] = (q[i].y + 8) >> 4;
+    }
+    const std::int64_t sx = x[0] - x[1] + x[2] - x[3];
+    const std::int64_t sy = y[0] - y[1] + y[2] - y[3];
+    const std::int64_t dx1 = x[1] - x[2], dx2 = x[3] - x[2];
+    const std::int64_t dy1 = y[1] - y[2], dy2 = y[3] - y[2];
+    H.w = dx1 * dy2 - dx2 * dy1;
+    if (H.w == 0) return false;
+    H.g = sx * dy2 - dx2 * sy;
+    H.h = dx1 * sy - sx * dy1;
+    H.a = (x[1] - x[0]) * H.w + H.g * x[1];
+    H.b = (x[3] - x[0]) * H.w + H.h * x[3];
+    H.c = x[0] * H.w;
+    H.d = (y[1] - y[0]) * H.w + H.g * y[1];
+    H.e = (y[3] - y[0]) * H.w + H.h * y[3];
+    H.f = y[0] * H.w;
+    return true;
+}
+
+/// Moves each corner 0.7 px (diagonally half a pixel on both sides) away
+/// from the quad's centre.
+void expandQuad(std::array<PointQ8, 4>& corners) {
+    std::int64_t cx = 0, cy = 0;
+    for (const PointQ8& c : corners) {
+        cx += c.x;
+        cy += c.y;
+    }
+    cx /= 4;
+    cy /= 4;
+    for (PointQ8& c : corners) {
+        const std::int64_t dx = c.x - cx, dy = c.y - cy;
+        const auto len =
+            static_cast<std::int64_t>(fixed::isqrt(static_cast<std::uint64_t>(dx * dx + dy * dy)));
+        if (len == 0) continue;
+        c.x += static_cast<std::int32_t>(dx * 181 / len);  // 0.707 px in Q8
+        c.y += static_cast<std::int32_t>(dy * 181 / len);
+    }
+}
+
+}  // namespace
+
+QuadDetector::QuadDetector(QuadDetectorConfig config, std::vector<CodeTable> tables)
+    : config_(config), tables_(std::move(tables)) {
+    globalThreshold_ = config_.fixedThreshold;
+    random_ = config_.randomSeed | 1U;
+    std::size_t maxCells = 0;
+    for (const CodeTable& table : tables_) {
+        anyReversedBorder_ = anyReversedBorder_ || table.reversedBorder;
+        const std::size_t ring = static_cast<std::size_t>(table.widthAtBorder + 2) * 4;
+        maxCells = std::max(maxCells, table.bitX.size() + 2 * ring);
+    }
+    sampleLevels_.resize(maxCells);
+    detections_.reserve(kMaxDetections);
+}
+
+void QuadDetector::prepare(int width, int height) {
+    if (width == width_ && height == height_) return;
+    width_ = width;
+    height_ = height;
+    const int tile = 1 << config_.tileShift;
+    tilesX_ = (width + tile - 1) / tile;
+    tilesY_ = (height + tile - 1) / tile;
+    const auto tiles = static_cast<std::size_t>(tilesX_) * tilesY_;
+    tileMin_.assign(tiles, 0);
+    tileMax_.assign(tiles, 0);
+    threshold_.assign(tiles, 0);
+    visited_.assign(static_cast<std::size_t>(width) * height, 0);
+    visitMark_ = 0;
+    const std::size_t longest = 4 * static_cast<std::size_t>(width + height) + 16;
+    contourX_.resize(longest);
+    contourY_.resize(longest);
+}
+
+void QuadDetector::computeTileThresholds(const LumaView& view) {
+    if (config_.threshold != ThresholdMode::Adaptive) {
+        std::fill(threshold_.begin(), threshold_.end(),
+                  static_cast<std::uint8_t>(globalThreshold_));
+        std::fill(tileMin_.begin(), tileMin_.end(), std::uint8_t{0});
+        return;
+    }
+    const int shift = config_.tileShift;
+    const int tile = 1 << shift;
+    for (int ty = 0; ty < tilesY_; ++ty) {
+        std::uint8_t* mins = &tileMin_[static_cast<std::size_t>(ty) * tilesX_];
+        std::uint8_t* maxs = &tileMax_[static_cast<std::size_t>(ty) * tilesX_];
+        std::fill(mins, mins + tilesX_, std::uint8_t{255});
+        std::fill(maxs, maxs + tilesX_, std::uint8_t{0});
+        const int yEnd = std::min(height_, (ty + 1) * tile);
+        for (int y = ty * tile; y < yEnd; ++y) {
+            const std::uint8_t* row = view.pixels + static_cast<std::ptrdiff_t>(y) * view.stride;
+            for (int tx = 0; tx < tilesX_; ++tx) {
+                const int xBegin = tx * tile;
+                const int xEnd = std::min(width_, xBegin + tile);
+                std::uint8_t lo = mins[tx], hi = maxs[tx];
+                if (view.pixelStep == 1) {
+                    for (int x = xBegin; x < xEnd; ++x) {
+                        lo = std::min(lo, row[x]);
+                        hi = std::max(hi, row[x]);
+                    }
+                } else {
+                    for (int x = xBegin; x < xEnd; ++x) {
+                        const std::uint8_t v = row[static_cast<std::ptrdiff_t>(x) * view.pixelStep];
+                        lo = std::min(lo, v);
+                        hi = std::max(hi, v);
+                    }
+                }
+                mins[tx] = lo;
+                maxs[tx] = hi;
+            }
+        }
+    }
+    // The threshold of a tile comes from its 3x3 neighbourhood, so an edge on
+    // a tile boundary sees both of its sides.
+    for (int ty = 0; ty < tilesY_; ++ty) {
+        for (int tx = 0; tx < tilesX_; ++tx) {
+            int lo = 255, hi = 0;
+            for (int ny = std::max(0, ty - 1); ny <= std::min(tilesY_ - 1, ty + 1); ++ny) {
+                for (int nx = std::max(0, tx - 1); nx <= std::min(tilesX_ - 1, tx + 1); ++nx) {
+                    const std::size_t i = static_cast<std::size_t>(ny) * tilesX_ + nx;
+                    lo = std::min<int>(lo, tileMin_[i]);
+                    hi = std::max<int>(hi, tileMax_[i]);
+                }
+            }
+            // Flat neighbourhoods have no edge to find: nothing there is dark.
+            threshold_[static_cast<std::size_t>(ty) * tilesX_ + tx] =
+                hi - lo < config_.minContrast
+                    ? 0
+                    : static_cast<std::uint8_t>(lo + ((hi - lo) * config_.darkEighths + 4) / 8);
+        }
+    }
+}
+
+std::span<const QuadDetection> QuadDetector::detect(const LumaView& view) {
+    prepare(view.width, view.height);
+    detections_.clear();
+    counters_ = {};
+    if (++visitMark_ == 0) {
+        std::fill(visited_.begin(), visited_.end(), std::uint8_t{0});
+        visitMark_ = 1;
+    }
+    computeTileThresholds(view);
+    scanRows(view);
+    updateGlobalThreshold();
+    return detections_;
+}
+
+void QuadDetector::updateGlobalThreshold() {
+    if (config_.threshold == ThresholdMode::Fixed) {
+        globalThreshold_ = config_.fixedThreshold;
+    } else if (config_.threshold == ThresholdMode::Automatic) {
+        if (!detections_.empty()) {
+            // The thesis' heuristic: the grey level halfway between the last
+            // marker's black and white pixels.
+            const QuadDetection& d = detections_.front();
+            globalThreshold_ = (d.blackLevel + d.whiteLevel + 1) / 2;
+        } else {
+            // Lost: try a random threshold per frame until a marker shows up.
+            random_ = random_ * 1664525U + 1013904223U;
+            globalThreshold_ = 40 + static_cast<int>((random_ >> 24) % 176U);
+        }
+    }
+}
+
+void QuadDetector::scanRows(const LumaView& view) {
+    const int shift = config_.tileShift;
+    const int tile = 1 << shift;
+    for (int y = 1; y < height_ - 1; ++y) {
+        const std::uint8_t* row = view.pixels + static_cast<std::ptrdiff_t>(y) * view.stride;
+        const std::uint8_t* thresholds =
+            &threshold_[static_cast<std::size_t>(y >> shift) * tilesX_];
+        const std::uint8_t* mins = &tileMin_[static_cast<std::size_t>(y >> shift) * tilesX_];
+        const std::uint8_t* visited = &visited_[static_cast<std::size_t>(y) * width_];
+        bool previousDark = row[0] < thresholds[0];
+        for (int tx = 0; tx < tilesX_; ++tx) {
+            const int t = thresholds[tx];
+            const int xBegin = std::max(1, tx * tile);
+            const int xEnd = std::min(width_ - 1, (tx + 1) * tile);
+            // A tile whose darkest pixel is above its threshold has no dark
+            // pixel to start a contour at (adaptive mode knows the minimum).
+            if (config_.threshold == ThresholdMode::Adaptive && mins[tx] >= t) {
+                previousDark = false;
+                continue;
+            }
+            for (int x = xBegin; x < xEnd; ++x) {
+                const bool dark = row[static_cast<std::ptrdiff_t>(x) * view.pixelStep] < t;
+                if (dark && !previousDark && visited[x] != visitMark_) {
+                    const int length = traceContour(view, x, y);
+                    if (length > 0) {
+                        std::array<PointQ8, 4> corners;
+                        if (fitQuad(length, corners)) {
+                            ++counters_.quads;
+                            // The contour runs through the outermost dark
+                            // pixels; the edge is about half a pixel further
+                            // out. Start there, refine, then refine again
+                            // with profiles centred on the first fit.
+                            expandQuad(corners);
+                            if (refineCorners(view, corners)) refineCorners(view, corners);
+                            decodeQuad(view, corners);
+                        }
+                    }
+                }
+                previousDark = dark;
+            }
+        }
+    }
+    // The same marker can be reached twice (e.g. through its outer edge and a
+    // cut in it); keep the more confident reading.
+    for (std::size_t i = 0; i < detections_.size(); ++i) {
+        for (std::size_t j = i + 1; j < detections_.size();) {
+            if (detections_[i].table == detections_[j].table &&
+                detections_[i].id == detections_[j].id) {
+                if (detections_[j].decisionMargin > detections_[i].decisionMargin)
+                    detections_[i] = detections_[j];
+                detections_.erase(detections_.begin() + static_cast<std::ptrdiff_t>(j));
+            } else {
+                ++j;
+            }
+        }
+    }
+}
+
+/// Traces the 8-connected boundary through (startX, startY), whose left
+/// neighbour is light, marking it visited. Returns the number of contour
+/// points for a closed contour of an outer boundary (or of a hole, when a
+/// reversed-border family is configured), negative or zero otherwise.
+int QuadDetector::traceContour(const LumaView& view, int startX, int startY) {
+    ++counters_.contours;
+    const int shift = config_.tileShift;
+    auto isDark = [&](int x, int y) {
+        if (x < 0 || y < 0 || x >= width_ || y >= height_) return false;
+        return lumaAt(view, x, y) <
+               threshold_[static_cast<std::size_t>(y >> shift) * tilesX_ + (x >> shift)];
+    };
+    const int capacity = static_cast<int>(contourX_.size()) - 1;
+    int length = 0;
+    int x = startX, y = startY;
+    int back = 4;  // the light neighbour to the west
+    int firstMove = -1;
+    std::int64_t twiceArea = 0;
+    bool closed = false;
+    contourX_[length] = static_cast<std::int16_t>(x);
+    contourY_[length] = static_cast<std::int16_t>(y);
+    ++length;
+    while (length < capacity) {
+        int move = -1;
+        for (int i = 1; i < 8; ++i) {
+            const int d = (back + i) & 7;
+            if (isDark(x + kDirX[d], y + kDirY[d])) {
+                move = d;
+                break;
+            }
+        }
+        if (move < 0) break;  // a lone pixel
+        if (x == startX && y == startY && move == firstMove) {
+            closed = true;
+            --length;  // the start point was stored again on arrival
+            break;
+        }
+        if (firstMove < 0) firstMove = move;
+        back = (move & 1) == 0 ? (move + 6) & 7 : (move + 5) & 7;
+        const int nx = x + kDirX[move], ny = y + kDirY[move];
+        // A boundary traced before in this frame (a long or rejected one, met
+        // from another start) is not traced again: keeps the work linear in
+        // the number of boundary pixels.
+        if (visited_[static_cast<std::size_t>(ny) * width_ + nx] == visitMark_) break;
+        twiceArea += static_cast<std::int64_t>(x) * ny - static_cast<std::int64_t>(nx) * y;
+        x = nx;
+        y = ny;
+        contourX_[length] = static_cast<std::int16_t>(x);
+        contourY_[length] = static_cast<std::int16_t>(y);
+        ++length;
+    }
+    for (int i = 0; i < length; ++i)
+        visited_[static_cast<std::size_t>(contourY_[i]) * width_ + contourX_[i]] = visitMark_;
+    if (!closed || length < config_.minPerimeterPx) return 0;
+    // Outer boundaries run clockwise on screen (positive area), holes the other way.
+    if (twiceArea > 0) return length;
+    if (!anyReversedBorder_) return 0;
+    // A light square inside a dark ring (reversed borders): walk it clockwise.
+    std::reverse(contourX_.begin(), contourX_.begin() + length);
+    std::reverse(contourY_.begin(), contourY_.begin() + length);
+    return length;
+}
+
+/// The thesis' farthest-point corner search on the contour, then checks that
+/// the four arcs between the corners are straight and the quad is convex and
+/// not too thin.
+bool QuadDetector::fitQuad(int length, std::array<PointQ8, 4>& corners) const {
+    const std::int16_t* cx = contourX_.data();
+    const std::int16_t* cy = contourY_.data();
+    auto farthestFrom = [&](int from) {
+        int best = from;
+        std::int64_t bestD = -1;
+        for (int i = 0; i < length; ++i) {
+            const std::int64_t dx = cx[i] - cx[from], dy = cy[i] - cy[from];
+            const std::int64_t d = dx * dx + dy * dy;
+            if (d > bestD) {
+                bestD = d;
+                best = i;
+            }
+        }
+        return best;
+    };
+    const int a = farthestFrom(0);
+    const int b = farthestFrom(a);
+    if (a == b) return false;
+    // Farthest from the diagonal a-b on each of the two arcs.
+    auto farthestFromChord = [&](int from, int to) {
+        const std::int64_t ux = cx[to] - cx[from], uy = cy[to] - cy[from];
+        int best = -1;
+        std::int64_t bestD = -1;
+        for (int i = from; i != to; i = i + 1 == length ? 0 : i + 1) {
+            std::int64_t d = cross(cx[i] - cx[from], cy[i] - cy[from], ux, uy);
+            d = d < 0 ? -d : d;
+            if (d > bestD) {
+                bestD = d;
+                best = i;
+            }
+        }
+        return best;
+    };
+    // b is a vertex too, but not necessarily opposite a (long thin views).
+    // The other vertices split the arcs a-b and b-a where they bow most
+    // (Douglas-Peucker), as long as the bow exceeds the straightness
+    // allowance; a quad has exactly four.
+    auto bows = [&](int from, int to, int at) {
+        const std::int64_t ux = cx[to] - cx[from], uy = cy[to] - cy[from];
+        const std::int64_t len2 = ux * ux + uy * uy;
+        const std::int64_t limit = len2 >= 324 ? len2 * len2 : 4 * 81 * len2;  // x81
+        const std::int64_t e = cross(cx[at] - cx[from], cy[at] - cy[from], ux, uy);
+        return e * e * 81 > limit;
+    };
+    int index[4];
+    int count = 0;
+    auto split = [&](auto& self, int from, int to) -> bool {
+        const int m = farthestFromChord(from, to);
+        if (m < 0 || m == from || !bows(from, to, m)) return true;
+        if (!self(self, from, m) || count >= 4) return false;
+        index[count++] = m;
+        return self(self, m, to);
+    };
+    index[count++] = a;
+    if (!split(split, a, b) || count >= 4) return false;
+    index[count++] = b;
+    if (!split(split, b, a) || count != 4) return false;
+    // Each arc must be straight: no point farther from its chord than
+    // max(2 px, chord / 9): lens distortion bows long sides.
+    for (int k = 0; k < 4; ++k) {
+        const int from = index[k], to = index[(k + 1) & 3];
+        const std::int64_t ux = cx[to] - cx[from], uy = cy[to] - cy[from];
+        const std::int64_t len2 = ux * ux + uy * uy;
+        if (len2 < 9) return false;  // sides of at least 3 px
+        const std::int64_t limit = len2 >= 324 ? len2 * len2 : 4 * 81 * len2;  // x81
+        int points = 0;
+        for (int i = from; i != to; i = i + 1 == length ? 0 : i + 1) {
+            const std::int64_t e = cross(cx[i] - cx[from], cy[i] - cy[from], ux, uy);
+            if (e * e * 81 > limit) return false;
+            ++points;
+        }
+        if (points < 2) return false;
+    }
+    std::int64_t longest = 0, shortest = INT64_MAX;
+    for (int k = 0; k < 4; ++k) {
+        const int p = index[k], q = index[(k + 1) & 3], r = index[(k + 2) & 3];
+        const std::int64_t e1x = cx[q] - cx[p], e1y = cy[q] - cy[p];
+        const std::int64_t e2x = cx[r] - cx[q], e2y = cy[r] - cy[q];
+        if (cross(e1x, e1y, e2x, e2y) <= 0) return false;  // convex, clockwise
+        longest = std::max(longest, e1x * e1x + e1y * e1y);
+        shortest = std::min(shortest, e1x * e1x + e1y * e1y);
+    }
+    // Steep views foreshorten a side to about a third; 1:8 leaves margin.
+    if (shortest * 64 < longest) return false;
+    for (int k = 0; k < 4; ++k) corners[k] = {cx[index[k]] * kOne, cy[index[k]] * kOne};
+    return true;
+}
+
+/// Edge fitting: the grey-level midpoint crossing is found along the normal
+/// of each side at several places, a line is fitted through the crossings
+/// (principal axis of their moments), and neighbouring lines are intersected.
+bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& corners) const {
+    constexpr int kProfile = 9;  // samples across the edge
+    LineQ lines[4];
+    std::int64_t sideLength[4];  // Q8
+    for (int side = 0; side < 4; ++side) {
+        const PointQ8 a = corners[side], b = corners[(side + 1) & 3];
+        const std::int64_t dx = b.x - a.x, dy = b.y - a.y;
+        const auto len = static_cast<std::int64_t>(
+            fixed::isqrt(static_cast<std::uint64_t>(dx * dx + dy * dy)));  // Q8
+        if (len < 3 * kOne) return false;
+        sideLength[side] = len;
+        const std::int64_t ux = dx * (1 << 14) / len, uy = dy * (1 << 14) / len;  // Q14
+        const std::int64_t nx = uy, ny = -ux;  // outward for a clockwise quad
+        // Reach about 0.7 cell across the edge (a border cell is 1/8..1/6 of
+        // the marker), at least a pixel, at most four. Measured across the
+        // side (to the nearer opposite corner), since a tilted marker's cells
+        // are foreshortened there.
+        std::int64_t across = len;
+        for (int k = 2; k < 4; ++k) {
+            const PointQ8 o = corners[(side + k) & 3];
+            std::int64_t distance = cross(o.x - a.x, o.y - a.y, dx, dy) / len;
+            distance = distance < 0 ? -distance : distance;
+            across = std::min(across, distance);
+        }
+        const std::int64_t reach = std::clamp<std::int64_t>(across * 3 / 32, kOne, 4 * kOne);
+        const std::int64_t step = reach * 2 / (kProfile - 1);
+        const int along = static_cast<int>(std::clamp<std::int64_t>(len / (2 * kOne), 3, 16));
+        std::int64_t n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+        for (int j = 0; j < along; ++j) {
+            // Positions from 15 % to 85 % of the side, away from the corners.
+            const std::int64_t t = len * 15 / 100 + (len * 70 / 100) * j / (along - 1);  // Q8
+            const std::int64_t baseX = a.x + t * ux / (1 << 14);
+            const std::int64_t baseY = a.y + t * uy / (1 << 14);
+            int profile[kProfile];
+            bool inside = true;
+            for (int k = 0; k < kProfile && inside; ++k) {
+                const std::int64_t s = -reach + step * k;
+                profile[k] = bilinearQ8(view, static_cast<std::int32_t>(baseX + s * nx / (1 << 14)),
+                                        static_cast<std::int32_t>(baseY + s * ny / (1 << 14)));
+                inside = profile[k] >= 0;
+            }
+            if (!inside) continue;
+            const int innerLevel = (profile[0] + profile[1]) / 2;
+            const int outerLevel = (profile[kProfile - 1] + profile[kProfile - 2]) / 2;
+            if (outerLevel - innerLevel < config_.minContrast * kOne / 2 &&
+                innerLevel - outerLevel < config_.minContrast * kOne / 2) {
+                continue;
+            }
+            const int mid = (innerLevel + outerLevel) / 2;
+            std::int64_t bestS = 0;
+            std::int64_t bestDistance = INT64_MAX;
+            for (int k = 0; k + 1 < kProfile; ++k) {
+                const int p = profile[k] - mid, q = profile[k + 1] - mid;
+                if ((p < 0) == (q < 0) || p == q) continue;
+                const std::int64_t s = -reach + step * k + step * (-p) / (q - p);
+                const std::int64_t distance = s < 0 ? -s : s;
+                if (distance < bestDistance) {
+                    bestDistance = distance;
+                    bestS = s;
+                }
+            }
+            if (bestDistance == INT64_MAX) continue;
+            const std::int64_t px = baseX + bestS * nx / (1 << 14) - a.x;
+            const std::int64_t py = baseY + bestS * ny / (1 << 14) - a.y;
+            ++n;
+            sx += px;
+            sy += py;
+            sxx += px * px;
+            sxy += px * py;
+            syy += py * py;
+        }
+        if (n < 3) return false;
+        std::int64_t cxx = n * sxx - sx * sx, cxy = n * sxy - sx * sy, cyy = n * syy - sy * sy;
+        shrink(cxx, cxy, cyy);
+        // Principal axis of the 2x2 scatter matrix.
+        const std::int64_t half = (cxx - cyy) / 2;
+        const auto root = static_cast<std::int64_t>(
+            fixed::isqrt(static_cast<std::uint64_t>(half * half + cxy * cxy)));
+        const std::int64_t lambda = (cxx + cyy) / 2 + root;
+        std::int64_t vx = cxy, vy = lambda - cxx;
+        if (cxx >= cyy) {
+            vx = lambda - cyy;
+            vy = cxy;
+        }
+        std::int64_t unused = 0;
+        shrink(vx, vy, unused);
+        const auto vlen =
+            static_cast<std::int64_t>(fixed::isqrt(static_cast<std::uint64_t>(vx * vx + vy * vy)));
+        if (vlen == 0) return false;
+        LineQ& line = lines[side];
+        line.dx = vx * (1 << 14) / vlen;
+        line.dy = vy * (1 << 14) / vlen;
+        if (line.dx * ux + line.dy * uy < 0) {  // keep the side's direction
+            line.dx = -line.dx;
+            line.dy = -line.dy;
+        }
+        line.px = a.x + fixed::divRound(sx, n);
+        line.py = a.y + fixed::divRound(sy, n);
+    }
+    std::array<PointQ8, 4> refined;
+    for (int k = 0; k < 4; ++k) {
+        if (!intersect(lines[(k + 3) & 3], lines[k], refined[k])) return false;
+        // A refined corner far from the contour's corner means a line fitted
+        // to something else (an occluder, a neighbouring edge).
+        // Acute corners of steeply tilted markers are blunted in the contour,
+        // so the allowance grows with the marker.
+        const std::int64_t ex = refined[k].x - corners[k].x, ey = refined[k].y - corners[k].y;
+        const std::int64_t longer = std::max(sideLength[k], sideLength[(k + 3) & 3]);
+        const std::int64_t allowed = std::max<std::int64_t>(3 * kOne, longer / 6);
+        if (ex * ex + ey * ey > allowed * allowed) return false;
+    }
+    corners = refined;
+    return true;
+}
+
+void QuadDetector::decodeQuad(const LumaView& view, const std::array<PointQ8, 4>& corners) {
+    HomographyQ H{};
+    if (!squareToQuad(corners, H)) return;
+    for (int tableIndex = 0; tableIndex < static_cast<int>(tables_.size()); ++tableIndex) {
+        const CodeTable& table = tables_[tableIndex];
+        const int cells = table.widthAtBorder;
+        const int bits = static_cast<int>(table.bitX.size());
+        // Grey level at a cell centre (cell units, may be outside the border).
+        auto sampleCell = [&](int cellX, int cellY) {
+            const std::int32_t u = ((2 * cellX + 1) * kOne) / (2 * cells);
+            const std::int32_t v = ((2 * cellY + 1) * kOne) / (2 * cells);
+            std::int32_t xQ4 = 0, yQ4 = 0;
+            if (!H.project(u, v, xQ4, yQ4)) return -1;
+            return bilinearQ8(view, xQ4 * 16, yQ4 * 16);
+        };
+        // Black and white levels per quadrant of the marker, from the border
+        // ring and the ring just outside it, so a gradient across the marker
+        // does not flip bits.
+        std::int64_t darkSum[4] = {}, lightSum[4] = {};
+        int darkCount[4] = {}, lightCount[4] = {};
+        int ringSamples = 0;
+        for (int ring = 0; ring < 2; ++ring) {
+            const int lo = ring == 0 ? 0 : -1;
+            const int hi = ring == 0 ? cells - 1 : cells;
+            const bool dark = (ring == 0) != table.reversedBorder;
+            for (int i = lo; i < hi; ++i) {
+                const int pos[4][2] = {{i, lo}, {hi, i}, {hi - (i - lo), hi}, {lo, hi - (i - lo)}};
+                for (const auto& p : pos) {
+                    const int level = sampleCell(p[0], p[1]);
+                    if (level < 0) continue;
+                    const int quadrant =
+                        (2 * p[0] >= cells - 1 ? 1 : 0) + (2 * p[1] >= cells - 1 ? 2 : 0);
+                    sampleLevels_[ringSamples++] = dark ? -level - 1 : level;
+                    if (dark) {
+                        darkSum[quadrant] += level;
+                        ++darkCount[quadrant];
+                    } else {
+                        lightSum[quadrant] += level;
+                        ++lightCount[quadrant];
+                    }
+                }
+            }
+        }
+        int thresholdAt[4];
+        int black = 0, white = 0;
+        for (int q = 0; q < 4; ++q) {
+            if (darkCount[q] == 0 || lightCount[q] == 0) return;
+            const int darkMean = static_cast<int>(darkSum[q] / darkCount[q]);
+            const int lightMean = static_cast<int>(lightSum[q] / lightCount[q]);
+            if (lightMean - darkMean < config_.minContrast * kOne / 2) return;
+            thresholdAt[q] = (darkMean + lightMean) / 2;
+            black += darkMean / 4;
+            white += lightMean / 4;
+        }
+        // The border must read as a border (a quarter of it may be damaged).
+        int wrongRing = 0;
+        for (int i = 0; i < ringSamples; ++i) {
+            const int stored = sampleLevels_[i];
+            const bool expectDark = stored < 0;
+            const int level = expectDark ? -stored - 1 : stored;
+            if ((level < (black + white) / 2) != expectDark) ++wrongRing;
+        }
+        if (wrongRing * 4 > ringSamples) continue;
+
+        // Bits, thresholded by the quadrant model interpolated at the cell.
+        std::uint64_t sampled = 0;  // bit i of the reading at position i (LSB first)
+        std::int64_t whiteMargin = 0, blackMargin = 0;
+        int whiteBits = 0, blackBits = 0;
+        bool complete = true;
+        for (int i = 0; i < bits && complete; ++i) {
+            const int level = sampleCell(table.bitX[i], table.bitY[i]);
+            if (level < 0) {
+                complete = false;
+                break;
+            }
+            const int wx =
+                std::clamp((2 * table.bitX[i] + 1) * kOne / (2 * cells) * 2 - kOne / 2, 0, kOne);
+            const int wy =
+                std::clamp((2 * table.bitY[i] + 1) * kOne / (2 * cells) * 2 - kOne / 2, 0, kOne);
+            const int top = thresholdAt[0] * (kOne - wx) + thresholdAt[1] * wx;
+            const int bottom = thresholdAt[2] * (kOne - wx) + thresholdAt[3] * wx;
+            const int threshold = static_cast<int>((static_cast<std::int64_t>(top) * (kOne - wy) +
+                                                    static_cast<std::int64_t>(bottom) * wy) >>
+                                                   16);
+            if (level > threshold) {
+                sampled |= std::uint64_t{1} << i;
+                whiteMargin += level - threshold;
+                ++whiteBits;
+            } else {
+                blackMargin += threshold - level;
+                ++blackBits;
+            }
+        }
+        if (!complete) continue;
+        ++counters_.decoded;
+        std::uint64_t observed[4];
+        for (int k = 0; k < 4; ++k) {
+            std::uint64_t code = 0;
+            for (int i = 0; i < bits; ++i)
+                code = (code << 1) | ((sampled >> table.rotatedBit[k][i]) & 1U);
+            observed[k] = code;
+        }
+        int bestId = -1, bestRotation = 0, bestErrors = bits + 1;
+        for (int k = 0; k < 4 && bestErrors > 0; ++k) {
+            const auto it =
+                std::lower_bound(table.sortedCodes.begin(), table.sortedCodes.end(), observed[k]);
+            if (it != table.sortedCodes.end() && *it == observed[k]) {
+                bestId = table.sortedIds[static_cast<std::size_t>(it - table.sortedCodes.begin())];
+                bestRotation = k;
+                bestErrors = 0;
+            }
+        }
+        const int allowed = std::min(config_.maxBitErrors, (table.minHamming - 1) / 2);
+        if (bestErrors > 0 && allowed > 0) {
+            for (int k = 0; k < 4; ++k) {
+                for (std::size_t id = 0; id < table.codes.size(); ++id) {
+                    const int errors = fixed::popcount64(observed[k] ^ table.codes[id]);
+                    if (errors < bestErrors) {
+                        bestErrors = errors;
+                        bestId = static_cast<int>(id);
+                        bestRotation = k;
+                    }
+                }
+            }
+        }
+        if (bestId < 0 || bestErrors > allowed) continue;
+        if (static_cast<int>(detections_.size()) >= kMaxDetections) return;
+        QuadDetection found;
+        found.table = tableIndex;
+        found.id = bestId;
+        found.bitErrors = bestErrors;
+        found.decisionMargin = static_cast<int>(std::min(whiteBits ? whiteMargin / whiteBits : 0,
+                                                         blackBits ? blackMargin / blackBits : 0) /
+                                                kOne);
+        found.blackLevel = black / kOne;
+        found.whiteLevel = white / kOne;
+        // Marker corner (u, v) of the decoded marker sits at the quad's
+        // corner R^k(u, v), R(u, v) = (1 - v, u); quad corners are (0,0),
+        // (1,0), (1,1), (0,1). marq's order is (0,1) (1,1) (1,0) (0,0).
+        constexpr int kMarqCornerU[4] = {0, 1, 1, 0};
+        constexpr int kMarqCornerV[4] = {1, 1, 0, 0};
+        for (int c = 0; c < 4; ++c) {
+            int u = kMarqCornerU[c], v = kMarqCornerV[c];
+            for (int k = 0; k < bestRotation; ++k) {
+                const int turned = 1 - v;
+                v = u;
+                u = turned;
+            }
+            const int quadCorner = v == 0 ? u : 3 - u;
+            found.corners[c] = corners[quadCorner];
+        }
+        detections_.push_back(found);
+        return;
+    }
+}
+
+}  // namespace marq::track

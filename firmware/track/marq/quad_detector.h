@@ -1,0 +1,101 @@
+#pragma once
+// Private to the tracking room: the integer hot path of the marq tracker.
+// Thresholding, contour following, quad fitting, sub-pixel edge refinement
+// and decoding, all on the luminance view in place and in integer /
+// fixed-point arithmetic. Everything it needs per frame is allocated by
+// prepare(); detect() allocates nothing.
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "code_table.h"
+#include "fixed_point.h"
+#include "marq/track/luma_view.h"
+
+namespace marq::track {
+
+enum class ThresholdMode {
+    Adaptive,  ///< per-tile midpoint of the local minimum and maximum
+    Fixed,     ///< one grey level for the whole picture
+    Automatic  ///< the thesis' heuristic: from the last marker, random while lost
+};
+
+struct QuadDetectorConfig {
+    ThresholdMode threshold = ThresholdMode::Adaptive;
+    int fixedThreshold = 100;  ///< grey level for ThresholdMode::Fixed
+    int tileShift = 3;         ///< adaptive tiles are 2^tileShift pixels square
+    int minContrast = 20;      ///< grey levels of local contrast below which nothing is dark
+    /// Adaptive threshold at min + (max - min) * darkEighths / 8: below the
+    /// midpoint, so sensor noise on flat areas does not percolate into
+    /// large dark clusters (the edges are found again by the refinement).
+    int darkEighths = 3;
+    int minPerimeterPx = 24;  ///< contour length of the smallest marker searched
+    int maxBitErrors = 2;
+    std::uint32_t randomSeed = 0x6d617271;  ///< threshold search while lost (Automatic)
+};
+
+/// One decoded marker. Corners in marq's order (bottom-left, bottom-right,
+/// top-right, top-left of the marker) and pixel convention (geometry.h).
+struct QuadDetection {
+    int table = 0;  ///< index into the code tables given to the detector
+    int id = -1;
+    int bitErrors = 0;
+    int decisionMargin = 0;  ///< grey levels between the bits and their threshold
+    int blackLevel = 0;      ///< mean grey of the border and the quiet zone
+    int whiteLevel = 0;
+    std::array<fixed::PointQ8, 4> corners{};
+};
+
+class QuadDetector {
+public:
+    QuadDetector(QuadDetectorConfig config, std::vector<CodeTable> tables);
+
+    /// Sizes the scratch memory for frames of this size; detect() calls it
+    /// when the size changes, so only the first frame (of a size) allocates.
+    void prepare(int width, int height);
+
+    /// Markers in the view, valid until the next call. The view must be valid
+    /// (non-null, positive size, stride and pixel step that fit).
+    std::span<const QuadDetection> detect(const LumaView& view);
+
+    /// Work counters of the last detect(), for tests and benchmarks.
+    struct Counters {
+        int contours = 0;
+        int quads = 0;
+        int decoded = 0;
+    };
+    const Counters& counters() const { return counters_; }
+    /// The grey level the next frame thresholds at (Fixed and Automatic).
+    int globalThreshold() const { return globalThreshold_; }
+
+private:
+    struct Contour;
+    void computeTileThresholds(const LumaView& view);
+    void scanRows(const LumaView& view);
+    int traceContour(const LumaView& view, int startX, int startY);
+    bool fitQuad(int length, std::array<fixed::PointQ8, 4>& corners) const;
+    bool refineCorners(const LumaView& view, std::array<fixed::PointQ8, 4>& corners) const;
+    void decodeQuad(const LumaView& view, const std::array<fixed::PointQ8, 4>& corners);
+    void updateGlobalThreshold();
+
+    QuadDetectorConfig config_;
+    std::vector<CodeTable> tables_;
+    int width_ = 0, height_ = 0;
+    int tilesX_ = 0, tilesY_ = 0;
+    std::vector<std::uint8_t> tileMin_, tileMax_;  // per tile
+    std::vector<std::uint8_t> threshold_;          // per tile, after the 3x3 window
+    std::vector<std::uint8_t> visited_;            // per pixel: frame mark of traced contours
+    std::uint8_t visitMark_ = 0;
+    std::vector<std::int16_t> contourX_, contourY_;
+    std::vector<std::int32_t> sampleLevels_;  // decoder: grey of every sampled cell
+    std::vector<QuadDetection> detections_;
+    Counters counters_;
+    int globalThreshold_ = 100;
+    std::uint32_t random_ = 1;
+    bool anyWithBitsOutsideBorder_ = false;
+    bool anyReversedBorder_ = false;
+};
+
+}  // namespace marq::track

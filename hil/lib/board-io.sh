@@ -1,0 +1,34 @@
+# shellcheck shell=bash
+# Guest-script snippets for the board I/O scenarios (gpio-*.sh, input-*.sh,
+# exhibit-*.sh); sourced by those scenario files, printed from guest().
+
+# guest_gpio_bank: defines f (append a fact), wait_for_line FILE TEXT and
+# wait_for_value FILE VALUE (poll up to 10 s), then makes the gpio-sim bank
+# of bsp/boards/emulated-qemu.yaml: label marq-exhibits, 8 lines, named as
+# the board's lines. Sets $g (configfs dir), $chip (gpiochipN) and $sim
+# (the sysfs dir with sim_gpioN/{pull,value}); fact "marq-exhibits CHIP".
+guest_gpio_bank() {
+    cat <<'SNIP'
+f() { echo "$*" >>"$HIL_OUT/facts.txt"; }
+wait_for_line() {
+    i=0
+    while ! grep -qs "$2" "$1" && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+}
+wait_for_value() {
+    i=0
+    while [ "$(cat "$1" 2>/dev/null)" != "$2" ] && [ $i -lt 100 ]; do sleep 0.1; i=$((i + 1)); done
+}
+g=/sys/kernel/config/gpio-sim/marq
+b=$g/gpio-bank0
+mkdir "$g" "$b" || exit 1
+echo 8 >"$b/num_lines"
+echo marq-exhibits >"$b/label"
+for spec in 0:exhibit1-switch 1:exhibit2-switch 4:exhibit1-mode 5:exhibit2-mode; do
+    mkdir "$b/line${spec%%:*}" && echo "${spec#*:}" >"$b/line${spec%%:*}/name"
+done
+echo 1 >"$g/live" || exit 1
+chip=$(cat "$b/chip_name")
+sim=/sys/devices/platform/$(cat "$g/dev_name")/$chip
+f marq-exhibits "$chip"
+SNIP
+}

@@ -1,0 +1,231 @@
+// marq-exhibitd: the exhibit controller daemon (docs/exhibit.md). Staff
+// switches on GPIO inputs put exhibits into the shared game state or take
+// them out; the game's mode commands drive the exhibits' mode outputs.
+// Every change is logged with its cause; the state is journaled locally so
+// the controller works offline from its last known state.
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "exhibit_config.h"
+#include "exhibit_controller.h"
+#include "local_game_state.h"
+#include "marq/app/cli.h"
+#include "marq/base/clock.h"
+#include "marq/base/error.h"
+#include "marq/base/log.h"
+#include "marq/base/unique_fd.h"
+#include "marq/hal/gpio.h"
+#include "marq/hal/service_notifier.h"
+
+namespace {
+
+using namespace marq;
+
+int wakeWriteFd = -1;
+std::atomic<bool> stopRequested{false};
+
+void onStopSignal(int) {
+    stopRequested.store(true);
+    if (wakeWriteFd >= 0) {
+        const char byte = 1;
+        [[maybe_unused]] const ssize_t n = ::write(wakeWriteFd, &byte, 1);
+    }
+}
+
+// The lines the controller owns: every exhibit's switch and mode output,
+// and the status lamp.
+std::vector<hal::LineSpec> linesOf(const exhibit::ExhibitConfig& c, bool outputsOnly) {
+    std::vector<hal::LineSpec> specs;
+    auto add = [&](const std::string& name) {
+        if (name.empty()) return;
+        const hal::LineSpec& l = c.board.line(name);
+        if (!outputsOnly || l.direction == hal::LineDirection::Output) specs.push_back(l);
+    };
+    for (const auto& e : c.exhibits) {
+        add(e.switchLine);
+        add(e.modeLine);
+    }
+    add(c.statusLamp);
+    return specs;
+}
+
+void publish(const std::string& path, const std::string& xml) {
+    if (path.empty()) return;
+    const std::string tmp = path + ".tmp";
+    {
+        std::ofstream out(tmp, std::ios::trunc);
+        out << xml << '\n';
+        if (!out) throw Error::fromErrno("cannot write " + tmp, errno);
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0)
+        throw Error::fromErrno("cannot rename " + tmp, errno);
+}
+
+// "mode EXHIBIT MODE [CAUSE...]" lines from the control FIFO.
+void handleCommand(const std::string& line, exhibit::ExhibitController& controller) {
+    std::istringstream in(line);
+    std::string verb, id, mode;
+    in >> verb >> id >> mode;
+    std::string cause;
+    std::getline(in >> std::ws, cause);
+    if (verb.empty()) return;
+    if (verb != "mode" || id.empty() || mode.empty()) {
+        MARQ_LOG(Warning) << "control: ignored '" << line
+                          << "' (expected: mode EXHIBIT MODE [CAUSE])";
+        return;
+    }
+    const net::Result r =
+        controller.command(id, mode, "command" + (cause.empty() ? "" : ": " + cause));
+    if (!r.ok()) {
+        MARQ_LOG(Warning) << "control: mode " << mode << " for " << id << " refused ("
+                          << net::statusName(r.status) << "): " << r.message;
+    }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    setLogProgramName("marq-exhibitd");
+    try {
+        app::ArgParser args(
+            "marq-exhibitd",
+            "The exhibit controller: staff switches (GPIO inputs) put exhibits into the\n"
+            "shared game state or take them out; game-state mode commands drive the\n"
+            "exhibits' mode outputs (docs/exhibit.md).");
+        args.option("config", "FILE", "configuration (default /etc/marq/marq-exhibitd.yaml)");
+        args.option("control", "FIFO",
+                    "read 'mode EXHIBIT MODE [CAUSE]' commands from this FIFO (made if missing)");
+        args.option("publish", "FILE", "write the game state XML here after every change");
+        args.flag("safe",
+                  "drive the board's exhibit outputs to their safe state and exit "
+                  "(the unit's ExecStopPost)");
+        if (!args.parse(argc - 1, argv + 1)) return 0;
+        const auto config = exhibit::loadExhibitConfig(
+            args.value("config").value_or("/etc/marq/marq-exhibitd.yaml"));
+
+        if (args.has("safe")) {
+            hal::GpioLines outputs(linesOf(config, true), "marq-exhibitd-safe");
+            MARQ_LOG(Notice) << "outputs driven to their safe state (" << outputs.specs().size()
+                             << " lines)";
+            return 0;
+        }
+
+        int pipeFds[2];
+        if (pipe2(pipeFds, O_CLOEXEC | O_NONBLOCK) != 0) throw Error::fromErrno("pipe2", errno);
+        const UniqueFd wakeRead(pipeFds[0]), wakeWrite(pipeFds[1]);
+        wakeWriteFd = pipeFds[1];
+        struct sigaction action {};
+        action.sa_handler = onStopSignal;
+        sigemptyset(&action.sa_mask);
+        sigaction(SIGTERM, &action, nullptr);
+        sigaction(SIGINT, &action, nullptr);
+
+        UniqueFd control;
+        if (const auto path = args.value("control")) {
+            if (mkfifo(path->c_str(), 0620) != 0 && errno != EEXIST)
+                throw Error::fromErrno("cannot make the control FIFO " + *path, errno);
+            // Read-write, so the FIFO never reports end-of-file between writers.
+            control = UniqueFd(::open(path->c_str(), O_RDWR | O_NONBLOCK | O_CLOEXEC));
+            if (control.get() < 0) throw Error::fromErrno("cannot open " + *path, errno);
+        }
+        const std::string publishPath = args.value("publish").value_or("");
+
+        exhibit::LocalGameState state(config.stateDirectory);
+        MARQ_LOG(Notice) << "game state in " << config.stateDirectory.string() << " (recovered "
+                         << state.recovery().replayed << " journal units after snapshot "
+                         << state.recovery().snapshotSeq << ")";
+        exhibit::ExhibitController controller(config.exhibits, state);
+        hal::GpioLines lines(linesOf(config, false), "marq-exhibitd");
+
+        std::map<std::string, bool> switches;
+        std::map<std::string, std::string> exhibitOfSwitch;
+        for (const auto& e : config.exhibits) {
+            switches[e.id] = lines.get(*lines.find(e.switchLine));
+            exhibitOfSwitch[e.switchLine] = e.id;
+        }
+        controller.start(switches);
+
+        auto applyOutputs = [&] {
+            for (const auto& o : controller.pendingOutputs()) {
+                lines.set(*lines.find(o.line), o.active);
+                MARQ_LOG(Notice) << "output " << o.line << " (" << o.exhibit << ") -> "
+                                 << (o.active ? "active" : "inactive") << ": " << o.cause;
+            }
+            publish(publishPath, state.xml());
+        };
+        applyOutputs();
+        if (!config.statusLamp.empty()) lines.set(*lines.find(config.statusLamp), true);
+
+        hal::ServiceNotifier notifier;
+        notifier.ready();
+        notifier.status(controller.summary());
+        MARQ_LOG(Notice) << "running: " << controller.summary();
+
+        std::string pending;
+        std::uint64_t edgesBefore = lines.edgeCount();
+        std::vector<int> wakeFds{wakeRead.get()};
+        if (control.get() >= 0) wakeFds.push_back(control.get());
+        while (!stopRequested.load()) {
+            // Woken by edges, debounce deadlines, commands and signals; at
+            // least twice a second for the watchdog.
+            const auto changes = lines.wait(500'000'000, wakeFds);
+            notifier.watchdog();
+            bool changed = false;
+            for (const auto& c : changes) {
+                const std::string& name = lines.specs()[c.line].name;
+                const auto it = exhibitOfSwitch.find(name);
+                if (it == exhibitOfSwitch.end()) continue;
+                std::ostringstream cause;
+                cause.precision(3);
+                cause << "switch " << name << " (" << (lines.edgeCount() - edgesBefore)
+                      << " edges in "
+                      << (c.change.settledNs - lines.specs()[c.line].debounceNs -
+                          c.change.firstEdgeNs) /
+                             1e6
+                      << " ms)";
+                controller.switchChanged(it->second, c.change.level, cause.str());
+                changed = true;
+            }
+            if (!changes.empty()) edgesBefore = lines.edgeCount();
+            if (control.get() >= 0) {
+                char buf[512];
+                for (;;) {
+                    const ssize_t n = ::read(control.get(), buf, sizeof(buf));
+                    if (n <= 0) break;
+                    pending.append(buf, static_cast<std::size_t>(n));
+                }
+                for (auto nl = pending.find('\n'); nl != std::string::npos;
+                     nl = pending.find('\n')) {
+                    handleCommand(pending.substr(0, nl), controller);
+                    pending.erase(0, nl + 1);
+                    changed = true;
+                }
+            }
+            if (changed) {
+                applyOutputs();
+                notifier.status(controller.summary());
+            }
+        }
+        notifier.stopping();
+        MARQ_LOG(Notice) << "stopping: outputs to their safe state";
+        return 0;  // ~GpioLines drives every output safe
+    } catch (const Error& e) {
+        MARQ_LOG(Error) << e.what();
+        return 1;
+    } catch (const std::exception& e) {
+        MARQ_LOG(Error) << "unexpected failure: " << e.what();
+        return 1;
+    }
+}

@@ -1,0 +1,155 @@
+// marq-stated: the shared game state server (docs/marq-stated.md). Holds the
+// authoritative document in a crash-safe store and serves it over DDS until
+// SIGTERM/SIGINT; tells systemd when it is ready and pings the watchdog from
+// its serving loop.
+
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "marq/base/error.h"
+#include "marq/base/log.h"
+#include "marq/hal/service_notifier.h"
+#include "marq/net/state_server.h"
+
+namespace {
+
+std::atomic<bool> stopRequested{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+void requestStop(int) { stopRequested.store(true); }
+
+constexpr const char* kHelp =
+    "usage: marq-stated [--config FILE] [--state-dir DIR] [--domain N] [--peer ADDR]...\n"
+    "\n"
+    "The marq shared-state server: holds the game state document (XML, XPath-addressed),\n"
+    "journals every acknowledged change with fdatasync, writes snapshots, and serves\n"
+    "requests, watches and notices over Cyclone DDS (docs/marq-stated.md).\n"
+    "\n"
+    "options:\n"
+    "  --config FILE     configuration (default /etc/marq/marq-stated.yaml)\n"
+    "  --state-dir DIR   journal and snapshots (overrides state.directory)\n"
+    "  --domain N        DDS domain id (overrides dds.domain)\n"
+    "  --peer ADDR       a unicast discovery peer (repeatable; replaces dds.peers)\n"
+    "  --interface NAME  a network interface (repeatable; replaces dds.interfaces)\n"
+    "  --no-security     serve without DDS Security (development only)\n"
+    "  --help            this text\n"
+    "\n"
+    "MARQ_LOG_LEVEL=debug|info|notice|warning|error sets how much is logged.\n";
+
+std::string readWhole(const std::filesystem::path& file) {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) throw marq::Error::inFile(file, "cannot open");
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    marq::setLogProgramName("marq-stated");
+    try {
+        std::string configFile = "/etc/marq/marq-stated.yaml";
+        std::string stateDir;
+        std::string domain;
+        std::vector<std::string> peers, interfaces;
+        bool noSecurity = false;
+        for (int i = 1; i < argc; ++i) {
+            const std::string arg = argv[i];
+            const auto value = [&]() -> std::string {
+                if (i + 1 >= argc) throw marq::Error("marq-stated: " + arg + " needs a value");
+                return argv[++i];
+            };
+            if (arg == "--help" || arg == "-h") {
+                std::fputs(kHelp, stdout);
+                return 0;
+            } else if (arg == "--config") {
+                configFile = value();
+            } else if (arg == "--state-dir") {
+                stateDir = value();
+            } else if (arg == "--domain") {
+                domain = value();
+            } else if (arg == "--peer") {
+                peers.push_back(value());
+            } else if (arg == "--interface") {
+                interfaces.push_back(value());
+            } else if (arg == "--no-security") {
+                noSecurity = true;
+            } else {
+                throw marq::Error("marq-stated: unknown option '" + arg + "' (see --help)");
+            }
+        }
+        std::filesystem::path initial;
+        marq::net::StateServerConfig config =
+            marq::net::loadStateServerConfig(configFile, &initial);
+        if (!stateDir.empty()) config.store.directory = stateDir;
+        if (!domain.empty()) {
+            char* end = nullptr;
+            const long id = std::strtol(domain.c_str(), &end, 10);
+            if (*end != '\0' || id < 0 || id > 230)
+                throw marq::Error("marq-stated: --domain must be 0..230, got '" + domain + "'");
+            config.transport.domain = static_cast<int>(id);
+        }
+        if (!peers.empty()) config.transport.peers = peers;
+        if (!interfaces.empty()) config.transport.interfaces = interfaces;
+        if (noSecurity) config.transport.security.enabled = false;
+        if (config.store.directory.empty())
+            throw marq::Error::inFile(configFile, "state.directory is required (or --state-dir)");
+
+        struct sigaction action {};
+        action.sa_handler = requestStop;
+        sigemptyset(&action.sa_mask);
+        sigaction(SIGTERM, &action, nullptr);
+        sigaction(SIGINT, &action, nullptr);
+
+        marq::hal::ServiceNotifier notifier;
+        marq::net::StateServer server(config);
+        if (!initial.empty() && server.store().sequence() == 0 &&
+            server.store().document().toXml().empty()) {
+            marq::net::Operation load;
+            load.kind = marq::net::OpKind::AddElement;
+            load.xpath = "/";
+            load.value = readWhole(initial);
+            const marq::net::Result r = server.store().apply(load);
+            if (!r.ok()) throw marq::Error::inFile(initial, r.message);
+            MARQ_LOG(Notice) << "loaded the initial document " << initial.string();
+        }
+        MARQ_LOG(Notice) << "serving " << config.store.directory.string() << " (unit "
+                         << server.store().sequence() << ") on DDS domain "
+                         << config.transport.domain
+                         << (config.transport.security.enabled ? " with DDS Security"
+                                                               : " WITHOUT DDS Security");
+        notifier.ready();
+        auto lastStatus = std::chrono::steady_clock::now();
+        while (!stopRequested.load()) {
+            server.serveOnce(std::chrono::milliseconds(200));
+            notifier.watchdog();
+            const auto now = std::chrono::steady_clock::now();
+            if (now - lastStatus >= std::chrono::seconds(10)) {
+                lastStatus = now;
+                const auto& s = server.stats();
+                notifier.status("unit " + std::to_string(server.store().sequence()) + ", " +
+                                std::to_string(s.requests) + " requests");
+                MARQ_LOG(Info) << "unit " << server.store().sequence() << ", requests "
+                               << s.requests << ", groups " << s.groups << ", duplicates "
+                               << s.duplicates << ", rejected " << s.rejected << ", notices "
+                               << s.notices << ", notes " << s.notes << ", dropped " << s.dropped;
+            }
+        }
+        notifier.stopping();
+        MARQ_LOG(Notice) << "stopping at unit " << server.store().sequence();
+        return 0;
+    } catch (const marq::Error& e) {
+        MARQ_LOG(Error) << e.what();
+        return 1;
+    } catch (const std::exception& e) {
+        MARQ_LOG(Error) << "unexpected failure: " << e.what();
+        return 1;
+    }
+}

@@ -1,0 +1,518 @@
+// The shared state over real DDS traffic: marq-stated runs as its own
+// process, clients talk to it over loopback (unicast discovery, a domain id
+// per test process).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+
+#include "dds_test_util.h"
+#include "marq/base/error.h"
+#include "marq/net/dds_entity.h"
+#include "marq/net/security_provisioning.h"
+#include "marq/net/shared_element.h"
+#include "marq/net/state_client.h"
+#include "marq/net/wire.h"
+#include "marq_state.h"
+#include "state_protocol.h"
+
+namespace marq::net {
+namespace {
+
+using std::chrono::milliseconds;
+using test::eventually;
+using test::loopbackTransport;
+using test::ScratchDir;
+using test::ServerProcess;
+
+std::shared_ptr<StateConnection> connect() {
+    auto connection = std::make_shared<StateConnection>(loopbackTransport());
+    EXPECT_TRUE(connection->waitForServer(milliseconds(10000))) << "no server within 10 s";
+    return connection;
+}
+
+ClientOptions inGroup(const std::string& group) {
+    ClientOptions o;
+    o.group = group;
+    o.timeout = milliseconds(8000);
+    return o;
+}
+
+class DdsState : public ::testing::Test {
+protected:
+    void SetUp() override {
+        MARQ_SKIP_DDS_UNDER_EMULATOR();
+        server_ = std::make_unique<ServerProcess>(dir_.path() / "state");
+        server_->start();
+    }
+    ScratchDir dir_;
+    std::unique_ptr<ServerProcess> server_;
+};
+
+TEST_F(DdsState, SingleOperationsRoundTripAndTheServerStopsCleanly) {
+    auto connection = connect();
+    StateClient client(connection, inGroup("default"));
+    ASSERT_TRUE(client.addElement("/", test::kDungeonXml).ok());
+    const Result hp = client.getAttribute("/Game/Enemy[@name='Dragon']/@hp");
+    ASSERT_TRUE(hp.ok()) << hp.message;
+    EXPECT_EQ(hp.values, std::vector<std::string>{"120"});
+    EXPECT_TRUE(client.updateAttribute("/Game/Enemy[@name='Dragon']/@state", "dead").ok());
+    EXPECT_EQ(client.getAttribute("/Game/Enemy[@name='Dragon']/@state").values,
+              std::vector<std::string>{"dead"});
+    const auto stopped = server_->stop(SIGTERM);
+    EXPECT_EQ(stopped.exitCode, 0) << stopped.err;
+    EXPECT_NE(stopped.err.find("stopping at unit 2"), std::string::npos) << stopped.err;
+}
+
+TEST_F(DdsState, MultiOperationRequestIsSentEarlyAndCollectedLate) {
+    auto connection = connect();
+    StateClient client(connection, inGroup("default"));
+    ASSERT_TRUE(client.addElement("/", test::kDungeonXml).ok());
+    StateRequest request;
+    request.updateAttribute("/Game/Player[@name='ann']/@x", "4")
+        .addElement("/Game/Player[@name='ann']/Inventory", "<Item kind='sword'/>")
+        .getElement("/Game/Player[@name='ann']");
+    const StateClient::Ticket ticket = client.send(request);
+    // Nothing blocks: the frame goes on while the reply travels.
+    std::optional<BatchResult> result;
+    ASSERT_TRUE(eventually([&] {
+        connection->poll();
+        return (result = client.receive(ticket)).has_value();
+    }));
+    ASSERT_TRUE(result->ok());
+    ASSERT_EQ(result->results.size(), 3u);
+    EXPECT_EQ(result->results[2].values.front(),
+              "<Player name=\"ann\" x=\"4\" y=\"0\"><Inventory><Item "
+              "kind=\"sword\"/></Inventory></Player>");
+    EXPECT_FALSE(client.receive(ticket).has_value()) << "a result is handed out once";
+}
+
+struct BossEnemy : SharedElement {
+    explicit BossEnemy(StateClient& c) : SharedElement(c, "/MyApp/Boss") {}
+    SharedAttribute<std::string> name{*this, "name"};
+    SharedAttribute<int> healthpoints{*this, "healthpoints"};
+    SharedAttribute<bool> active{*this, "active"};
+};
+
+TEST_F(DdsState, TypedProxiesShareAnElementBetweenClients) {
+    auto connection = connect();
+    StateClient a(connection, inGroup("default"));
+    ASSERT_TRUE(
+        a.addElement("/", "<MyApp><Boss name='Dragon' healthpoints='120' active='true'/></MyApp>")
+            .ok());
+    BossEnemy mine(a);
+    EXPECT_EQ(mine.name.get(), "Dragon");
+    EXPECT_EQ(static_cast<int>(mine.healthpoints), 120);
+    EXPECT_TRUE(mine.active.get());
+
+    auto other = std::make_shared<StateConnection>(loopbackTransport());
+    ASSERT_TRUE(other->waitForServer(milliseconds(10000)));
+    StateClient b(other, inGroup("default"));
+    BossEnemy theirs(b);
+    mine.healthpoints = 100;
+    mine.active = false;
+    ASSERT_TRUE(eventually([&] {
+        connection->poll();
+        other->poll();
+        return theirs.healthpoints.get() == 100 && !theirs.active.get();
+    }));
+    EXPECT_EQ(b.getAttribute("/MyApp/Boss/@healthpoints").values, std::vector<std::string>{"100"});
+}
+
+TEST_F(DdsState, LateJoinerSeesTheCurrentStateWithoutAsking) {
+    {
+        auto connection = connect();
+        StateClient writer(connection, inGroup("hall"));
+        ASSERT_TRUE(writer.addElement("/", "<Game round='1'/>").ok());
+        int calls = 0;
+        std::vector<std::string> rounds;
+        writer.watch("/Game/@round", WatchMode::Async, [&](const auto& v) {
+            ++calls;
+            rounds.push_back(v.at(0));
+        });
+        for (const char* round : {"2", "3"})
+            ASSERT_TRUE(writer.updateAttribute("/Game/@round", round).ok());
+        ASSERT_TRUE(eventually([&] {
+            connection->poll();
+            return calls >= 2;
+        }));
+        EXPECT_EQ(rounds, (std::vector<std::string>{"2", "3"}));
+    }
+    // A participant joining afterwards, that sends nothing at all, reads the
+    // last notice of the group from the transient-local topic.
+    const TransportConfig transport = loopbackTransport();
+    dds::Participant participant(
+        dds::Domain::acquire(transport.domain, cycloneConfigXml(transport)), dds::Qos());
+    const dds::Entity topic =
+        dds::createTopic(participant, marq_state_Notice_desc, protocol::noticeTopic("marq"),
+                         protocol::noticeWriterQos());
+    const dds::Entity subscriber = dds::createSubscriber(
+        participant, dds::Qos().partitions({protocol::groupPartition("hall")}));
+    const dds::Reader<marq_state_Notice> reader(subscriber.get(), topic,
+                                                protocol::noticeReaderQos());
+    std::vector<std::string> seen;
+    ASSERT_TRUE(eventually([&] {
+        reader.take([&](const marq_state_Notice& n, const dds_sample_info_t&) {
+            seen.assign({protocol::str(n.xpath), protocol::str(n.values._buffer[0])});
+        });
+        return !seen.empty();
+    })) << "no transient-local notice for the late joiner";
+    EXPECT_EQ(seen, (std::vector<std::string>{"/Game/@round", "3"}));
+    // And a late client's watch starts from the current value.
+    auto connection = connect();
+    StateClient late(connection, inGroup("hall"));
+    late.watch("/Game/@round", WatchMode::Async, [](const auto&) {});
+    EXPECT_EQ(late.replica("/Game/@round"), std::vector<std::string>{"3"});
+}
+
+TEST_F(DdsState, TwoProcessesRacingForALockExactlyOneWins) {
+    auto connection = connect();
+    StateClient setup(connection, inGroup("default"));
+    ASSERT_TRUE(setup.addElement("/", test::kDungeonXml).ok());
+    const std::string domain = std::to_string(test::testDomain());
+    for (int round = 0; round < 3; ++round) {
+        ASSERT_TRUE(setup.updateAttribute("/Game/Key/@holder", "none").ok());
+        std::vector<pid_t> racers;
+        std::vector<std::string> tags;
+        for (const char* who : {"ann", "bob"}) {
+            tags.push_back(std::string("race-") + who + std::to_string(round));
+            racers.push_back(marq::testing::startProgram(
+                {MARQ_BINARY, "state", "--domain", domain, "--peer", "127.0.0.1", "--interface",
+                 "lo", "--json", "set", "/Game/Key/@holder", who, "--expect", "none"},
+                {}, tags.back()));
+        }
+        int winners = 0, losers = 0;
+        for (std::size_t i = 0; i < racers.size(); ++i) {
+            const auto r = marq::testing::waitProgram(racers[i], tags[i]);
+            if (r.exitCode == 0 && r.out.find("\"status\":\"Ok\"") != std::string::npos) ++winners;
+            if (r.exitCode == 1 &&
+                r.out.find("\"status\":\"ConditionFailed\"") != std::string::npos)
+                ++losers;
+            ASSERT_TRUE(r.exitCode == 0 || r.exitCode == 1) << r.err;
+        }
+        EXPECT_EQ(winners, 1) << "round " << round;
+        EXPECT_EQ(losers, 1) << "round " << round;
+        const auto holder = setup.getAttribute("/Game/Key/@holder").values;
+        ASSERT_EQ(holder.size(), 1u);
+        EXPECT_TRUE(holder[0] == "ann" || holder[0] == "bob") << holder[0];
+    }
+}
+
+TEST_F(DdsState, BatchStopsAtTheFirstFailureAndAppliesNothing) {
+    auto connection = connect();
+    StateClient client(connection, inGroup("default"));
+    ASSERT_TRUE(client.addElement("/", test::kDungeonXml).ok());
+    StateRequest request;
+    request.addElement("/Game", "<Torch lit='yes'/>")
+        .updateAttribute("/Game/Key/@holder", "ann", {"bob"})  // fails: held by none
+        .addElement("/Game", "<Chest/>");
+    const BatchResult b = client.apply(request);
+    EXPECT_EQ(b.status, Status::ConditionFailed);
+    EXPECT_EQ(b.failedIndex, 1u);
+    ASSERT_EQ(b.results.size(), 2u) << "nothing after the failed operation ran";
+    EXPECT_EQ(client.getElementExists("/Game/Torch").values, std::vector<std::string>{"false"})
+        << "the first operation was undone";
+    EXPECT_EQ(client.getElementExists("/Game/Chest").values, std::vector<std::string>{"false"});
+}
+
+TEST_F(DdsState, WatchesFireOncePerChangeOnlyInsideTheirGroup) {
+    auto connection = connect();
+    StateClient red(connection, inGroup("red"));
+    StateClient redSync(connection, inGroup("red"));
+    StateClient blue(connection, inGroup("blue"));
+    ASSERT_TRUE(red.addElement("/", "<Game><Flag color='white'/></Game>").ok());
+    std::vector<std::string> redSeen, syncSeen, blueSeen;
+    red.watch("/Game/Flag/@color", WatchMode::Async,
+              [&](const auto& v) { redSeen.push_back(v.at(0)); });
+    redSync.watch("/Game/Flag/@color", WatchMode::Sync,
+                  [&](const auto& v) { syncSeen.push_back(v.at(0)); });
+    blue.watch("/Game/Flag/@color", WatchMode::Async,
+               [&](const auto& v) { blueSeen.push_back(v.at(0)); });
+
+    // Another process of group red makes three changes and one non-change.
+    auto other = std::make_shared<StateConnection>(loopbackTransport());
+    ASSERT_TRUE(other->waitForServer(milliseconds(10000)));
+    StateClient painter(other, inGroup("red"));
+    for (const char* color : {"green", "green", "gold", "black"})
+        ASSERT_TRUE(painter.updateAttribute("/Game/Flag/@color", color).ok());
+    ASSERT_TRUE(eventually([&] {
+        connection->poll();
+        return redSeen.size() >= 3;
+    }));
+    // Synchronous notes come with the session's next reply, and only the latest state.
+    EXPECT_TRUE(syncSeen.empty());
+    redSync.ping();
+    EXPECT_EQ(syncSeen, std::vector<std::string>{"black"});
+    std::this_thread::sleep_for(milliseconds(300));
+    connection->poll();
+    EXPECT_EQ(redSeen, (std::vector<std::string>{"green", "gold", "black"}))
+        << "once per change; rewriting the same value is no change";
+    EXPECT_TRUE(blueSeen.empty()) << "group blue's watches are not evaluated for red's changes";
+    EXPECT_EQ(blue.replica("/Game/Flag/@color"), std::vector<std::string>{"white"});
+
+    // A change made from blue reaches blue's watch (with the current state).
+    ASSERT_TRUE(blue.updateAttribute("/Game/Flag/@color", "blue").ok());
+    ASSERT_TRUE(eventually([&] {
+        connection->poll();
+        return !blueSeen.empty();
+    }));
+    EXPECT_EQ(blueSeen, std::vector<std::string>{"blue"});
+}
+
+TEST_F(DdsState, BadInputGetsClearErrorsAndTheServerKeepsServing) {
+    auto connection = connect();
+    StateClient client(connection, inGroup("default"));
+    ASSERT_TRUE(client.addElement("/", test::kDungeonXml).ok());
+
+    const Result xml = client.addElement("/Game", "<Chest><Gold></Chest>");
+    EXPECT_EQ(xml.status, Status::InvalidXml);
+    EXPECT_NE(xml.message.find("byte"), std::string::npos) << xml.message;
+    const Result xpath = client.getElement("/Game/Enemy[@name=");
+    EXPECT_EQ(xpath.status, Status::InvalidXPath);
+    EXPECT_NE(xpath.message.find("offset"), std::string::npos) << xpath.message;
+    const Result script = client.invokeScript("openTheGate");
+    EXPECT_EQ(script.status, Status::UnknownScript);
+    EXPECT_NE(script.message.find("openTheGate"), std::string::npos);
+    const Result badScript = client.registerScript("<ActionXor name='x'/>");
+    EXPECT_FALSE(badScript.ok());
+    EXPECT_NE(badScript.message.find("ActionXor"), std::string::npos) << badScript.message;
+    EXPECT_THROW(client.watch("/Game/[", WatchMode::Async, {}), Error);
+    // Too large to send: refused before anything leaves the device.
+    StateRequest huge;
+    huge.addElement("/Game", "<Blob data='" + std::string(kMaxMessageBytes, 'x') + "'/>");
+    EXPECT_THROW(client.send(huge), Error);
+
+    // Raw requests no client library would send: oversized, garbage, a bad group.
+    const TransportConfig transport = loopbackTransport();
+    dds::Participant participant(
+        dds::Domain::acquire(transport.domain, cycloneConfigXml(transport)), dds::Qos());
+    const dds::Entity requestTopic =
+        dds::createTopic(participant, marq_state_Request_desc, protocol::requestTopic("marq"),
+                         protocol::requestQos());
+    const dds::Entity replyTopic =
+        dds::createTopic(participant, marq_state_Reply_desc, protocol::replyTopic("marq"),
+                         protocol::replyWriterQos());
+    const dds::Writer<marq_state_Request> writer(participant.get(), requestTopic,
+                                                 protocol::requestQos());
+    const dds::Entity sub = dds::createSubscriber(
+        participant, dds::Qos().partitions({protocol::replyPartition("raw")}));
+    const dds::Reader<marq_state_Reply> replies(sub.get(), replyTopic, protocol::replyReaderQos());
+    ASSERT_TRUE(eventually([&] { return writer.matchedReaders() > 0; }));
+    const std::string session = "raw-test", replyTo = protocol::replyPartition("raw");
+    const auto sendRaw = [&](std::uint64_t id, const std::string& body, const std::string& group) {
+        marq_state_Request r{};
+        r.session = protocol::cstr(session);
+        r.id = id;
+        r.reply_to = protocol::cstr(replyTo);
+        r.group = protocol::cstr(group);
+        r.kind = 0;
+        r.text = protocol::cstr(std::string());
+        r.body = protocol::octetsOf(body);
+        writer.write(r);
+    };
+    const std::string oversized(kMaxMessageBytes + 100, 'B');
+    sendRaw(1, oversized, "default");
+    sendRaw(2, "garbage", "default");
+    sendRaw(3, encodeBatch(std::vector<Operation>{Operation{}}), "no*wildcards");
+    std::map<std::uint64_t, BatchResult> got;
+    ASSERT_TRUE(eventually([&] {
+        replies.take([&](const marq_state_Reply& r, const dds_sample_info_t&) {
+            got[r.id] = decodeBatchResult(protocol::bytesOf(r.body));
+        });
+        return got.size() == 3;
+    }));
+    EXPECT_EQ(got[1].status, Status::InvalidArgument);
+    EXPECT_NE(got[1].results.at(0).message.find("at most 1048576"), std::string::npos)
+        << got[1].results.at(0).message;
+    EXPECT_EQ(got[2].status, Status::InvalidArgument);
+    EXPECT_NE(got[2].results.at(0).message.find("expected tag 'B'"), std::string::npos)
+        << got[2].results.at(0).message;
+    EXPECT_NE(got[3].results.at(0).message.find("interest group"), std::string::npos);
+
+    // Still serving, and nothing of the above changed the document.
+    EXPECT_EQ(client.getAttribute("/Game/Enemy[@name='Dragon']/@hp").values,
+              std::vector<std::string>{"120"});
+    EXPECT_TRUE(server_->running());
+}
+
+TEST_F(DdsState, KilledServerLosesNoAcknowledgedOperationAndAppliesNoneTwice) {
+    auto connection = connect();
+    ClientOptions options = inGroup("default");
+    options.timeout = milliseconds(15000);
+    options.retry = milliseconds(300);
+    StateClient client(connection, options);
+    ASSERT_TRUE(client.addElement("/", "<Log/>").ok());
+    const unsigned seed = std::random_device{}();
+    SCOPED_TRACE("seed " + std::to_string(seed));
+    std::mt19937 rng(seed);
+    std::vector<int> acked;
+    int next = 0;
+    constexpr int kKills = 15;
+    for (int kill = 0; kill < kKills; ++kill) {
+        // Write asynchronously while the server is killed at a random moment.
+        const auto killAt = std::chrono::steady_clock::now() + milliseconds(100 + rng() % 400);
+        std::map<StateClient::Ticket, int> inFlight;
+        bool killed = false;
+        while (!killed || !inFlight.empty()) {
+            if (!killed && std::chrono::steady_clock::now() >= killAt) {
+                server_->stop(SIGKILL);
+                killed = true;
+                server_->start();
+            }
+            if (!killed && inFlight.size() < 8) {
+                const int i = next++;
+                inFlight[client.send(
+                    StateRequest().addElement("/Log", "<e i='" + std::to_string(i) + "'/>"))] = i;
+            }
+            connection->wait(milliseconds(killed ? 50 : 1));
+            for (auto it = inFlight.begin(); it != inFlight.end();) {
+                if (auto r = client.receive(it->first)) {
+                    ASSERT_TRUE(r->ok()) << r->results.back().message;
+                    acked.push_back(it->second);
+                    it = inFlight.erase(it);
+                } else {
+                    ++it;
+                }
+            }
+        }
+    }
+    ASSERT_GT(acked.size(), 20u);
+    RecordProperty("acknowledged", static_cast<int>(acked.size()));
+    std::printf("%zu acknowledged operations across %d kills\n", acked.size(), kKills);
+    // Larger than one reply may hold (4096 values): the server says so and keeps serving.
+    const Result all = client.getAttribute("/Log/e/@i");
+    if (next > 4096) {
+        EXPECT_EQ(all.status, Status::InvalidArgument);
+        EXPECT_NE(all.message.find("does not fit in one reply"), std::string::npos) << all.message;
+    }
+    std::multiset<int> present;
+    for (int from = 0; from < next + 2000; from += 2000) {
+        const Result part =
+            client.getAttribute("/Log/e[position() > " + std::to_string(from) +
+                                " and position() <= " + std::to_string(from + 2000) + "]/@i");
+        ASSERT_TRUE(part.ok() || part.status == Status::NoMatch) << part.message;
+        for (const auto& v : part.values) present.insert(std::stoi(v));
+    }
+    for (const int i : acked) EXPECT_EQ(present.count(i), 1u) << "acknowledged item " << i;
+    EXPECT_EQ(present.size(), static_cast<std::size_t>(next)) << "every request applied once";
+}
+
+TEST_F(DdsState, OfflineJournalIsReplayedOnceAndTheDeviceLearnsWhatFailed) {
+    {
+        auto connection = connect();
+        StateClient setup(connection, inGroup("default"));
+        ASSERT_TRUE(setup.addElement("/", "<Game><Key holder='none'/><Log/></Game>").ok());
+    }
+    server_->stop(SIGTERM);
+    ClientOptions device = inGroup("default");
+    device.offlineDirectory = dir_.path() / "device";
+    {
+        // No server: everything is queued and journaled; then the device is switched off.
+        auto connection = std::make_shared<StateConnection>(loopbackTransport());
+        StateClient client(connection, device);
+        for (int i = 0; i < 10; ++i)
+            client.send(
+                StateRequest().addElement("/Game/Log", "<e i='" + std::to_string(i) + "'/>"));
+        client.send(StateRequest().updateAttribute("/Game/Key/@holder", "device", {"none"}));
+        connection->wait(milliseconds(200));
+        EXPECT_FALSE(connection->serverReachable());
+        EXPECT_EQ(client.pending(), 11u);
+    }
+    // Meanwhile the server is back and a kiosk takes the key.
+    server_->start();
+    {
+        auto connection = connect();
+        StateClient kiosk(connection, inGroup("default"));
+        ASSERT_TRUE(kiosk.updateAttribute("/Game/Key/@holder", "kiosk", {"none"}).ok());
+    }
+    std::string session;
+    {
+        auto connection = std::make_shared<StateConnection>(loopbackTransport());
+        StateClient client(connection, device);
+        session = client.session();
+        EXPECT_EQ(client.pending(), 11u) << "the journal survived the power-off";
+        std::vector<Completion> done;
+        ASSERT_TRUE(eventually(
+            [&] {
+                connection->poll();
+                for (auto& c : client.takeCompletions()) done.push_back(std::move(c));
+                return done.size() == 11;
+            },
+            milliseconds(10000)));
+        std::sort(done.begin(), done.end(),
+                  [](const Completion& a, const Completion& b) { return a.ticket < b.ticket; });
+        for (int i = 0; i < 10; ++i) EXPECT_TRUE(done[i].result.ok()) << i;
+        EXPECT_EQ(done[10].result.status, Status::ConditionFailed)
+            << "the device learns its lock request lost to the kiosk";
+        EXPECT_NE(done[10].result.results.back().message.find("kiosk"), std::string::npos);
+        EXPECT_EQ(client.pending(), 0u);
+        // Sent again (a retry, a second replay): applied once all the same.
+        const Result log = client.getAttribute("/Game/Log/e/@i");
+        std::vector<std::string> expected;
+        for (int i = 0; i < 10; ++i) expected.push_back(std::to_string(i));
+        EXPECT_EQ(log.values, expected);
+    }
+    {
+        auto connection = std::make_shared<StateConnection>(loopbackTransport());
+        StateClient client(connection, device);
+        EXPECT_EQ(client.session(), session) << "the session name is kept with the journal";
+        EXPECT_EQ(client.pending(), 0u) << "nothing is replayed twice";
+    }
+}
+
+TEST(DdsSecurity, ADeviceWithoutAVenueCertificateIsRefused) {
+    MARQ_SKIP_DDS_UNDER_EMULATOR();
+    const ScratchDir dir;
+    const auto venue = dir.path() / "venue", rogue = dir.path() / "laptop";
+    const auto provision = [](const std::filesystem::path& where, std::vector<std::string> names) {
+        const auto r = marq::testing::runProgram([&] {
+            std::vector<std::string> args{MARQ_BINARY, "state", "provision", where.string()};
+            args.insert(args.end(), names.begin(), names.end());
+            return args;
+        }());
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+    };
+    provision(venue, {"server", "kiosk"});
+    provision(rogue, {"kiosk"});  // same name, another CA: what a laptop could make itself
+    for (const char* f :
+         {"identity_ca.pem", "governance.p7s", "server.pem", "server.key", "kiosk.permissions.p7s"})
+        EXPECT_TRUE(std::filesystem::exists(venue / f)) << f;
+
+    const SecurityConfig server = provisionedSecurity(venue, "server");
+    std::string yaml = "  security:\n";
+    for (const auto& [key, path] : std::vector<std::pair<std::string, std::filesystem::path>>{
+             {"identity_ca", server.identityCa},
+             {"certificate", server.certificate},
+             {"private_key", server.privateKey},
+             {"permissions_ca", server.permissionsCa},
+             {"governance", server.governance},
+             {"permissions", server.permissions}})
+        yaml += "    " + key + ": " + path.string() + "\n";
+    ServerProcess process(dir.path() / "state", test::testDomain(), yaml);
+    process.start();
+
+    TransportConfig good = loopbackTransport();
+    good.security = provisionedSecurity(venue, "kiosk");
+    {
+        auto connection = std::make_shared<StateConnection>(good);
+        ASSERT_TRUE(connection->waitForServer(milliseconds(10000)))
+            << "the venue's kiosk is refused";
+        StateClient kiosk(connection, inGroup("default"));
+        ASSERT_TRUE(kiosk.addElement("/", "<Game secret='42'/>").ok());
+        EXPECT_EQ(kiosk.getAttribute("/Game/@secret").values, std::vector<std::string>{"42"});
+    }
+    TransportConfig laptop = loopbackTransport();
+    laptop.security = provisionedSecurity(rogue, "kiosk");
+    auto connection = std::make_shared<StateConnection>(laptop);
+    EXPECT_FALSE(connection->waitForServer(milliseconds(3000)))
+        << "a certificate from another CA must not authenticate";
+    EXPECT_TRUE(process.running());
+    const auto stopped = process.stop(SIGTERM);
+    EXPECT_EQ(stopped.exitCode, 0) << stopped.err;
+    EXPECT_NE(stopped.err.find("with DDS Security"), std::string::npos) << stopped.err;
+}
+
+}  // namespace
+}  // namespace marq::net
