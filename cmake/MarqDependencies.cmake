@@ -28,43 +28,6 @@ target_link_libraries(marq_apriltag_external INTERFACE ${APRILTAG_LIBRARY} ${APR
                       Threads::Threads m)
 add_library(Apriltag::apriltag ALIAS marq_apriltag_external)
 
-# libsystemd: sd_notify/watchdog for marqd and journal logging.
-pkg_check_modules(LIBSYSTEMD IMPORTED_TARGET libsystemd)
-if(LIBSYSTEMD_FOUND)
-  option(MARQ_WITH_SYSTEMD "sd_notify readiness and watchdog in marqd" ON)
-else()
-  option(MARQ_WITH_SYSTEMD "sd_notify readiness and watchdog in marqd" OFF)
-endif()
-if(MARQ_WITH_SYSTEMD AND NOT LIBSYSTEMD_FOUND)
-  message(FATAL_ERROR "MARQ_WITH_SYSTEMD=ON but libsystemd was not found (libsystemd-dev)")
-endif()
-if(MARQ_WITH_SYSTEMD)
-  _marq_note("systemd notify" ON "libsystemd ${LIBSYSTEMD_VERSION} found")
-elseif(LIBSYSTEMD_FOUND)
-  _marq_note("systemd notify" OFF "disabled by MARQ_WITH_SYSTEMD=OFF")
-else()
-  _marq_note("systemd notify" OFF "libsystemd not found")
-endif()
-
-# libgpiod: GPIO lines in firmware/hal. Debian 12 ships the v1.6 API, Yocto
-# v2; firmware/hal compiles the backend that matches LIBGPIOD_VERSION.
-pkg_check_modules(LIBGPIOD IMPORTED_TARGET libgpiod)
-if(LIBGPIOD_FOUND)
-  option(MARQ_WITH_GPIOD "GPIO lines through libgpiod (firmware/hal)" ON)
-else()
-  option(MARQ_WITH_GPIOD "GPIO lines through libgpiod (firmware/hal)" OFF)
-endif()
-if(MARQ_WITH_GPIOD AND NOT LIBGPIOD_FOUND)
-  message(FATAL_ERROR "MARQ_WITH_GPIOD=ON but libgpiod was not found (libgpiod-dev)")
-endif()
-if(MARQ_WITH_GPIOD)
-  _marq_note("GPIO (libgpiod)" ON "libgpiod ${LIBGPIOD_VERSION} found")
-elseif(LIBGPIOD_FOUND)
-  _marq_note("GPIO (libgpiod)" OFF "disabled by MARQ_WITH_GPIOD=OFF")
-else()
-  _marq_note("GPIO (libgpiod)" OFF "libgpiod not found")
-endif()
-
 # marq_pkg_option(OPTION PREFIX MODULE LABEL DEBIAN_PACKAGE HELP): an optional
 # backend found through pkg-config. OPTION defaults ON when MODULE is found;
 # forcing it ON without MODULE is a configure error naming the package.
@@ -86,6 +49,15 @@ macro(marq_pkg_option option prefix module label package help)
     _marq_note("${label}" OFF "${module} not found")
   endif()
 endmacro()
+
+# libsystemd: sd_notify/watchdog for marqd and journal logging.
+marq_pkg_option(MARQ_WITH_SYSTEMD LIBSYSTEMD libsystemd "systemd notify" libsystemd-dev
+  "sd_notify readiness and watchdog in marqd")
+
+# libgpiod: GPIO lines in firmware/hal. Debian 12 ships the v1.6 API, Yocto
+# v2; firmware/hal compiles the backend that matches LIBGPIOD_VERSION.
+marq_pkg_option(MARQ_WITH_GPIOD LIBGPIOD libgpiod "GPIO (libgpiod)" libgpiod-dev
+  "GPIO lines through libgpiod (firmware/hal)")
 
 # libcamera: the capture room's libcamera backend (Debian 12: 0.0.3).
 marq_pkg_option(MARQ_WITH_LIBCAMERA LIBCAMERA libcamera "capture: libcamera" libcamera-dev
@@ -121,7 +93,7 @@ function(marq_print_summary)
   message(STATUS "marq ${PROJECT_VERSION} configuration:\n"
     "  build type: ${CMAKE_BUILD_TYPE}\n"
     "  tests: ${BUILD_TESTING}\n"
-    "  tracker backends: apriltag (libapriltag ${APRILTAG_LIBRARY})\n"
+    "  tracker backends: marq (own, fixed point), apriltag (libapriltag ${APRILTAG_LIBRARY})\n"
     "  compositor backends: software (always); kms, egl below\n"
     "${_marq_summary}")
 endfunction()
