@@ -258,7 +258,12 @@ void StateStore::snapshot() {
     if (!journal_) return;
     // Order matters: the snapshot (with its seq) is durable before the
     // journal is emptied; a crash in between leaves records recovery skips.
-    // The sessions go first: they must not fall behind the snapshot.
+    // The sessions go first: they must not fall behind the snapshot. But
+    // they name requests whose records may still wait for a group commit's
+    // sync: make those durable first, or a crash before the snapshot lands
+    // would leave requests marked as applied that recovery cannot replay
+    // (their retries would then be acknowledged as duplicates and lost).
+    journal_->flush();
     writeSessions(options_.directory / kSessionsName, lastRequests_);
     writeSnapshot(options_.directory / kSnapshotName, seq_, doc_.toXml());
     try {
