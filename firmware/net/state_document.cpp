@@ -374,4 +374,20 @@ Result StateDocument::removeAttribute(std::string_view xpath, bool onlyFirst) {
     return apply({OpKind::RemoveAttribute, std::string(xpath), onlyFirst, {}, {}, {}});
 }
 
+std::string xmlEscaped(std::string_view text) {
+    std::string out;
+    out.reserve(text.size());
+    for (const char c : text) {
+        switch (c) {
+            case '&': out += "&amp;"; break;
+            case '<': out += "&lt;"; break;
+            case '>': out += "&gt;"; break;
+            case '"': out += "&quot;"; break;
+            case '\'': out += "&apos;"; break;
+            default: out += c;
+        }
+    }
+    return out;
+}
+
 }  // namespace marq::net

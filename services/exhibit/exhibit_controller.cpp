@@ -4,6 +4,7 @@
 
 #include "marq/base/error.h"
 #include "marq/base/log.h"
+#include "marq/net/state_document.h"
 
 namespace marq::exhibit {
 namespace {
@@ -16,23 +17,6 @@ net::Operation op(net::OpKind kind, std::string xpath, std::string name = {},
     o.name = std::move(name);
     o.value = std::move(value);
     return o;
-}
-
-// Attribute values go into XML fragments; ids and names come from the
-// configuration, causes from switches and commands.
-std::string xmlEscape(const std::string& s) {
-    std::string out;
-    for (const char c : s) {
-        switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            case '\'': out += "&apos;"; break;
-            default: out += c;
-        }
-    }
-    return out;
 }
 
 }  // namespace
@@ -100,8 +84,9 @@ std::vector<net::Operation> ExhibitController::switchOps(const ExhibitSpec& e, b
     const std::string hotspot = hotspotState(e.id);
     if (on && !present)
         ops.push_back(op(net::OpKind::AddElement, "/Game/Exhibits", {},
-                         "<Exhibit id=\"" + xmlEscape(e.id) + "\" name=\"" + xmlEscape(e.name) +
-                             "\" mode=\"normal\" modeBy=\"" + xmlEscape(cause) + "\"/>"));
+                         "<Exhibit id=\"" + net::xmlEscaped(e.id) + "\" name=\"" +
+                             net::xmlEscaped(e.name) + "\" mode=\"normal\" modeBy=\"" +
+                             net::xmlEscaped(cause) + "\"/>"));
     if (!on && present) ops.push_back(op(net::OpKind::RemoveElement, exhibitXPath(e.id)));
     if (on && hotspot == "closed")
         ops.push_back(op(net::OpKind::UpdateAttribute, hotspotXPath(e.id) + "/@state", {}, "free"));
@@ -130,9 +115,10 @@ void ExhibitController::start(const std::map<std::string, bool>& switchOn) {
             state_.query(op(net::OpKind::GetElementExists, hotspotXPath(e.id))).values.front() !=
             "true";
         if (firstStart)
-            apply({op(net::OpKind::AddElement, "/Game/Hotspots", {},
-                      "<Hotspot id=\"" + xmlEscape(e.id) + "\" state=\"free\" stateBy=\"\"/>")},
-                  "adding hotspot " + e.id);
+            apply(
+                {op(net::OpKind::AddElement, "/Game/Hotspots", {},
+                    "<Hotspot id=\"" + net::xmlEscaped(e.id) + "\" state=\"free\" stateBy=\"\"/>")},
+                "adding hotspot " + e.id);
         const auto it = switchOn.find(e.id);
         if (it == switchOn.end()) continue;
         const std::string cause =

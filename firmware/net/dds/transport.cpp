@@ -1,25 +1,11 @@
 #include <string_view>
 
+#include "marq/net/state_document.h"
 #include "marq/net/state_transport.h"
 #include "yaml_reader.h"
 
 namespace marq::net {
 namespace {
-
-std::string xmlEscaped(std::string_view text) {
-    std::string out;
-    for (const char c : text) {
-        switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '>': out += "&gt;"; break;
-            case '"': out += "&quot;"; break;
-            case '\'': out += "&apos;"; break;
-            default: out += c;
-        }
-    }
-    return out;
-}
 
 std::string fileUri(const std::filesystem::path& path) {
     return "file:" + xmlEscaped(std::filesystem::absolute(path).string());

@@ -67,4 +67,7 @@ Result compileXPath(std::string_view xpath, pugi::xpath_query& query);
 /// XML of one node (an element's subtree, or the document's children), unindented.
 std::string nodeXml(const pugi::xml_node& node);
 
+/// `text` with & < > " ' escaped, for attribute values in XML fragments.
+std::string xmlEscaped(std::string_view text);
+
 }  // namespace marq::net
