@@ -8,6 +8,11 @@
 #   guest         print the guest script (run by /init as /share/scenario.sh
 #                 with HIL_OUT=/share/out; it writes facts there)
 #   check OUT     judge OUT (the guest's /share/out) with pass/fail
+# and optionally:
+#   board=full    boot the full board (systemd on the Debian root disk)
+#   network=link  give the board a network link to the host (hil/lib/link.sh)
+#   host_start SHARE  (network=link) start the host's peers with link_spawn;
+#                 they run until after check
 # hil/run sets: scenario (the name), results (the file pass/fail append to).
 
 # PASS/FAIL lines: "PASS scenario/check" or "FAIL scenario/check: reason".
