@@ -33,7 +33,8 @@ expect() {
     if "$@"; then pass "$name"; else fail "$name" "$reason"; fi
 }
 
-# A synthetic marker video from the host build's `marq synth`, cached by the
+# A synthetic marker video from the host build's `marq synth --stamp` (each
+# frame carries its number: hil/probes/stamp.h), cached by the
 # marq binary and the size: prints the path of the .y4m (its .calib.yaml and
 # .json lie beside it).
 test_clip() {
@@ -41,11 +42,11 @@ test_clip() {
     [ -x "$marq" ] || die "$marq is missing: build the host tree (scripts/setup)"
     key=$(hash_files "$marq")
     dir=$cache_root/clips
-    local clip=$dir/synth-$key-${w}x${h}x$n.y4m
+    local clip=$dir/synth-$key-${w}x${h}x$n-stamped.y4m
     if [ ! -f "$clip" ]; then
         mkdir -p "$dir"
         find "$dir" -name 'synth-*' ! -name "synth-$key-*" -delete
-        "$marq" synth --out "$clip" --width "$w" --height "$h" --frames "$n" >/dev/null 2>&1 ||
+        "$marq" synth --stamp --out "$clip" --width "$w" --height "$h" --frames "$n" >/dev/null 2>&1 ||
             die "marq synth --out $clip failed"
     fi
     printf '%s\n' "$clip"

@@ -341,7 +341,7 @@ int main(int argc, char **argv)
 			struct v4l2_buffer b = { .type = CAP, .memory = V4L2_MEMORY_MMAP };
 			if (ioctl(cap, VIDIOC_DQBUF, &b) == 0) {
 				const unsigned char *data = cbufs[b.index].data;
-				int n = stamp_decode_yuyv(data, 2 * w);
+				int n = stamp_decode_yuyv(data, w, h, 2 * w);
 				fprintf(log, "%u %u %d\n", captured, b.sequence, n);
 				valid += n >= 0;
 				if (n == (int)frames - 1)

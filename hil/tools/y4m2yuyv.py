@@ -1,11 +1,8 @@
 #!/usr/bin/env python3
-"""Converts a Y4M video into raw YUYV (4:2:2) frames and stamps each frame's
-number into its luma, so a capture of the frame can be matched to its source.
-
-Stamp (hil/probes/stamp.h decodes it): in rows 0-7, 32 blocks of 8x8 pixels
-from x = 0: bits 15..0 of the frame number, then bits 15..0 of its bitwise
-complement; a set bit is white (luma 235), a clear bit black (16); chroma in
-the stamp is neutral (128).
+"""Converts a Y4M video into raw YUYV (4:2:2) frames for vivid's output node.
+The frames keep what they carry: the HIL clips come from `marq synth --stamp`,
+so each frame's number is drawn in its top rows (hil/probes/stamp.h reads it
+back from a capture).
 
 usage: y4m2yuyv.py IN.y4m OUT.yuyv [--max-frames N]
 Prints "WIDTHxHEIGHT FRAMES" on success. Python 3 standard library only.
@@ -14,9 +11,7 @@ import argparse
 import os
 import sys
 
-STAMP_BITS = 16
-BLOCK = 8
-WHITE, BLACK, NEUTRAL = 235, 16, 128
+NEUTRAL = 128
 
 
 def parse_header(line):
@@ -42,25 +37,13 @@ def chroma_layout(chroma, width, height):
     raise ValueError(f"unsupported Y4M colour space C{chroma}")
 
 
-def stamp_pattern(number):
-    """The luma bytes of one stamp row for frame `number`."""
-    bits = [(number >> (STAMP_BITS - 1 - i)) & 1 for i in range(STAMP_BITS)]
-    bits += [1 - b for b in bits]
-    return b"".join(bytes([WHITE if b else BLACK]) * BLOCK for b in bits)
-
-
-def convert_frame(data, width, height, cw, ch, number):
+def convert_frame(data, width, height, cw, ch):
     ysize = width * height
     luma, cb, cr = data[:ysize], data[ysize:ysize + cw * ch], data[ysize + cw * ch:]
     out = bytearray(width * height * 2)
     half = width // 2
-    stamp = stamp_pattern(number)
-    if len(stamp) > width or BLOCK > height:
-        raise ValueError(f"{width}x{height} is too small for the {len(stamp)}x{BLOCK} stamp")
     for y in range(height):
-        row = bytearray(luma[y * width:(y + 1) * width])
-        if y < BLOCK:
-            row[:len(stamp)] = stamp
+        row = luma[y * width:(y + 1) * width]
         base = y * width * 2
         line = out[base:base + width * 2]
         line[0::4] = row[0::2]
@@ -77,10 +60,6 @@ def convert_frame(data, width, height, cw, ch, number):
                 v = cr[cy * cw:cy * cw + half]
             line[1::4] = u
             line[3::4] = v
-            if y < BLOCK:
-                pairs = len(stamp) // 2
-                line[1:4 * pairs:4] = bytes([NEUTRAL]) * pairs
-                line[3:4 * pairs:4] = bytes([NEUTRAL]) * pairs
         out[base:base + width * 2] = line
     return out
 
@@ -108,7 +87,7 @@ def main():
                 data = f.read(size)
                 if len(data) != size:
                     raise ValueError(f"frame {frames}: truncated ({len(data)} of {size} bytes)")
-                out.write(convert_frame(data, width, height, cw, ch, frames))
+                out.write(convert_frame(data, width, height, cw, ch))
                 frames += 1
     except (OSError, ValueError, KeyError) as e:
         sys.exit(f"y4m2yuyv: {args.input}: {e}")
