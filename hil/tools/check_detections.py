@@ -60,6 +60,40 @@ def main():
     else:
         print(f"FAIL detections-match-truth: {len(matched)} of {len(checked)} fully visible markers "
               f"within 1.5 px of the ground truth, {unknown} unknown ids")
+    # Per-frame recall (the bar: the right ids in >= 95 % of the
+    # frames where markers are fully visible). A captured frame's source frame
+    # is the clip frame whose markers fit all its detections best; a frame
+    # with no detection cannot be placed and counts as a miss.
+    def frame_error(line, source):
+        by_id = {t["id"]: t for t in source["markers"]}
+        total = 0.0
+        for m in line["markers"]:
+            t = by_id.get(m["id"])
+            if t is None:
+                return math.inf
+            total += max(math.dist(a, b) for a, b in zip(m["corners"], t["corners"]))
+        return total
+
+    frames_with_visible = 0
+    frames_all_found = 0
+    for line in lines:
+        if not line["markers"]:
+            frames_with_visible += 1
+            continue
+        source = min(truth["frames"], key=lambda fr: frame_error(line, fr))
+        visible = {t["id"] for t in source["markers"] if t["fully_visible"]}
+        if not visible:
+            continue
+        frames_with_visible += 1
+        frames_all_found += visible <= {m["id"] for m in line["markers"]}
+    recall = frames_all_found / frames_with_visible if frames_with_visible else 0.0
+    print(f"info {frames_all_found} of {frames_with_visible} frames with fully visible markers "
+          f"have all their ids detected ({100 * recall:.1f} %)")
+    if frames_with_visible and recall >= 0.95:
+        print("PASS frame-recall")
+    else:
+        print(f"FAIL frame-recall: all fully visible ids detected in {frames_all_found} of "
+              f"{frames_with_visible} frames ({100 * recall:.1f} %, need 95 %)")
     posed = [m for m in markers if "t" in m]
     if markers and len(posed) == len(markers):
         print("PASS poses")
