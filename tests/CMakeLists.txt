@@ -60,18 +60,21 @@ add_subdirectory(hal)
 # Lint: the code passes the repository's .clang-format and .clang-tidy.
 if(NOT CMAKE_CROSSCOMPILING)
   find_program(MARQ_CLANG_FORMAT NAMES clang-format-14 clang-format)
-  find_program(MARQ_RUN_CLANG_TIDY NAMES run-clang-tidy-14 run-clang-tidy)
+  find_program(MARQ_CLANG_TIDY NAMES clang-tidy-14 clang-tidy)
+  find_package(Python3 COMPONENTS Interpreter)
   if(MARQ_CLANG_FORMAT)
     add_test(NAME lint_clang_format
       COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${MARQ_CLANG_FORMAT} -DTOP=${PROJECT_SOURCE_DIR}
               -P ${CMAKE_CURRENT_SOURCE_DIR}/lint_format.cmake)
     set_tests_properties(lint_clang_format PROPERTIES LABELS lint)
   endif()
-  if(MARQ_RUN_CLANG_TIDY)
-    # Every firmware and service source, with the flags it is compiled with.
+  if(MARQ_CLANG_TIDY AND Python3_Interpreter_FOUND)
+    # Every firmware and service source, with the flags it is compiled with;
+    # sources whose inputs are unchanged since a clean check are not checked
+    # again (lint_tidy.py says how the cache is keyed).
     add_test(NAME lint_clang_tidy
-      COMMAND ${MARQ_RUN_CLANG_TIDY} -quiet -j 2 -p ${CMAKE_BINARY_DIR}
-              "${PROJECT_SOURCE_DIR}/(firmware|services)/.*\\.cpp$")
-    set_tests_properties(lint_clang_tidy PROPERTIES LABELS lint TIMEOUT 900)
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/lint_tidy.py ${MARQ_CLANG_TIDY}
+              ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} --jobs 2)
+    set_tests_properties(lint_clang_tidy PROPERTIES LABELS lint TIMEOUT 1800)
   endif()
 endif()

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/capture/frame_source.h"
+#include "marq/capture/rotating_source.h"
 
 namespace marq::app {
 namespace {
@@ -34,14 +36,16 @@ struct CaptureRun {
     std::uint32_t checksum = 0;  ///< keeps the luminance reads from being optimised away
 };
 
-CaptureRun measure(const SourceConfig& config, long maxFrames, int passes) {
+CaptureRun measure(const SourceConfig& config, long maxFrames, int passes, int rotateDegrees) {
     CaptureRun run;
     std::vector<double> nextUs, latencyUs;
     nextUs.reserve(4096);
     latencyUs.reserve(4096);
     const std::int64_t start = monotonicNs();
     for (int pass = 0; pass < passes; ++pass) {
-        auto source = openSource(config);
+        std::unique_ptr<capture::FrameSource> source = openSource(config);
+        if (rotateDegrees != 0)
+            source = std::make_unique<capture::RotatingSource>(std::move(source), rotateDegrees);
         const auto& info = source->info();
         run.source = source->describe();
         run.format = std::string(capture::pixelFormatName(info.format));
@@ -90,11 +94,15 @@ int benchCapture(int argc, char** argv) {
     args.option("config", "FILE", "also measure this configuration's source (e.g. a camera)");
     args.option("frames", "N", "frames per run (default: the whole video; 300 for cameras)");
     args.option("passes", "N", "times each recorded video is read (default 5)");
+    args.option("rotate", "DEG",
+                "turn every frame by 90, 180 or 270 degrees (the rotation pass of cameras\n"
+                "whose driver cannot turn; its cost shows in next())");
     if (!args.parse(argc, argv)) return 0;
 
     const long frames = args.integer("frames", -1);
     const long passes = args.integer("passes", 5);
     if (passes < 1) throw Error("marq bench capture: --passes must be at least 1");
+    const int rotate = capture::checkedQuarterTurn(static_cast<int>(args.integer("rotate", 0)));
 
     std::vector<SourceConfig> sources;
     for (const auto& input : args.positionals()) {
@@ -117,8 +125,8 @@ int benchCapture(int argc, char** argv) {
     std::printf("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const auto& source : sources) {
         const bool live = source.type != "y4m" && source.type != "raw";
-        const CaptureRun run =
-            measure(source, live && frames < 0 ? 300 : frames, live ? 1 : static_cast<int>(passes));
+        const CaptureRun run = measure(source, live && frames < 0 ? 300 : frames,
+                                       live ? 1 : static_cast<int>(passes), rotate);
         std::string latency = "-", latency95 = "-";
         if (run.live) {
             char buf[32];
