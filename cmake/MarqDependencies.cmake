@@ -69,6 +69,11 @@ marq_pkg_option(MARQ_WITH_KMS MARQ_LIBDRM libdrm "compositor: kms" libdrm-dev
 marq_pkg_option(MARQ_WITH_EGL MARQ_EGL "egl;glesv2;gbm" "compositor: egl (GLES2)"
   "libegl-dev libgles-dev libgbm-dev" "EGL/GLES2 compositor backend, headless (firmware/gfx/egl)")
 
+# tinygltf: glTF 2.0 content in scene files (firmware/gfx/scene). Debian ships
+# it as a shared library that brings stb_image and nlohmann-json inside.
+marq_pkg_option(MARQ_WITH_GLTF MARQ_TINYGLTF tinygltf "scene: glTF (tinygltf)" libtinygltf-dev
+  "glTF 2.0 meshes, textures and animations in scene files (firmware/gfx/scene)")
+
 # Cyclone DDS: the shared-state transport (firmware/net/dds, marq-stated).
 # CONFIG package (Debian cyclonedds-dev); idlc comes from the host
 # (cyclonedds-tools) even when cross-compiling.

@@ -2,8 +2,12 @@
 marq_add_room(app
   SOURCES src/config.cpp src/frame_loop.cpp src/stats.cpp src/pipeline.cpp src/cli.cpp
           src/json_output.cpp src/run.cpp
-  PUBLIC_DEPS marq::capture marq::track marq::gfx
+  PUBLIC_DEPS marq::capture marq::track marq::gfx marq::net
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
+if(MARQ_WITH_DDS)
+  # marqd in the shared game state (state: in the configuration).
+  target_sources(marq_app PRIVATE src/device_state.cpp)
+endif()
 
 add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_track.cpp
                     src/command_synth.cpp src/command_record.cpp
@@ -12,6 +16,8 @@ add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_track.c
                     src/command_gpio.cpp src/command_input.cpp)
 target_link_libraries(marq PRIVATE marq::app marq::synth nlohmann_json::nlohmann_json)
 target_link_libraries(marq PRIVATE marq::hal)
+# `marq bench track` runs libapriltag and its pose estimator beside the marq tracker.
+target_link_libraries(marq PRIVATE Apriltag::apriltag)
 # `marq state` / `marq bench state`: the shared-state client (firmware/net).
 target_sources(marq PRIVATE src/command_state.cpp src/bench_state.cpp)
 target_link_libraries(marq PRIVATE marq::net)

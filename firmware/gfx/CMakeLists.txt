@@ -2,9 +2,20 @@ set(_gfx_sources
   compositor.cpp draw_list.cpp
   raster/triangle.cpp raster/mesh_renderer.cpp raster/video.cpp
   scene/marker_scene.cpp scene/primitives.cpp overlay/marker_overlay.cpp
+  scene/fields.cpp scene/keyframes.cpp scene/scene_graph.cpp scene/scene_nodes.cpp
+  scene/scene_file.cpp scene/gltf_content.cpp
   software/software_renderer.cpp software/raster.cpp software/font.cpp
   sinks/frame_sink.cpp sinks/y4m_sink.cpp sinks/png_sink.cpp)
 set(_gfx_private_deps PNG::PNG)
+# Scene files (scene/scene_file.cpp); libpugixml-dev, as firmware/net.
+find_package(pugixml 1.11 REQUIRED)
+list(APPEND _gfx_private_deps pugixml::pugixml)
+if(MARQ_WITH_GLTF)
+  list(APPEND _gfx_sources scene/gltf_loader.cpp)
+  list(APPEND _gfx_private_deps PkgConfig::MARQ_TINYGLTF)
+else()
+  list(APPEND _gfx_sources scene/gltf_unavailable.cpp)
+endif()
 if(MARQ_WITH_KMS)
   list(APPEND _gfx_sources kms/kms_device.cpp kms/dumb_buffer.cpp kms/kms_compositor.cpp)
   list(APPEND _gfx_private_deps PkgConfig::MARQ_LIBDRM)

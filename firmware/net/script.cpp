@@ -163,6 +163,7 @@ Result Script::compile(std::string_view xml, Script& script) {
     if (!name || name.value()[0] == '\0') return dialectError(root, "needs a 'name' attribute");
     Script compiled;
     compiled.name_ = name.value();
+    compiled.source_ = xml;
     Result result = compileAction(root, compiled.root_, compiled.mayModify_);
     if (!result.ok()) return result;
     script = std::move(compiled);
@@ -198,6 +199,13 @@ bool ScriptRegistry::remove(std::string_view name) {
     if (it == scripts_.end()) return false;
     scripts_.erase(it);
     return true;
+}
+
+std::vector<const Script*> ScriptRegistry::all() const {
+    std::vector<const Script*> out;
+    out.reserve(scripts_.size());
+    for (const auto& entry : scripts_) out.push_back(&entry.second);
+    return out;
 }
 
 const Script* ScriptRegistry::find(std::string_view name) const {

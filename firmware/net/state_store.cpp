@@ -1,6 +1,9 @@
 #include "marq/net/state_store.h"
 
+#include <time.h>
+
 #include <algorithm>
+#include <initializer_list>
 #include <utility>
 
 #include "file_io.h"
@@ -14,17 +17,13 @@ namespace {
 constexpr const char* kSnapshotName = "state.snapshot";
 constexpr const char* kJournalName = "state.journal";
 constexpr const char* kSessionsName = "state.sessions";
-constexpr std::string_view kSessionsMagic = "MARQSES1";
+constexpr const char* kScriptsName = "state.scripts";
+constexpr std::string_view kSessionsMagicV1 = "MARQSES1";
+constexpr std::string_view kSessionsMagic = "MARQSES2";
+constexpr std::string_view kScriptsMagic = "MARQSCR1";
 
-void writeSessions(const std::filesystem::path& file,
-                   const std::map<std::string, std::uint64_t, std::less<>>& sessions) {
-    std::string data(kSessionsMagic);
-    detail::putU32(data, static_cast<std::uint32_t>(sessions.size()));
-    for (const auto& [session, request] : sessions) {
-        detail::putU32(data, static_cast<std::uint32_t>(session.size()));
-        data.append(session);
-        detail::putU64(data, request);
-    }
+/// Writes `data` plus its checksum as `file`, atomically (temp, fsync, rename).
+void writeChecked(const std::filesystem::path& file, std::string data) {
     detail::putU32(data, detail::crc32c(data));
     std::filesystem::path temp = file;
     temp += ".tmp";
@@ -40,34 +39,45 @@ void writeSessions(const std::filesystem::path& file,
     detail::fsyncDirectory(file.parent_path().empty() ? "." : file.parent_path());
 }
 
-void readSessions(const std::filesystem::path& file,
-                  std::map<std::string, std::uint64_t, std::less<>>& sessions) {
-    std::string data;
-    if (!detail::readFile(file, data)) return;
-    const auto bad = [&](std::size_t at, const std::string& what) {
-        return Error::atByte(file, at, what);
-    };
-    if (data.size() < kSessionsMagic.size() + 8 ||
-        std::string_view(data).substr(0, kSessionsMagic.size()) != kSessionsMagic) {
-        throw bad(0, "not a marq sessions file (expected header MARQSES1)");
+/// Reads a file written by writeChecked: the body after the magic, checked.
+/// Returns the magic found (one of `magics`), or an empty view if there is no file.
+std::string_view readChecked(const std::filesystem::path& file, std::string& data,
+                             std::initializer_list<std::string_view> magics, std::size_t& at,
+                             std::size_t& body) {
+    if (!detail::readFile(file, data)) return {};
+    constexpr std::size_t kMagic = 8;
+    std::string_view found;
+    for (const std::string_view m : magics)
+        if (data.size() >= kMagic + 8 && std::string_view(data).substr(0, kMagic) == m) found = m;
+    if (found.empty()) {
+        throw Error::atByte(file, 0,
+                            "unknown header (expected " + std::string(*magics.begin()) + ")");
     }
-    const std::size_t body = data.size() - 4;
+    body = data.size() - 4;
     if (detail::crc32c(std::string_view(data).substr(0, body)) != detail::getLE(data, body, 4))
-        throw bad(body, "sessions checksum mismatch: the file is damaged");
-    std::size_t at = kSessionsMagic.size();
+        throw Error::atByte(file, body, "checksum mismatch: the file is damaged");
+    at = kMagic;
+    return found;
+}
+
+/// Walks the entries `count:u32 (length:u32 byte*length fixed*extra)*` of a
+/// checked file from `at`: `each(bytes, offset of its fixed fields)`.
+template <typename Each>
+void forEachEntry(const std::filesystem::path& file, const std::string& data, std::size_t at,
+                  std::size_t body, std::size_t extra, const char* what, Each&& each) {
     const std::uint64_t count = detail::getLE(data, at, 4);
     at += 4;
     for (std::uint64_t i = 0; i < count; ++i) {
-        if (body - at < 4) throw bad(at, "truncated session entry");
+        if (body - at < 4) throw Error::atByte(file, at, std::string("truncated ") + what);
         const std::uint64_t length = detail::getLE(data, at, 4);
         at += 4;
-        if (body - at < length + 8) throw bad(at, "truncated session entry");
-        std::string session = data.substr(at, length);
-        at += length;
-        sessions[std::move(session)] = detail::getLE(data, at, 8);
-        at += 8;
+        if (body - at < length + extra)
+            throw Error::atByte(file, at, std::string("truncated ") + what);
+        each(std::string_view(data).substr(at, length), at + length);
+        at += length + extra;
     }
 }
+
 }  // namespace
 
 StateStore::StateStore(StoreOptions options) : options_(std::move(options)) {
@@ -83,10 +93,45 @@ void StateStore::recover() {
     if (ec) throw Error::inFile(options_.directory, "cannot create: " + ec.message());
     const std::filesystem::path snapshotFile = options_.directory / kSnapshotName;
     const std::filesystem::path journalFile = options_.directory / kJournalName;
+    const std::int64_t now = nowMs();
 
-    // Written before the snapshot, so it may be ahead of it; the journal's
-    // tags below only ever raise the numbers, which keeps both consistent.
-    readSessions(options_.directory / kSessionsName, lastRequests_);
+    // Sessions and scripts are written before the snapshot, so they may be
+    // ahead of it; replaying the journal after it only raises request
+    // numbers and registers scripts again in order, which keeps all of it
+    // consistent.
+    {
+        const std::filesystem::path file = options_.directory / kSessionsName;
+        std::string data;
+        std::size_t at = 0, body = 0;
+        const std::string_view magic =
+            readChecked(file, data, {kSessionsMagic, kSessionsMagicV1}, at, body);
+        if (!magic.empty()) {
+            const bool timed = magic == kSessionsMagic;
+            forEachEntry(
+                file, data, at, body, timed ? 16 : 8, "session entry",
+                [&](std::string_view session, std::size_t fixed) {
+                    SessionMark& mark = lastRequests_[std::string(session)];
+                    mark.request = detail::getLE(data, fixed, 8);
+                    // Without a time (an older file) a session counts as active now.
+                    mark.unixMs =
+                        timed ? static_cast<std::int64_t>(detail::getLE(data, fixed + 8, 8)) : now;
+                });
+        }
+    }
+    {
+        const std::filesystem::path file = options_.directory / kScriptsName;
+        std::string data;
+        std::size_t at = 0, body = 0;
+        if (!readChecked(file, data, {kScriptsMagic}, at, body).empty()) {
+            forEachEntry(file, data, at, body, 0, "script entry",
+                         [&](std::string_view xml, std::size_t end) {
+                             const Result added = scripts_.add(xml);
+                             if (!added.ok())
+                                 throw Error::atByte(file, end - xml.size(),
+                                                     "script: " + added.message);
+                         });
+        }
+    }
     if (std::optional<Snapshot> snap = readSnapshot(snapshotFile)) {
         Result loaded = doc_.load(snap->xml);
         if (!loaded.ok()) throw Error::inFile(snapshotFile, loaded.message);
@@ -104,23 +149,36 @@ void StateStore::recover() {
                                                  ": units are missing");
         }
         std::vector<Operation> ops;
+        std::string script;
+        bool isScript = false;
         try {
             RequestTag tag;
             const std::size_t tagBytes = decodeRequestTag(record.payload, tag);
-            ops = decodeBatch(std::string_view(record.payload).substr(tagBytes), kJournalLimits);
+            const std::string_view unit = std::string_view(record.payload).substr(tagBytes);
+            isScript = decodeScriptRegistration(unit, script);
+            if (!isScript) ops = decodeBatch(unit, kJournalLimits);
             if (tagBytes > 0) {
-                std::uint64_t& last = lastRequests_[tag.session];
-                last = std::max(last, tag.request);
+                if (tag.unixMs == 0) tag.unixMs = now;
+                remember(tag);
             }
         } catch (const Error& e) {
             throw Error::inFile(journalFile,
                                 "unit " + std::to_string(record.seq) + ": " + e.what());
         }
-        const BatchResult replayed = executeBatch(doc_, ops);
-        if (!replayed.ok()) {
-            throw Error::inFile(journalFile,
-                                "unit " + std::to_string(record.seq) +
-                                    " does not replay: " + replayed.results.back().message);
+        if (isScript) {
+            const Result added = scripts_.add(script);
+            if (!added.ok()) {
+                throw Error::inFile(journalFile,
+                                    "unit " + std::to_string(record.seq) +
+                                        ": script does not register: " + added.message);
+            }
+        } else {
+            const BatchResult replayed = executeBatch(doc_, ops);
+            if (!replayed.ok()) {
+                throw Error::inFile(journalFile,
+                                    "unit " + std::to_string(record.seq) +
+                                        " does not replay: " + replayed.results.back().message);
+            }
         }
         seq_ = record.seq;
         ++recovery_.replayed;
@@ -128,11 +186,36 @@ void StateStore::recover() {
     sinceSnapshot_ = recovery_.replayed;
     recovery_.discardedBytes = journal.discardedBytes;
     journal_ = std::make_unique<JournalWriter>(journalFile, journal.validBytes, options_.sync);
+    const std::size_t expired = expireIdleSessions();
     recovery_.duration = std::chrono::duration_cast<std::chrono::microseconds>(
         std::chrono::steady_clock::now() - start);
     MARQ_LOG(Info) << options_.directory.string() << ": recovered unit " << seq_ << " (snapshot "
-                   << recovery_.snapshotSeq << ", " << recovery_.replayed << " replayed) in "
-                   << recovery_.duration.count() << " us";
+                   << recovery_.snapshotSeq << ", " << recovery_.replayed << " replayed, "
+                   << scripts_.size() << " scripts, " << lastRequests_.size() << " sessions, "
+                   << expired << " idle sessions forgotten) in " << recovery_.duration.count()
+                   << " us";
+}
+
+std::int64_t StateStore::nowMs() const {
+    if (options_.clock) return options_.clock();
+    timespec ts{};
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1000 + ts.tv_nsec / 1000000;
+}
+
+void StateStore::remember(const RequestTag& tag) {
+    SessionMark& mark = lastRequests_[tag.session];
+    mark.request = std::max(mark.request, tag.request);
+    mark.unixMs = std::max(mark.unixMs, tag.unixMs);
+}
+
+std::size_t StateStore::expireIdleSessions() {
+    if (options_.sessionIdle.count() <= 0) return 0;
+    const std::int64_t horizon =
+        nowMs() -
+        std::chrono::duration_cast<std::chrono::milliseconds>(options_.sessionIdle).count();
+    return std::erase_if(lastRequests_,
+                         [&](const auto& entry) { return entry.second.unixMs < horizon; });
 }
 
 void StateStore::checkUsable() const {
@@ -172,10 +255,24 @@ BatchResult StateStore::applyBatch(std::span<const Operation> ops, std::string_v
     BatchResult batch = executeBatch(doc_, ops, run, mayModify);
     if (!batch.ok() || applied.empty()) return batch;
 
+    std::string payload = tagUnit(tag);
+    if (journal_) payload += encodeBatch(applied, kJournalLimits);
+    journalUnit(payload);
+    for (Notification& n : watches_.evaluate(group, doc_)) pending_.push_back(std::move(n));
+    return batch;
+}
+
+std::string StateStore::tagUnit(const RequestTag* tag) {
+    if (!tag) return {};
+    RequestTag timed = *tag;
+    timed.unixMs = nowMs();
+    remember(timed);
+    return journal_ ? encodeRequestTag(timed) : std::string();
+}
+
+void StateStore::journalUnit(const std::string& payload) {
     if (journal_) {
         try {
-            std::string payload = tag ? encodeRequestTag(*tag) : std::string();
-            payload += encodeBatch(applied, kJournalLimits);
             journal_->append(seq_ + 1, payload);
         } catch (const Error& e) {
             failed_ = true;
@@ -184,11 +281,6 @@ BatchResult StateStore::applyBatch(std::span<const Operation> ops, std::string_v
         }
     }
     ++seq_;
-    if (tag) {
-        std::uint64_t& last = lastRequests_[tag->session];
-        last = std::max(last, tag->request);
-    }
-    for (Notification& n : watches_.evaluate(group, doc_)) pending_.push_back(std::move(n));
     if (journal_ && options_.snapshotEvery > 0 && ++sinceSnapshot_ >= options_.snapshotEvery) {
         // The unit is durable already, so a failed snapshot must not turn its
         // acknowledgement into an error; the next unit tries again.
@@ -198,7 +290,6 @@ BatchResult StateStore::applyBatch(std::span<const Operation> ops, std::string_v
             MARQ_LOG(Warning) << "state store: periodic snapshot failed: " << e.what();
         }
     }
-    return batch;
 }
 
 Result StateStore::apply(const Operation& op, std::string_view group) {
@@ -206,9 +297,14 @@ Result StateStore::apply(const Operation& op, std::string_view group) {
     return std::move(batch.results.back());
 }
 
-Result StateStore::registerScript(std::string_view xml) {
+Result StateStore::registerScript(std::string_view xml, const RequestTag* tag) {
     checkUsable();
-    return scripts_.add(xml);
+    Result added = scripts_.add(xml);
+    if (!added.ok()) return added;
+    std::string payload = tagUnit(tag);
+    if (journal_) payload += encodeScriptRegistration(xml);
+    journalUnit(payload);
+    return added;
 }
 
 Result StateStore::invokeScript(std::string_view name, std::string_view group) {
@@ -234,7 +330,7 @@ std::vector<Notification> StateStore::takeNotifications() {
 
 std::uint64_t StateStore::lastRequest(std::string_view session) const {
     const auto it = lastRequests_.find(session);
-    return it == lastRequests_.end() ? 0 : it->second;
+    return it == lastRequests_.end() ? 0 : it->second.request;
 }
 
 void StateStore::deferSync(bool deferred) {
@@ -264,7 +360,24 @@ void StateStore::snapshot() {
     // would leave requests marked as applied that recovery cannot replay
     // (their retries would then be acknowledged as duplicates and lost).
     journal_->flush();
-    writeSessions(options_.directory / kSessionsName, lastRequests_);
+    expireIdleSessions();
+    std::string sessions(kSessionsMagic);
+    detail::putU32(sessions, static_cast<std::uint32_t>(lastRequests_.size()));
+    for (const auto& [session, mark] : lastRequests_) {
+        detail::putU32(sessions, static_cast<std::uint32_t>(session.size()));
+        sessions.append(session);
+        detail::putU64(sessions, mark.request);
+        detail::putU64(sessions, static_cast<std::uint64_t>(mark.unixMs));
+    }
+    writeChecked(options_.directory / kSessionsName, std::move(sessions));
+    const std::vector<const Script*> registered = scripts_.all();
+    std::string scripts(kScriptsMagic);
+    detail::putU32(scripts, static_cast<std::uint32_t>(registered.size()));
+    for (const Script* script : registered) {
+        detail::putU32(scripts, static_cast<std::uint32_t>(script->source().size()));
+        scripts.append(script->source());
+    }
+    writeChecked(options_.directory / kScriptsName, std::move(scripts));
     writeSnapshot(options_.directory / kSnapshotName, seq_, doc_.toXml());
     try {
         journal_->reset();

@@ -14,6 +14,8 @@ constexpr std::uint8_t kTagBatch = 'B';
 constexpr std::uint8_t kTagResult = 'R';
 constexpr std::uint8_t kTagBatchResult = 'S';
 constexpr std::uint8_t kTagRequest = 'T';
+constexpr std::uint8_t kTagTimedRequest = 'U';
+constexpr std::uint8_t kTagScript = 'M';
 constexpr std::uint8_t kFlagOnlyFirst = 1;
 
 class Writer {
@@ -234,18 +236,36 @@ BatchResult decodeBatchResult(std::string_view bytes) {
 }
 
 std::string encodeRequestTag(const RequestTag& tag) {
-    Writer w(kTagRequest);
+    Writer w(kTagTimedRequest);
     w.str(tag.session);
     w.u64(tag.request);
+    w.u64(static_cast<std::uint64_t>(tag.unixMs));
     return w.take();
 }
 
 std::size_t decodeRequestTag(std::string_view bytes, RequestTag& tag) {
-    if (bytes.empty() || static_cast<std::uint8_t>(bytes[0]) != kTagRequest) return 0;
-    Reader r(bytes, kTagRequest, "request tag", kJournalLimits);
+    if (bytes.empty()) return 0;
+    const auto kind = static_cast<std::uint8_t>(bytes[0]);
+    if (kind != kTagRequest && kind != kTagTimedRequest) return 0;
+    Reader r(bytes, kind, "request tag", kJournalLimits);
     tag.session = r.str();
     tag.request = r.u64();
+    tag.unixMs = kind == kTagTimedRequest ? static_cast<std::int64_t>(r.u64()) : 0;
     return r.position();
+}
+
+std::string encodeScriptRegistration(std::string_view xml) {
+    Writer w(kTagScript, kJournalLimits);
+    w.str(xml);
+    return w.take();
+}
+
+bool decodeScriptRegistration(std::string_view bytes, std::string& xml) {
+    if (bytes.empty() || static_cast<std::uint8_t>(bytes[0]) != kTagScript) return false;
+    Reader r(bytes, kTagScript, "script registration", kJournalLimits);
+    xml = r.str();
+    r.end();
+    return true;
 }
 
 Operation decodeOperation(std::string_view bytes) {

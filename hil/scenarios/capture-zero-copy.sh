@@ -5,8 +5,10 @@
 # own mmap()ed buffers (/proc/self/maps names the device), that no heap
 # allocation happens from dequeue to the view, and that every frame carries
 # an exported dma-buf, for each of grey, nv12, yuv420 and yuyv the node offers;
-# and that the orientation overrides (hflip, vflip, rotation 180) are applied
-# by the driver: the test pattern's columns come out mirrored, or not.
+# and that the orientation overrides are applied: hflip, vflip and rotation
+# 180 by the driver (the test pattern's columns come out mirrored, or not),
+# rotation 90 and 270 by the pipeline's turning pass (the columns come out as
+# rows, in order or reversed).
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
 description="capture device tests on vivid (single- and multi-planar): zero copies, zero allocations, dma-buf per frame"
 timeout=180
@@ -44,9 +46,9 @@ check() {
         fi
         # A skipped test exits 0 too: require the measurement line.
         if [ "$(fact status-$kind)" = 0 ] && grep -q ' 0 allocations, 0 copies' "$out/$kind.log" &&
-            grep -q ': orientation: ' "$out/$kind.log"; then
+            grep -q ': orientation: ' "$out/$kind.log" && grep -q ': quarter turns: ' "$out/$kind.log"; then
             pass "$kind-planar"
-            grep -E ' allocations, | not offered|: orientation: ' "$out/$kind.log" | sed 's/^/    /'
+            grep -E ' allocations, | not offered|: orientation: |: quarter turns: ' "$out/$kind.log" | sed 's/^/    /'
             if [ "$kind" = multi ] && ! grep -q 'nv12, 60 frames' "$out/$kind.log"; then
                 fail nv12-multi-planar "the multi-planar node did not stream NV12"
             fi

@@ -3,6 +3,10 @@
 add_library(marq_exhibit STATIC exhibit_controller.cpp local_game_state.cpp exhibit_config.cpp)
 target_include_directories(marq_exhibit PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(marq_exhibit PUBLIC marq::net marq::hal PRIVATE yaml-cpp)
+if(MARQ_WITH_DDS)
+  # state.enabled: the museum's state server (marq-stated) over DDS.
+  target_sources(marq_exhibit PRIVATE network_game_state.cpp)
+endif()
 
 add_executable(marq-exhibitd marq_exhibitd_main.cpp)
 target_link_libraries(marq-exhibitd PRIVATE marq_exhibit marq::app)

@@ -65,7 +65,7 @@ ExhibitConfig loadExhibitConfig(const std::filesystem::path& file) {
     }
     if (!root.IsMap()) throw Error::inFile(file, "the configuration must be a mapping");
     onlyKeys(file, root, "the configuration",
-             {"board", "state_directory", "status_lamp", "exhibits"});
+             {"board", "state_directory", "status_lamp", "exhibits", "state", "dds"});
     ExhibitConfig c;
     c.file = file;
     if (!root["board"]) fail(file, root, "the configuration needs 'board' (a board file)");
@@ -113,6 +113,43 @@ ExhibitConfig loadExhibitConfig(const std::filesystem::path& file) {
         }
         c.exhibits.push_back(std::move(e));
     }
+    if (const YAML::Node state = root["state"]) {
+        onlyKeys(file, state, "state", {"enabled", "device", "group", "timeout_ms"});
+        const auto flag = [&](const YAML::Node& n, const std::string& key) {
+            try {
+                return n.as<bool>();
+            } catch (const YAML::Exception&) {
+                fail(file, n, "'" + key + "' must be true or false");
+            }
+        };
+        if (state["enabled"]) c.network = flag(state["enabled"], "state.enabled");
+#if MARQ_WITH_DDS
+        NetworkOptions& o = c.networkOptions;
+        if (state["device"]) o.device = text(file, state["device"], "state.device");
+        if (state["group"]) o.group = text(file, state["group"], "state.group");
+        if (state["timeout_ms"]) {
+            long ms = 0;
+            try {
+                ms = state["timeout_ms"].as<long>();
+            } catch (const YAML::Exception&) {
+                fail(file, state["timeout_ms"], "'state.timeout_ms' must be an integer");
+            }
+            if (ms < 100 || ms > 4000)
+                fail(file, state["timeout_ms"],
+                     "'state.timeout_ms' must be 100..4000 (the unit's watchdog is 5 s)");
+            o.timeout = std::chrono::milliseconds(ms);
+        }
+#else
+        if (c.network)
+            fail(file, state["enabled"],
+                 "state.enabled: this build has no DDS (configure with MARQ_WITH_DDS=ON and "
+                 "cyclonedds-dev)");
+#endif
+    }
+#if MARQ_WITH_DDS
+    // The same `dds:` section marq-stated and `marq state` read.
+    c.transport = net::loadTransportConfig(file);
+#endif
     return c;
 }
 

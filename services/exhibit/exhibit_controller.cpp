@@ -99,7 +99,8 @@ std::vector<net::Operation> ExhibitController::switchOps(const ExhibitSpec& e, b
     return ops;
 }
 
-void ExhibitController::start(const std::map<std::string, bool>& switchOn) {
+void ExhibitController::start(const std::map<std::string, bool>& switchOn,
+                              const std::string& occasion) {
     if (state_.query(op(net::OpKind::GetElementExists, "/Game")).values.front() != "true")
         apply({op(net::OpKind::AddElement, "/", {}, "<Game/>")}, "creating /Game");
     std::vector<net::Operation> skeleton;
@@ -122,8 +123,7 @@ void ExhibitController::start(const std::map<std::string, bool>& switchOn) {
         const auto it = switchOn.find(e.id);
         if (it == switchOn.end()) continue;
         const std::string cause =
-            "switch " + e.switchLine +
-            (firstStart ? " (first start)" : " (changed while marq-exhibitd was not running)");
+            "switch " + e.switchLine + (firstStart ? " (first start)" : " (" + occasion + ")");
         const auto ops = switchOps(e, it->second, cause);
         if (ops.empty()) {
             MARQ_LOG(Notice) << "exhibit " << e.id << ": " << (it->second ? "on" : "off")

@@ -69,8 +69,11 @@ public:
 
     /// Makes the document's skeleton if missing and reconciles it with the
     /// switch positions read at start (by exhibit id). What the state says
-    /// otherwise (modes) is the last known state and stays.
-    void start(const std::map<std::string, bool>& switchOn);
+    /// otherwise (modes) is the last known state and stays. Also called when
+    /// the state server comes back; `occasion` says why a switch position
+    /// differs from the state, for the log and stateBy.
+    void start(const std::map<std::string, bool>& switchOn,
+               const std::string& occasion = "changed while marq-exhibitd was not running");
     /// A debounced switch change; `cause` names the switch and its edges.
     void switchChanged(const std::string& exhibitId, bool on, const std::string& cause);
     /// A game-state command: sets the exhibit's mode. NoMatch if the exhibit

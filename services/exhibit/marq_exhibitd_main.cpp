@@ -2,7 +2,8 @@
 // switches on GPIO inputs put exhibits into the shared game state or take
 // them out; the game's mode commands drive the exhibits' mode outputs.
 // Every change is logged with its cause; the state is journaled locally so
-// the controller works offline from its last known state.
+// the controller works offline from its last known state. With `state:
+// enabled` it joins the museum's state server over DDS (docs/exhibit.md).
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -13,7 +14,9 @@
 #include <csignal>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,6 +31,9 @@
 #include "marq/base/unique_fd.h"
 #include "marq/hal/gpio.h"
 #include "marq/hal/service_notifier.h"
+#if MARQ_WITH_DDS
+#include "network_game_state.h"
+#endif
 
 namespace {
 
@@ -142,11 +148,32 @@ int main(int argc, char** argv) {
         }
         const std::string publishPath = args.value("publish").value_or("");
 
-        exhibit::LocalGameState state(config.stateDirectory);
+        // The local store alone, or as the mirror of the state server.
+        std::unique_ptr<exhibit::LocalGameState> localState;
+        exhibit::GameStatePort* state = nullptr;
+        std::function<std::string()> stateXml;
+        const net::RecoveryReport* recovery = nullptr;
+#if MARQ_WITH_DDS
+        std::unique_ptr<exhibit::NetworkGameState> networkState;
+        if (config.network) {
+            networkState = std::make_unique<exhibit::NetworkGameState>(
+                config.transport, config.networkOptions, config.stateDirectory);
+            state = networkState.get();
+            stateXml = [&] { return networkState->xml(); };
+            recovery = &networkState->recovery();
+        }
+#endif
+        if (state == nullptr) {
+            localState = std::make_unique<exhibit::LocalGameState>(config.stateDirectory);
+            state = localState.get();
+            stateXml = [&] { return localState->xml(); };
+            recovery = &localState->recovery();
+        }
         MARQ_LOG(Notice) << "game state in " << config.stateDirectory.string() << " (recovered "
-                         << state.recovery().replayed << " journal units after snapshot "
-                         << state.recovery().snapshotSeq << ")";
-        exhibit::ExhibitController controller(config.exhibits, state);
+                         << recovery->replayed << " journal units after snapshot "
+                         << recovery->snapshotSeq << ")"
+                         << (config.network ? "; mirror of the state server" : "");
+        exhibit::ExhibitController controller(config.exhibits, *state);
         hal::GpioLines lines(linesOf(config, false), "marq-exhibitd");
 
         std::map<std::string, bool> switches;
@@ -155,6 +182,22 @@ int main(int argc, char** argv) {
             switches[e.id] = lines.get(*lines.find(e.switchLine));
             exhibitOfSwitch[e.switchLine] = e.id;
         }
+#if MARQ_WITH_DDS
+        bool networkChanged = false;
+        auto logNetwork = [&](const exhibit::NetworkEvents& events) {
+            for (const auto& line : events.changes)
+                MARQ_LOG(Notice) << "game state: " << line << " (by the state server)";
+            networkChanged = networkChanged || events.remoteChange || events.connected;
+        };
+        if (networkState) {
+            // A moment for the server, so the first reconciliation is made
+            // there; without one the controller starts from its mirror.
+            logNetwork(networkState->waitForServer(std::chrono::milliseconds(2000)));
+            if (!networkState->online()) {
+                MARQ_LOG(Warning) << "no state server yet: working from the last known state";
+            }
+        }
+#endif
         controller.start(switches);
 
         auto applyOutputs = [&] {
@@ -163,7 +206,7 @@ int main(int argc, char** argv) {
                 MARQ_LOG(Notice) << "output " << o.line << " (" << o.exhibit << ") -> "
                                  << (o.active ? "active" : "inactive") << ": " << o.cause;
             }
-            publish(publishPath, state.xml());
+            publish(publishPath, stateXml());
         };
         applyOutputs();
         if (!config.statusLamp.empty()) lines.set(*lines.find(config.statusLamp), true);
@@ -177,12 +220,27 @@ int main(int argc, char** argv) {
         std::uint64_t edgesBefore = lines.edgeCount();
         std::vector<int> wakeFds{wakeRead.get()};
         if (control.get() >= 0) wakeFds.push_back(control.get());
+        // DDS has no descriptor to wake us: with the state server the loop
+        // looks at the network every 50 ms (a command's latency bound).
+        const std::int64_t waitNs = config.network ? 50'000'000 : 500'000'000;
         while (!stopRequested.load()) {
             // Woken by edges, debounce deadlines, commands and signals; at
             // least twice a second for the watchdog.
-            const auto changes = lines.wait(500'000'000, wakeFds);
+            const auto changes = lines.wait(waitNs, wakeFds);
             notifier.watchdog();
             bool changed = false;
+#if MARQ_WITH_DDS
+            if (networkState) {
+                networkChanged = false;
+                const exhibit::NetworkEvents events = networkState->poll();
+                logNetwork(events);
+                if (events.connected)
+                    controller.start(switches,
+                                     "reconciled with the state server after it was "
+                                     "unreachable");
+                changed = networkChanged;
+            }
+#endif
             for (const auto& c : changes) {
                 const std::string& name = lines.specs()[c.line].name;
                 const auto it = exhibitOfSwitch.find(name);
@@ -196,6 +254,7 @@ int main(int argc, char** argv) {
                              1e6
                       << " ms)";
                 controller.switchChanged(it->second, c.change.level, cause.str());
+                switches[it->second] = c.change.level;
                 changed = true;
             }
             if (!changes.empty()) edgesBefore = lines.edgeCount();

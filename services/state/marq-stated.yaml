@@ -19,4 +19,7 @@ dds:
 state:
   directory: /var/lib/marq/state
   snapshot_every: 10000
+  # Sessions idle this long are forgotten (exactly-once ends for them): keep
+  # it above the longest time a device stays offline with requests queued.
+  session_idle_s: 604800
 log_level: notice

@@ -1,5 +1,15 @@
 marq_add_test(test_app SOURCES test_config.cpp test_frame_loop.cpp test_cli.cpp
+                        test_marqd_stall.cpp
   LIBS marq::app nlohmann_json::nlohmann_json FIXTURES synth_videos)
+add_dependencies(test_app marqd)
+# marqd in the shared game state, against a real marq-stated on loopback.
+if(MARQ_WITH_DDS)
+  marq_add_test(test_marqd_state SOURCES test_marqd_state.cpp
+    LIBS marq::app marq_test_alloc_counter nlohmann_json::nlohmann_json FIXTURES synth_videos)
+  target_compile_definitions(test_marqd_state PRIVATE
+    MARQ_STATED_BINARY="$<TARGET_FILE:marq-stated>")
+  add_dependencies(test_marqd_state marq-stated marqd)
+endif()
 # The programs as users run them: exit codes, messages, written files.
 marq_add_test(test_programs SOURCES test_programs.cpp
   LIBS marq::capture PNG::PNG nlohmann_json::nlohmann_json FIXTURES synth_videos

@@ -94,7 +94,7 @@ TEST(PipelineConfig, EmptyFileGivesDefaults) {
     const auto config = marq::app::loadPipelineConfig(writeConfig("empty.yaml", ""));
     EXPECT_TRUE(config.compose);
     EXPECT_FALSE(config.calibration);
-    EXPECT_EQ(config.tracker.backend, "apriltag");
+    EXPECT_EQ(config.tracker.backend, "marq");
 }
 
 TEST(PipelineConfig, V4l2ModeOverrideReplacesTheDriversList) {
@@ -130,6 +130,22 @@ TEST(PipelineConfig, LibcameraSourceKeys) {
     EXPECT_FLOAT_EQ(lc.analogueGain.value_or(0), 2.5f);
 }
 
+// A quarter turn is not the camera's: the source turns each frame after the
+// camera's own flips.
+TEST(PipelineConfig, QuarterTurnsGoToTheRotationPass) {
+    const auto file = writeConfig("turned.yaml",
+                                  "source:\n  type: v4l2\n  device: /dev/video0\n"
+                                  "  rotation: 270\n  hflip: true\n");
+    const auto config = marq::app::loadPipelineConfig(file);
+    EXPECT_EQ(config.source.turnDegrees, 270);
+    EXPECT_EQ(config.source.v4l2.rotationDegrees, 0);
+    EXPECT_TRUE(config.source.v4l2.horizontalFlip);
+    const auto upside = writeConfig("upside.yaml", "source:\n  type: v4l2\n  rotation: 180\n");
+    const auto flipped = marq::app::loadPipelineConfig(upside);
+    EXPECT_EQ(flipped.source.turnDegrees, 0);
+    EXPECT_EQ(flipped.source.v4l2.rotationDegrees, 180);
+}
+
 TEST(PipelineConfig, ErrorsNameTheFileLineAndWhatWasExpected) {
     struct Case {
         std::string text, message;
@@ -148,7 +164,8 @@ TEST(PipelineConfig, ErrorsNameTheFileLineAndWhatWasExpected) {
          ":3: source.modes needs source.type: v4l2"},
         {"source:\n  type: v4l2\n  camera_id: vimc\n",
          ":3: source.camera_id needs source.type: libcamera"},
-        {"source:\n  type: libcamera\n  rotation: 90\n", ":3: source.rotation must be 0 or 180"},
+        {"source:\n  type: libcamera\n  rotation: 45\n",
+         ":3: source.rotation must be 0, 90, 180 or 270"},
         {"source:\n  type: libcamera\n  device: /dev/video0\n",
          ":3: source.device needs source.type: v4l2"},
         {"source:\n  width: 320\n", ":2: source.width needs source.type: v4l2 or libcamera"},
@@ -174,6 +191,69 @@ TEST(PipelineConfig, ErrorsNameTheFileLineAndWhatWasExpected) {
 TEST(PipelineConfig, MissingFileIsAClearError) {
     EXPECT_THAT([] { marq::app::loadPipelineConfig("/nonexistent/marqd.yaml"); },
                 ThrowsMessage<marq::Error>(HasSubstr("/nonexistent/marqd.yaml: cannot open")));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(PipelineConfig, StateSectionIsOffByDefault) {
+    const auto config =
+        marq::app::loadPipelineConfig(writeConfig("nostate.yaml", "max_frames: 3\n"));
+    EXPECT_FALSE(config.state.enabled);
+    EXPECT_TRUE(config.state.telemetry);
+    EXPECT_EQ(config.stallAfterFrames, -1);
+}
+
+#if MARQ_WITH_DDS
+TEST(PipelineConfig, ReadsTheStateAndDdsSections) {
+    const auto file = writeConfig("state.yaml",
+                                  "state:\n"
+                                  "  enabled: true\n"
+                                  "  device: kiosk1\n"
+                                  "  group: hall\n"
+                                  "  offline_directory: device-journal\n"
+                                  "  telemetry: false\n"
+                                  "dds:\n"
+                                  "  domain: 17\n"
+                                  "  peers: [10.0.0.1, 10.0.0.2]\n"
+                                  "  interfaces: [eth0]\n"
+                                  "debug:\n"
+                                  "  stall_after_frames: 100\n");
+    const auto config = marq::app::loadPipelineConfig(file);
+    EXPECT_TRUE(config.state.enabled);
+    EXPECT_EQ(config.state.device, "kiosk1");
+    EXPECT_EQ(config.state.group, "hall");
+    EXPECT_EQ(config.state.offlineDirectory, file.parent_path() / "device-journal");
+    EXPECT_FALSE(config.state.telemetry);
+    EXPECT_EQ(config.state.transport.domain, 17);
+    EXPECT_EQ(config.state.transport.peers, (std::vector<std::string>{"10.0.0.1", "10.0.0.2"}));
+    EXPECT_EQ(config.state.transport.interfaces, std::vector<std::string>{"eth0"});
+    EXPECT_FALSE(config.state.transport.security.enabled);
+    EXPECT_EQ(config.stallAfterFrames, 100);
+}
+#endif
+
+TEST(PipelineConfig, BadStateKeysNameTheLine) {
+    struct Case {
+        std::string yaml, message;
+    };
+    const std::vector<Case> cases = {
+        {"state:\n  enabled: true\n  server: x\n", ":3: unknown key 'server' in state"},
+        {"state:\n  enabled: maybe\n", ":2: 'state.enabled' must be true or false"},
+        {"state:\n  device: \"a/b\"\n", ":2: state.device must be a non-empty name"},
+        {"debug:\n  stall_after_frames: 0\n", ":2: debug.stall_after_frames must be 1 or more"},
+        {"debug:\n  stall: 3\n", ":2: unknown key 'stall' in debug"},
+#if MARQ_WITH_DDS
+        {"state:\n  enabled: true\ndds:\n  domain: 999\n", ":4:"},
+#endif
+    };
+    for (std::size_t i = 0; i < cases.size(); ++i) {
+        const auto file = writeConfig("badstate" + std::to_string(i) + ".yaml", cases[i].yaml);
+        EXPECT_THAT([&] { marq::app::loadPipelineConfig(file); },
+                    ThrowsMessage<marq::Error>(HasSubstr(cases[i].message)))
+            << cases[i].yaml;
+    }
 }
 
 }  // namespace

@@ -165,3 +165,55 @@ TEST(FrameLoop, RecordedVideoHasNoCaptureLatency) {
 }
 
 }  // namespace
+
+namespace {
+
+// Records when the loop calls the shared state's hooks relative to tracking.
+class RecordingNetwork final : public marq::app::FrameNetwork {
+public:
+    explicit RecordingNetwork(std::vector<std::string>& events) : events_(events) {}
+    void sendRequests() override { events_.push_back("send"); }
+    void receiveReplies(std::uint64_t sequence,
+                        std::span<const marq::track::Detection> detections) override {
+        events_.push_back("receive " + std::to_string(sequence) + " " +
+                          std::to_string(detections.size()));
+    }
+
+private:
+    std::vector<std::string>& events_;
+};
+
+TEST(FrameLoop, SendsRequestsBeforeVideoAndTakesRepliesAfterPresenting) {
+    auto pipeline = marq::app::buildPipeline(smallVideoConfig());
+    marq::app::RunStats stats;
+    marq::app::FrameLoop loop(*pipeline.source, *pipeline.tracker, pipeline.compositor.get(),
+                              nullptr, stats);
+    std::vector<std::string> events;
+    RecordingNetwork network(events);
+    loop.setNetwork(&network);
+    loop.setObserver(
+        [&](const marq::capture::Frame& frame, std::span<const marq::track::Detection> found) {
+            events.push_back("tracked " + std::to_string(frame.sequence) + " " +
+                             std::to_string(found.size()));
+        });
+    ASSERT_TRUE(loop.runFrame());
+    ASSERT_TRUE(loop.runFrame());
+    ASSERT_EQ(events.size(), 6u);
+    EXPECT_EQ(events[0], "send");
+    EXPECT_EQ(events[1].rfind("tracked 0 ", 0), 0u) << events[1];
+    // The replies step sees the frame's own detections, after rendering.
+    EXPECT_EQ(events[2], "receive 0 " + events[1].substr(std::string("tracked 0 ").size()));
+    EXPECT_EQ(events[3], "send");
+    EXPECT_EQ(events[5].rfind("receive 1 ", 0), 0u);
+    EXPECT_TRUE(stats.stagePercentiles(marq::app::Stage::Network).present);
+    EXPECT_THAT(stats.toJson(), ::testing::HasSubstr("\"network\""));
+}
+
+TEST(FrameLoop, WithoutSharedStateThereIsNoNetworkStage) {
+    auto config = smallVideoConfig();
+    config.maxFrames = 2;
+    const auto stats = marq::app::runPipeline(config, {});
+    EXPECT_FALSE(stats.stagePercentiles(marq::app::Stage::Network).present);
+}
+
+}  // namespace

@@ -314,10 +314,25 @@ namespace {
 TEST(MarqRecord, ARawRecordingReplaysBitExactly) {
     const auto dir = scratchDir("record");
     const auto raw = dir / "session.raw";
-    auto result =
-        runProgram({kMarq, "record", generated("small.y4m").string(), "--out", raw.string()});
+    const auto liveTrack = dir / "live.jsonl";
+    auto result = runProgram({kMarq, "record", generated("small.y4m").string(), "--out",
+                              raw.string(), "--track", liveTrack.string()});
     ASSERT_EQ(result.exitCode, 0) << result.err;
     EXPECT_THAT(result.out, HasSubstr("recorded 24 frames (320x240 yuv420)"));
+
+    // What the tracker saw while recording is what it sees on the replay.
+    const auto replayTrack = runProgram({kMarq, "track", "--json", raw.string()});
+    ASSERT_EQ(replayTrack.exitCode, 0) << replayTrack.err;
+    const auto recordedLive = jsonLines(marq::testing::slurp(liveTrack.string()));
+    const auto replayedLines = jsonLines(replayTrack.out);
+    ASSERT_EQ(recordedLive.size(), 24u);
+    ASSERT_EQ(replayedLines.size(), recordedLive.size());
+    std::size_t markersSeen = 0;
+    for (std::size_t i = 0; i < recordedLive.size(); ++i) {
+        EXPECT_EQ(recordedLive[i]["markers"], replayedLines[i]["markers"]) << i;
+        markersSeen += recordedLive[i]["markers"].size();
+    }
+    EXPECT_GT(markersSeen, 24u);
 
     // The tracker sees exactly what it saw on the original.
     const std::string calib = generated("small.calib.yaml").string();

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "marq/app/frame_loop.h"
+#include "marq/app/pipeline.h"
 #include "marq/base/error.h"
 #include "marq/capture/libcamera_source.h"
 #include "marq/capture/v4l2_source.h"
@@ -151,6 +152,20 @@ std::vector<double> middleColumnMeans(const V4l2Config& config) {
     return means;
 }
 
+// The same for a picture turned sideways: the mean of each row over the
+// middle quarter of the columns.
+std::vector<double> middleRowMeans(FrameSource& source) {
+    FrameRef frame;
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(source.next(frame));
+    const track::LumaView view = app::lumaViewOf(*frame);
+    std::vector<double> means(static_cast<std::size_t>(view.height), 0.0);
+    const int left = view.width * 3 / 8, right = view.width * 5 / 8;
+    for (int y = 0; y < view.height; ++y)
+        for (int x = left; x < right; ++x) means[y] += view.at(x, y);
+    for (double& m : means) m /= right - left;
+    return means;
+}
+
 double meanAbsDifference(const std::vector<double>& a, const std::vector<double>& b,
                          bool mirrored) {
     double sum = 0;
@@ -159,7 +174,7 @@ double meanAbsDifference(const std::vector<double>& a, const std::vector<double>
     return sum / static_cast<double>(a.size());
 }
 
-TEST(V4l2Device, OrientationOverridesAreAppliedByTheDriver) {
+TEST(V4l2Device, OrientationOverridesAreApplied) {
     const char* device = std::getenv("MARQ_TEST_V4L2_DEVICE");
     if (device == nullptr) GTEST_SKIP() << "MARQ_TEST_V4L2_DEVICE names no camera (hil runs this)";
     V4l2Config config;
@@ -185,7 +200,32 @@ TEST(V4l2Device, OrientationOverridesAreAppliedByTheDriver) {
 
     V4l2Config sideways = config;
     sideways.rotationDegrees = 90;
-    EXPECT_THROW(V4l2Source{sideways}, Error);
+    EXPECT_THROW(V4l2Source{sideways}, Error);  // no driver turns by 90
+
+    // Quarter turns are the pipeline's pass (source.rotation 90/270): the
+    // vertical bars become horizontal, in order for 90, reversed for 270.
+    app::SourceConfig quarter;
+    quarter.type = "v4l2";
+    quarter.v4l2 = config;
+    quarter.turnDegrees = 90;
+    std::vector<double> rows90, rows270;
+    {
+        const auto source = app::openSource(quarter);
+        ASSERT_EQ(source->info().height, static_cast<int>(upright.size()));
+        rows90 = middleRowMeans(*source);
+    }  // closed: the node allows one streaming user
+    EXPECT_LT(meanAbsDifference(upright, rows90, false), 6.0) << "rotation 90";
+    quarter.turnDegrees = 270;
+    {
+        const auto source = app::openSource(quarter);
+        rows270 = middleRowMeans(*source);
+    }
+    EXPECT_LT(meanAbsDifference(upright, rows270, true), 6.0) << "rotation 270";
+    std::printf(
+        "%s: quarter turns: 90 %.1f, 270 %.1f (mean |diff| of row means against the "
+        "upright column means)\n",
+        device, meanAbsDifference(upright, rows90, false),
+        meanAbsDifference(upright, rows270, true));
     std::printf(
         "%s: orientation: hflip %.1f, rotate-180 %.1f, vflip %.1f (mean |diff| of "
         "mirrored/straight column means; upright vs mirrored %.1f)\n",

@@ -14,6 +14,13 @@ endif()
 # The exhibit controller's logic (services/exhibit) on a real state store.
 if(TARGET marq_exhibit)
   marq_add_test(test_exhibit SOURCES test_exhibit.cpp LIBS marq_exhibit)
+  if(MARQ_WITH_DDS)
+    # ... and on a real marq-stated over DDS on loopback (DDS Security on).
+    marq_add_test(test_exhibit_dds SOURCES test_exhibit_dds.cpp LIBS marq_exhibit)
+    target_compile_definitions(test_exhibit_dds PRIVATE
+      MARQ_STATED_BINARY="$<TARGET_FILE:marq-stated>")
+    add_dependencies(test_exhibit_dds marq-stated)
+  endif()
 endif()
 
 # The watchdog: in-process and through marqd under a stand-in NOTIFY_SOCKET.

@@ -51,15 +51,17 @@ inline TransportConfig loopbackTransport(int domain = testDomain()) {
 /// marq-stated as a child process with its own state directory.
 class ServerProcess {
 public:
+    /// `extraYaml` goes into the `dds:` section, `stateYaml` into `state:`.
     explicit ServerProcess(std::filesystem::path stateDir, int domain = testDomain(),
-                           std::string extraYaml = {})
+                           std::string extraYaml = {}, std::string stateYaml = {})
         : stateDir_(std::move(stateDir)), domain_(domain) {
         config_ = stateDir_.parent_path() / (stateDir_.filename().string() + ".yaml");
         std::ofstream(config_) << "dds:\n  domain: " << domain_
                                << "\n  peers: [127.0.0.1]\n  interfaces: [lo]\n  lease_ms: 1000\n"
                                   "  max_participants: 12\n"
                                << extraYaml << "state:\n  directory: " << stateDir_.string()
-                               << "\n  snapshot_every: 50\n";
+                               << "\n  snapshot_every: 50\n"
+                               << stateYaml;
     }
     ~ServerProcess() { stop(SIGKILL); }
     ServerProcess(const ServerProcess&) = delete;

@@ -283,53 +283,72 @@ TEST_F(DdsState, BadInputGetsClearErrorsAndTheServerKeepsServing) {
     StateRequest huge;
     huge.addElement("/Game", "<Blob data='" + std::string(kMaxMessageBytes, 'x') + "'/>");
     EXPECT_THROW(client.send(huge), Error);
+    // A script too large for one message reaches the server, which refuses it.
+    const Result hugeScript = client.registerScript("<ActionOr name='big' pad='" +
+                                                    std::string(kMaxMessageBytes, 'x') + "'/>");
+    EXPECT_EQ(hugeScript.status, Status::InvalidArgument);
+    EXPECT_NE(hugeScript.message.find("at most 1048576"), std::string::npos)
+        << hugeScript.message.substr(0, 200);
 
     // Raw requests no client library would send: oversized, garbage, a bad group.
     const TransportConfig transport = loopbackTransport();
     dds::Participant participant(
         dds::Domain::acquire(transport.domain, cycloneConfigXml(transport)), dds::Qos());
     const dds::Entity requestTopic =
-        dds::createTopic(participant, marq_state_Request_desc, protocol::requestTopic("marq"),
+        dds::createTopic(participant, marq_state_RequestBatch_desc, protocol::requestTopic("marq"),
                          protocol::requestQos());
     const dds::Entity replyTopic =
-        dds::createTopic(participant, marq_state_Reply_desc, protocol::replyTopic("marq"),
+        dds::createTopic(participant, marq_state_ReplyBatch_desc, protocol::replyTopic("marq"),
                          protocol::replyWriterQos());
-    const dds::Writer<marq_state_Request> writer(participant.get(), requestTopic,
-                                                 protocol::requestQos());
+    const dds::Writer<marq_state_RequestBatch> writer(participant.get(), requestTopic,
+                                                      protocol::requestQos());
     const dds::Entity sub = dds::createSubscriber(
         participant, dds::Qos().partitions({protocol::replyPartition("raw")}));
-    const dds::Reader<marq_state_Reply> replies(sub.get(), replyTopic, protocol::replyReaderQos());
+    const dds::Reader<marq_state_ReplyBatch> replies(sub.get(), replyTopic,
+                                                     protocol::replyReaderQos());
     ASSERT_TRUE(eventually([&] { return writer.matchedReaders() > 0; }));
     const std::string session = "raw-test", replyTo = protocol::replyPartition("raw");
-    const auto sendRaw = [&](std::uint64_t id, const std::string& body, const std::string& group) {
+    const auto sendRaw = [&](std::uint64_t id, const std::string& body, const std::string& group,
+                             const std::string& to) {
         marq_state_Request r{};
         r.session = protocol::cstr(session);
         r.id = id;
-        r.reply_to = protocol::cstr(replyTo);
         r.group = protocol::cstr(group);
         r.kind = 0;
         r.text = protocol::cstr(std::string());
         r.body = protocol::octetsOf(body);
-        writer.write(r);
+        marq_state_RequestBatch sample{};
+        sample.connection = protocol::cstr(std::string("raw"));
+        sample.reply_to = protocol::cstr(to);
+        sample.requests._length = sample.requests._maximum = 1;
+        sample.requests._buffer = &r;
+        sample.requests._release = false;
+        writer.write(sample);
     };
+    // No valid reply partition: dropped without an answer (nowhere to send it).
+    sendRaw(1, "garbage", "default", "not-a-partition");
     const std::string oversized(kMaxMessageBytes + 100, 'B');
-    sendRaw(1, oversized, "default");
-    sendRaw(2, "garbage", "default");
-    sendRaw(3, encodeBatch(std::vector<Operation>{Operation{}}), "no*wildcards");
+    sendRaw(2, oversized, "default", replyTo);
+    sendRaw(3, "garbage", "default", replyTo);
+    sendRaw(4, encodeBatch(std::vector<Operation>{Operation{}}), "no*wildcards", replyTo);
     std::map<std::uint64_t, BatchResult> got;
     ASSERT_TRUE(eventually([&] {
-        replies.take([&](const marq_state_Reply& r, const dds_sample_info_t&) {
-            got[r.id] = decodeBatchResult(protocol::bytesOf(r.body));
+        replies.take([&](const marq_state_ReplyBatch& b, const dds_sample_info_t&) {
+            for (std::uint32_t i = 0; i < b.replies._length; ++i) {
+                const marq_state_Reply& r = b.replies._buffer[i];
+                got[r.id] = decodeBatchResult(protocol::bytesOf(r.body));
+            }
         });
         return got.size() == 3;
     }));
-    EXPECT_EQ(got[1].status, Status::InvalidArgument);
-    EXPECT_NE(got[1].results.at(0).message.find("at most 1048576"), std::string::npos)
-        << got[1].results.at(0).message;
+    EXPECT_EQ(got.count(1), 0u) << "a request without a reply partition is not answered";
     EXPECT_EQ(got[2].status, Status::InvalidArgument);
-    EXPECT_NE(got[2].results.at(0).message.find("expected tag 'B'"), std::string::npos)
+    EXPECT_NE(got[2].results.at(0).message.find("at most 1048576"), std::string::npos)
         << got[2].results.at(0).message;
-    EXPECT_NE(got[3].results.at(0).message.find("interest group"), std::string::npos);
+    EXPECT_EQ(got[3].status, Status::InvalidArgument);
+    EXPECT_NE(got[3].results.at(0).message.find("expected tag 'B'"), std::string::npos)
+        << got[3].results.at(0).message;
+    EXPECT_NE(got[4].results.at(0).message.find("interest group"), std::string::npos);
 
     // Still serving, and nothing of the above changed the document.
     EXPECT_EQ(client.getAttribute("/Game/Enemy[@name='Dragon']/@hp").values,
@@ -397,6 +416,93 @@ TEST_F(DdsState, KilledServerLosesNoAcknowledgedOperationAndAppliesNoneTwice) {
     }
     for (const int i : acked) EXPECT_EQ(present.count(i), 1u) << "acknowledged item " << i;
     EXPECT_EQ(present.size(), static_cast<std::size_t>(next)) << "every request applied once";
+}
+
+// Scripts are server state like the document: registered once, invocable
+// after a crash (kill -9) and after a clean restart, by any client.
+TEST_F(DdsState, AScriptRegisteredBeforeARestartIsInvocableAfterIt) {
+    {
+        auto connection = connect();
+        StateClient author(connection, inGroup("default"));
+        ASSERT_TRUE(author.addElement("/", "<Game><Gate open='no'/><Log/></Game>").ok());
+        const Result registered = author.registerScript(
+            "<ActionAnd name='openGate'>"
+            "<ActionExecute operation='updateAttribute' xpath='/Game/Gate/@open' value='yes'/>"
+            "<ActionExecute operation='addElement' xpath='/Game/Log' value=\"&lt;Opened/&gt;\"/>"
+            "</ActionAnd>");
+        ASSERT_TRUE(registered.ok()) << registered.message;
+    }
+    server_->stop(SIGKILL);
+    server_->start();
+    {
+        auto connection = connect();
+        StateClient player(connection, inGroup("default"));
+        const Result opened = player.invokeScript("openGate");
+        ASSERT_TRUE(opened.ok()) << opened.message;
+        EXPECT_EQ(player.getAttribute("/Game/Gate/@open").values, std::vector<std::string>{"yes"});
+    }
+    const auto stopped = server_->stop(SIGTERM);
+    ASSERT_EQ(stopped.exitCode, 0) << stopped.err;
+    server_->start();
+    auto connection = connect();
+    StateClient player(connection, inGroup("default"));
+    ASSERT_TRUE(player.invokeScript("openGate").ok());
+    EXPECT_EQ(player.getElement("/Game/Log/Opened").values.size(), 2U);
+    EXPECT_EQ(player.invokeScript("closeGate").status, Status::UnknownScript);
+}
+
+// The session table is bounded: sessions idle for session_idle_s are
+// forgotten by the running server and, after a kill -9, by recovery too,
+// while an active session keeps exactly-once across the kill.
+TEST(DdsSessions, IdleSessionsAreForgottenAndActiveOnesKeepExactlyOnceAcrossAKill) {
+    MARQ_SKIP_DDS_UNDER_EMULATOR();
+    test::ScratchDir dir;
+    ServerProcess server(dir.path() / "state", test::testDomain(), {}, "  session_idle_s: 2\n");
+    server.start();
+    auto connection = connect();
+    ClientOptions kioskOptions = inGroup("default");
+    kioskOptions.session = "kiosk";
+    kioskOptions.retry = milliseconds(300);
+    StateClient kiosk(connection, kioskOptions);
+    ASSERT_TRUE(kiosk.addElement("/", "<Log/>").ok());
+    for (int i = 0; i < 30; ++i) {
+        ClientOptions once = inGroup("default");
+        once.session = "once-" + std::to_string(i);
+        StateClient visitor(connection, once);
+        ASSERT_TRUE(visitor.addElement("/Log", "<v/>").ok());
+    }
+    // The kiosk stays active for longer than the visitors may stay idle.
+    int sent = 0;
+    std::vector<StateClient::Ticket> tickets;
+    const auto until = std::chrono::steady_clock::now() + milliseconds(3500);
+    while (std::chrono::steady_clock::now() < until) {
+        tickets.push_back(
+            kiosk.send(StateRequest().addElement("/Log", "<k i='" + std::to_string(sent) + "'/>")));
+        ++sent;
+        connection->wait(milliseconds(100));
+    }
+    // Killed with requests in flight: they are resent to the new server,
+    // which must recognise the ones applied before the kill.
+    for (int i = 0; i < 5; ++i, ++sent)
+        tickets.push_back(
+            kiosk.send(StateRequest().addElement("/Log", "<k i='" + std::to_string(sent) + "'/>")));
+    server.stop(SIGKILL);
+    server.start();
+    for (const auto t : tickets) {
+        const BatchResult r = kiosk.wait(t);
+        ASSERT_TRUE(r.ok()) << r.results.back().message;
+    }
+    for (int i = 0; i < sent; ++i) {
+        EXPECT_EQ(kiosk.getElement("/Log/k[@i='" + std::to_string(i) + "']").values.size(), 1U)
+            << "kiosk item " << i << " applied exactly once";
+    }
+    EXPECT_EQ(kiosk.getElement("/Log/v").values.size(), 30U);
+    const auto stopped = server.stop(SIGTERM);
+    ASSERT_EQ(stopped.exitCode, 0) << stopped.err;
+    // Recovery after the kill kept the kiosk only: the visitors were idle
+    // for over 2 s, whether the running server had forgotten them before the
+    // kill (not in the snapshot's table) or recovery did (journal replay).
+    EXPECT_NE(stopped.err.find(" 1 sessions, "), std::string::npos) << stopped.err;
 }
 
 TEST_F(DdsState, OfflineJournalIsReplayedOnceAndTheDeviceLearnsWhatFailed) {

@@ -240,11 +240,123 @@ TEST_F(PersistenceTest, ScriptChangesAreJournaledAsOperations) {
                         .ok());
         ASSERT_TRUE(store.invokeScript("spawn").ok());
     }
-    // The reopened store knows no scripts, yet replays what the script did.
+    // Replay applies what the script did, without running it: the script is
+    // registered again (its registration is a unit of its own) and, run once
+    // more, finds "spawned" there already.
     StateStore store(options());
     EXPECT_EQ(items(store), iota(1));
     EXPECT_EQ(store.document().getAttribute("/Game/@spawned").values.at(0), "yes");
-    EXPECT_EQ(store.invokeScript("spawn").status, Status::UnknownScript);
+    EXPECT_EQ(store.sequence(), 3U) << "document, registration, invocation";
+    EXPECT_EQ(store.invokeScript("spawn").status, Status::ConditionFailed);
+    EXPECT_EQ(items(store), iota(1)) << "the failed run was undone";
+}
+
+std::string spawnScript(const std::string& name, int item) {
+    return "<ActionExecute name='" + name +
+           "' operation='addElement' xpath='/Game/Items' value=\"&lt;Item i='" +
+           std::to_string(item) + "'/&gt;\"/>";
+}
+
+// A script registered before a restart can be invoked after it, whether its
+// registration is in the journal or in a snapshot; the latest one of a name wins.
+TEST_F(PersistenceTest, RegisteredScriptsSurviveRestartsThroughJournalAndSnapshot) {
+    {
+        StateStore store(options());
+        initGame(store);
+        ASSERT_TRUE(store.registerScript(spawnScript("a", 1)).ok());
+        EXPECT_FALSE(store.registerScript("<ActionXor name='bad'/>").ok());
+        EXPECT_EQ(store.sequence(), 2U) << "a refused script is no unit";
+    }
+    {
+        StateStore store(options());
+        EXPECT_EQ(store.scripts().size(), 1U);
+        ASSERT_TRUE(store.invokeScript("a").ok());
+        // Replaced, then snapshotted, then one more after the snapshot.
+        ASSERT_TRUE(store.registerScript(spawnScript("a", 2)).ok());
+        ASSERT_TRUE(store.registerScript(spawnScript("b", 3)).ok());
+        store.snapshot();
+        ASSERT_TRUE(store.registerScript(spawnScript("c", 4)).ok());
+    }
+    StateStore store(options());
+    EXPECT_EQ(store.recovery().replayed, 1U) << "only c comes from the journal";
+    EXPECT_EQ(store.scripts().size(), 3U);
+    for (const char* name : {"a", "b", "c"}) ASSERT_TRUE(store.invokeScript(name).ok()) << name;
+    EXPECT_EQ(items(store), (std::vector<int>{1, 2, 3, 4}));
+}
+
+// The crash between writing state.scripts and the snapshot: the scripts file
+// is ahead of the snapshot, and the journal registers the same scripts again
+// in order, ending with the newest of each name.
+TEST_F(PersistenceTest, ScriptsFileAheadOfTheSnapshotStaysConsistent) {
+    std::filesystem::path saved;
+    {
+        StateStore store(options());
+        initGame(store);
+        ASSERT_TRUE(store.registerScript(spawnScript("a", 1)).ok());
+        store.snapshot();
+        ASSERT_TRUE(store.registerScript(spawnScript("a", 2)).ok());
+        ASSERT_TRUE(store.registerScript(spawnScript("a", 3)).ok());
+        // What a snapshot now would leave if it died after state.scripts:
+        // that file new, the snapshot and journal old.
+        std::filesystem::copy_file(dir.path() / "state.snapshot", dir.path() / "old.snapshot");
+        std::filesystem::copy_file(journal(), dir.path() / "old.journal");
+        store.snapshot();
+    }
+    std::filesystem::rename(dir.path() / "old.snapshot", dir.path() / "state.snapshot");
+    std::filesystem::rename(dir.path() / "old.journal", journal());
+    StateStore store(options());
+    EXPECT_EQ(store.recovery().replayed, 2U);
+    ASSERT_TRUE(store.invokeScript("a").ok());
+    EXPECT_EQ(items(store), std::vector<int>{3});
+}
+
+// Sessions are remembered (for exactly-once) until idle for sessionIdle; the
+// choice depends only on journaled times and the clock, so a restart — from
+// the journal or from a snapshot — forgets exactly the same sessions.
+TEST_F(PersistenceTest, IdleSessionsAreForgottenAndRestartsAgree) {
+    std::int64_t now = 1'000'000;
+    StoreOptions o = options();
+    o.sessionIdle = std::chrono::seconds(60);
+    o.clock = [&now] { return now; };
+    const auto tagged = [](StateStore& store, const std::string& session, std::uint64_t id,
+                           int item) {
+        const RequestTag tag{session, id};
+        const Operation op = addItem(item);
+        ASSERT_TRUE(store.applyBatch(std::span<const Operation>(&op, 1), {}, &tag).ok());
+    };
+    {
+        StateStore store(o);
+        initGame(store);
+        for (int i = 0; i < 100; ++i) tagged(store, "once-" + std::to_string(i), 7, i);
+        now += 30'000;
+        tagged(store, "kiosk", 41, 100);
+        EXPECT_EQ(store.sessionCount(), 101U);
+        EXPECT_EQ(store.expireIdleSessions(), 0U) << "nobody idle for 60 s yet";
+    }
+    now += 40'000;  // the one-shot sessions are 70 s idle, the kiosk 40 s
+    {
+        StateStore fromJournal(o);
+        EXPECT_EQ(fromJournal.sessionCount(), 1U);
+        EXPECT_EQ(fromJournal.lastRequest("kiosk"), 41U);
+        EXPECT_EQ(fromJournal.lastRequest("once-3"), 0U);
+        fromJournal.snapshot();
+    }
+    {
+        StateStore fromSnapshot(o);
+        EXPECT_EQ(fromSnapshot.recovery().replayed, 0U);
+        EXPECT_EQ(fromSnapshot.sessionCount(), 1U);
+        EXPECT_EQ(fromSnapshot.lastRequest("kiosk"), 41U);
+        tagged(fromSnapshot, "kiosk", 42, 101);
+    }
+    now += 59'000;  // the kiosk's last unit is 59 s old: still remembered
+    {
+        StateStore store(o);
+        EXPECT_EQ(store.lastRequest("kiosk"), 42U);
+        now += 2'000;
+        EXPECT_EQ(store.expireIdleSessions(), 1U);
+        EXPECT_EQ(store.sessionCount(), 0U);
+    }
+    EXPECT_EQ(items(StateStore(o)).size(), 102U) << "forgetting sessions changes no state";
 }
 
 // A journal write that fails (here: the file size limit, as a full disk

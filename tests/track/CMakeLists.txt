@@ -1,7 +1,7 @@
 marq_add_test(test_track SOURCES test_tracker.cpp test_pose.cpp test_square_pose.cpp
   LIBS marq::track marq::capture nlohmann_json::nlohmann_json FIXTURES synth_videos)
 marq_add_test(test_marq_tracker SOURCES test_marq_tracker.cpp
-  LIBS marq::track marq::capture Apriltag::apriltag nlohmann_json::nlohmann_json
+  LIBS marq::track marq::capture marq::synth Apriltag::apriltag nlohmann_json::nlohmann_json
        marq_test_alloc_counter
   FIXTURES synth_videos)
 

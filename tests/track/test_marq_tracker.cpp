@@ -8,6 +8,7 @@
 #include <apriltag/tag36h11.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -16,6 +17,7 @@
 #include <vector>
 
 #include "marq/capture/y4m_source.h"
+#include "marq/synth/bench_scenes.h"
 #include "marq/track/tracker.h"
 #include "support/alloc_counter.h"
 #include "support/ground_truth.h"
@@ -219,6 +221,55 @@ TEST(MarqTracker, FixedAndAutomaticThresholdsFindTheMarkersOfAWellLitVideo) {
             framesWithMarkers += tracker->detect(p.view()).empty() ? 0 : 1;
         EXPECT_GE(framesWithMarkers, static_cast<int>(frames.size()) - 2);
     }
+}
+
+/// Largest corner error (px) of each expected marker of a bench picture; a
+/// missed marker counts as infinitely wrong.
+std::vector<double> worstCornerErrors(marq::track::Tracker& tracker,
+                                      const marq::synth::BenchPicture& picture) {
+    const auto found =
+        tracker.detect({picture.luma.data(), picture.width, picture.height, picture.width, 1});
+    std::vector<double> worst;
+    for (const auto& marker : picture.markers) {
+        if (!marker.expected) continue;
+        double error = INFINITY;
+        for (const auto& d : found) {
+            if (d.id != marker.id) continue;
+            error = 0;
+            for (int c = 0; c < 4; ++c)
+                error = std::max(error, (d.corners[c] - marker.corners[c]).norm());
+        }
+        worst.push_back(error);
+    }
+    return worst;
+}
+
+TEST(MarqTracker, FindsSteeplyTiltedMarkersWithSubPixelCorners) {
+    // Board tilted 55-70 degrees: foreshortened parallelograms whose
+    // contour's second vertex is adjacent to the first, and border cells of
+    // 3 px across the long sides.
+    marq::track::TrackerConfig config;
+    config.backend = "marq";
+    auto tracker = marq::track::createTracker(config);
+    for (int index = 0; index < 6; ++index) {
+        const auto picture = marq::synth::renderBenchPicture(marq::synth::BenchCondition::SteepTilt,
+                                                             640, 480, index);
+        for (double error : worstCornerErrors(*tracker, picture))
+            EXPECT_LT(error, 0.5) << "picture " << index;
+    }
+}
+
+TEST(MarqTracker, LocatesMotionBlurredEdgesAtTheirMidLevel) {
+    // 10-20 px of linear blur: the edge ramp is wider than a sharp edge's
+    // profile; the corners still come out within half a pixel.
+    marq::track::TrackerConfig config;
+    config.backend = "marq";
+    auto tracker = marq::track::createTracker(config);
+    const auto picture =
+        marq::synth::renderBenchPicture(marq::synth::BenchCondition::MotionBlur, 640, 480, 0);
+    const auto worst = worstCornerErrors(*tracker, picture);
+    ASSERT_EQ(worst.size(), 4u);
+    for (double error : worst) EXPECT_LT(error, 0.5);
 }
 
 TEST(MarqTracker, NoiseAloneHasNoDetections) {

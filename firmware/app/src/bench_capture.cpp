@@ -95,8 +95,8 @@ int benchCapture(int argc, char** argv) {
     args.option("frames", "N", "frames per run (default: the whole video; 300 for cameras)");
     args.option("passes", "N", "times each recorded video is read (default 5)");
     args.option("rotate", "DEG",
-                "turn every frame by 90, 180 or 270 degrees (the rotation pass of cameras\n"
-                "whose driver cannot turn; its cost shows in next())");
+                "turn every frame by 90, 180 or 270 degrees, as for a camera that cannot "
+                "(the cost shows in next())");
     if (!args.parse(argc, argv)) return 0;
 
     const long frames = args.integer("frames", -1);

@@ -50,6 +50,7 @@ struct WorkerResult {
 struct Plan {
     int clients = 200, processes = 4, domain = 0;
     double rate = 30, seconds = 10, warmup = 2;
+    bool batch = true;
     std::string peer = "127.0.0.1", interface = "lo";
 };
 
@@ -107,6 +108,23 @@ int runWorker(const Plan& plan, int worker, const std::string& out) {
                 sim.lastSeq = seq;
             });
     }
+    // Counts the results that arrived; true while some are still missing.
+    const auto collect = [&] {
+        bool missing = false;
+        for (Sim& sim : sims) {
+            auto& f = sim.inFlight;
+            f.erase(std::remove_if(f.begin(), f.end(),
+                                   [&](const auto& t) {
+                                       auto r = sim.client->receive(t.first);
+                                       if (!r) return false;
+                                       if (t.second) (r->ok() ? result.acked : result.failed)++;
+                                       return true;
+                                   }),
+                    f.end());
+            missing = missing || !f.empty();
+        }
+        return missing;
+    };
     const bool driver = worker == 0;
     const auto period = std::chrono::nanoseconds(static_cast<std::int64_t>(1e9 / plan.rate));
     const auto start = std::chrono::steady_clock::now();
@@ -120,31 +138,30 @@ int runWorker(const Plan& plan, int worker, const std::string& out) {
         const auto now = std::chrono::steady_clock::now();
         if (!measuring && now >= measureFrom) measuring = true;
         // Send early in the frame...
-        for (Sim& sim : sims) {
-            sim.inFlight.emplace_back(sim.client->send(net::StateRequest().updateAttribute(
-                                          sim.xpath, std::to_string(tick))),
-                                      measuring);
-            if (measuring) ++result.sent;
-        }
-        if (driver) {
-            sims.front().client->send(net::StateRequest().updateAttribute(
-                "/Game/Shared/@t", std::to_string(tick) + ":" + std::to_string(monotonicNs())));
-            ++sharedSent;
+        const auto sendFrame = [&] {
+            for (Sim& sim : sims) {
+                sim.inFlight.emplace_back(sim.client->send(net::StateRequest().updateAttribute(
+                                              sim.xpath, std::to_string(tick))),
+                                          measuring);
+                if (measuring) ++result.sent;
+            }
+            if (driver) {
+                sims.front().client->send(net::StateRequest().updateAttribute(
+                    "/Game/Shared/@t", std::to_string(tick) + ":" + std::to_string(monotonicNs())));
+                ++sharedSent;
+            }
+        };
+        if (plan.batch) {
+            // The process' sessions share one DDS write per frame.
+            const net::StateConnection::Batch held = connection->batch();
+            sendFrame();
+        } else {
+            sendFrame();
         }
         // ...collect late, after the frame's work (here: waiting for the next frame).
         do {
             connection->wait(std::chrono::milliseconds(2));
-            for (Sim& sim : sims) {
-                auto& f = sim.inFlight;
-                f.erase(std::remove_if(f.begin(), f.end(),
-                                       [&](const auto& t) {
-                                           auto r = sim.client->receive(t.first);
-                                           if (!r) return false;
-                                           if (t.second) (r->ok() ? result.acked : result.failed)++;
-                                           return true;
-                                       }),
-                        f.end());
-            }
+            collect();
         } while (std::chrono::steady_clock::now() < next + period);
         // A late frame is dropped, not made up for with a burst (as a frame loop does).
         const auto after = std::chrono::steady_clock::now();
@@ -156,19 +173,7 @@ int runWorker(const Plan& plan, int worker, const std::string& out) {
     bool left = true;
     while (left && std::chrono::steady_clock::now() < drainEnd) {
         connection->wait(std::chrono::milliseconds(5));
-        left = false;
-        for (Sim& sim : sims) {
-            auto& f = sim.inFlight;
-            f.erase(std::remove_if(f.begin(), f.end(),
-                                   [&](const auto& t) {
-                                       auto r = sim.client->receive(t.first);
-                                       if (!r) return false;
-                                       if (t.second) (r->ok() ? result.acked : result.failed)++;
-                                       return true;
-                                   }),
-                    f.end());
-            left = left || !f.empty();
-        }
+        left = collect();
     }
     for (Sim& sim : sims) {
         result.noticesSeen += sim.seen;
@@ -208,7 +213,7 @@ std::string findServer(const std::string& given) {
 
 struct Row {
     int clients = 0;
-    double cpuPercent = 0, p50 = 0, p99 = 0, updatesPerSecond = 0;
+    double cpuPercent = 0, clientCpuPercent = 0, p50 = 0, p99 = 0, updatesPerSecond = 0;
     long lost = 0, failed = 0, missed = 0, notices = 0;
 };
 
@@ -252,16 +257,24 @@ Row measure(const Plan& plan, const std::string& server, const std::filesystem::
     // Server CPU over the measured window only (after setup and warm-up).
     std::this_thread::sleep_for(
         std::chrono::milliseconds(static_cast<long>(plan.warmup * 1000) + 1500));
+    const auto clientCpu = [&] {
+        double sum = 0;
+        for (const pid_t pid : workers) sum += processCpuSeconds(pid);
+        return sum;
+    };
     const double cpu0 = processCpuSeconds(serverPid);
+    const double clients0 = clientCpu();
     const auto t0 = std::chrono::steady_clock::now();
     std::this_thread::sleep_for(
         std::chrono::milliseconds(static_cast<long>(plan.seconds * 1000) - 1000));
     const double cpu1 = processCpuSeconds(serverPid);
+    const double clients1 = clientCpu();
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     Row row;
     row.clients = plan.clients;
     row.cpuPercent = 100.0 * (cpu1 - cpu0) / wall;
+    row.clientCpuPercent = 100.0 * (clients1 - clients0) / wall;
     std::vector<double> latencies;
     long sent = 0, acked = 0;
     for (int w = 0; w < plan.processes; ++w) {
@@ -307,12 +320,16 @@ int benchState(int argc, char** argv) {
     args.option("seconds", "S", "measured seconds per count (default 10)");
     args.option("domain", "ID", "DDS domain (default 200 + pid % 30)");
     args.option("server", "PATH", "marq-stated to run (default: beside marq, else PATH)");
+    args.flag("unbatched",
+              "one DDS write per request instead of one per process and frame (what the\n"
+              "server sees from as many single-session devices)");
     if (!args.parse(argc, argv)) return 0;
 #if MARQ_WITH_DDS
     Plan plan;
     plan.processes = static_cast<int>(args.integer("processes", 4));
     plan.rate = args.number("rate", 30);
     plan.seconds = args.number("seconds", 10);
+    plan.batch = !args.has("unbatched");
     plan.domain = static_cast<int>(args.integer("domain", 200 + ::getpid() % 30));
     if (plan.processes < 1 || plan.processes > 16)
         throw Error("marq bench state: --processes must be 1..16");
@@ -333,20 +350,23 @@ int benchState(int argc, char** argv) {
     const std::filesystem::path scratch = pattern;
     std::fputs(benchHeader("state", argc, argv).c_str(), stdout);
     std::printf(
-        "# %d client processes, %.0f Hz per client, %.0f s measured after %.0f s warm-up, server "
-        "%s\n",
-        plan.processes, plan.rate, plan.seconds, plan.warmup, server.c_str());
+        "# %d client processes, %.0f Hz per client, %.0f s measured after %.0f s warm-up, %s, "
+        "server %s\n",
+        plan.processes, plan.rate, plan.seconds, plan.warmup,
+        plan.batch ? "one DDS write per process and frame" : "one DDS write per request",
+        server.c_str());
     std::printf(
-        "| clients | updates/s | server CPU (%% of one core) | notify p50 ms | notify p99 ms | "
-        "notifications | lost updates | failed | missed notices |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|\n");
+        "| clients | updates/s | server CPU (%% of one core) | client processes CPU (%% of one "
+        "core) | notify p50 ms | notify p99 ms | notifications | lost updates | failed | missed "
+        "notices |\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
     std::fflush(stdout);
     for (const int n : counts) {
         plan.clients = n;
         const Row r = measure(plan, server, scratch);
-        std::printf("| %d | %.0f | %.1f | %.2f | %.2f | %ld | %ld | %ld | %ld |\n", r.clients,
-                    r.updatesPerSecond, r.cpuPercent, r.p50, r.p99, r.notices, r.lost, r.failed,
-                    r.missed);
+        std::printf("| %d | %.0f | %.1f | %.1f | %.2f | %.2f | %ld | %ld | %ld | %ld |\n",
+                    r.clients, r.updatesPerSecond, r.cpuPercent, r.clientCpuPercent, r.p50, r.p99,
+                    r.notices, r.lost, r.failed, r.missed);
         std::fflush(stdout);
     }
     std::error_code ignored;

@@ -1,12 +1,21 @@
 // `marq bench track`: the project's tracker against libapriltag (tag36h11,
 // quad_decimate 1 and 2, one thread, refine_edges on) on the image sets of
 // marq::synth::renderBenchPicture, with recall, false positives, corner RMSE
-// against the ground truth and time per frame.
+// against the ground truth and time per frame; then the pose jitter of the
+// marq estimator and of libapriltag's (estimate_tag_pose) on a static, noisy
+// sequence.
 
+#include <apriltag/apriltag.h>
+#include <apriltag/apriltag_pose.h>
+#include <apriltag/tag36h11.h>
+
+#include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -16,6 +25,8 @@
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/synth/bench_scenes.h"
+#include "marq/synth/board.h"
+#include "marq/synth/camera_path.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
@@ -82,6 +93,123 @@ std::vector<std::string> splitList(const std::string& list) {
     return out;
 }
 
+/// Spread of a set of poses: RMS distance of the translations from their
+/// mean (mm) and RMS angle of the rotations from their chordal mean (deg).
+struct Jitter {
+    int poses = 0;
+    double translationMm = 0, rotationDeg = 0;
+};
+
+Jitter jitterOf(const std::vector<Pose>& poses) {
+    Jitter out;
+    out.poses = static_cast<int>(poses.size());
+    if (poses.size() < 2) return out;
+    Vec3 meanT = Vec3::Zero();
+    Mat3 sumR = Mat3::Zero();
+    for (const Pose& p : poses) {
+        meanT += p.t;
+        sumR += p.R;
+    }
+    meanT /= static_cast<double>(poses.size());
+    const Eigen::JacobiSVD<Mat3> svd(sumR, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Mat3 meanR = svd.matrixU() * svd.matrixV().transpose();
+    if (meanR.determinant() < 0) {
+        Mat3 flip = Mat3::Identity();
+        flip(2, 2) = -1;
+        meanR = svd.matrixU() * flip * svd.matrixV().transpose();
+    }
+    double squaredT = 0, squaredAngle = 0;
+    for (const Pose& p : poses) {
+        squaredT += (p.t - meanT).squaredNorm();
+        const double c = std::clamp(((meanR.transpose() * p.R).trace() - 1) / 2, -1.0, 1.0);
+        squaredAngle += std::pow(std::acos(c), 2);
+    }
+    out.translationMm = 1000 * std::sqrt(squaredT / static_cast<double>(poses.size()));
+    out.rotationDeg =
+        std::sqrt(squaredAngle / static_cast<double>(poses.size())) * 180 / std::numbers::pi;
+    return out;
+}
+
+/// One tag36h11 marker (8 cm) seen from a fixed pose, `frames` renderings
+/// that differ only in their sensor noise: every pose difference is jitter.
+void benchPoseJitter(int width, int height, int frames, double noiseSigma, double tiltDeg) {
+    CameraModel camera;
+    camera.width = width;
+    camera.height = height;
+    camera.fx = camera.fy = 0.9 * width;
+    camera.cx = (width - 1) / 2.0;
+    camera.cy = (height - 1) / 2.0;
+    constexpr double kMarkerM = 0.08;
+    const synth::BoardLayout layout = synth::gridBoardLayout(kMarkerM, {42}, 1);
+    const synth::BoardTexture texture(layout);
+    // The marker about a fifth of the picture wide, tilted about x.
+    const double distance = camera.fx * kMarkerM / (0.2 * width);
+    const double tilt = tiltDeg * std::numbers::pi / 180;
+    const Vec3 target{0.004, -0.003, 0.0};
+    const Pose boardToCamera =
+        synth::lookAt(target + distance * Vec3{0, -std::sin(tilt), std::cos(tilt)}, target, 0.3);
+    synth::Effects effects;
+    effects.noiseSigma = noiseSigma;
+
+    track::TrackerConfig marqConfig;
+    marqConfig.backend = "marq";
+    marqConfig.camera = camera;
+    marqConfig.markerSizeM = kMarkerM;
+    auto marq = track::createTracker(marqConfig);
+
+    apriltag_family_t* family = tag36h11_create();
+    apriltag_detector_t* detector = apriltag_detector_create();
+    apriltag_detector_add_family(detector, family);
+    detector->quad_decimate = 1.0f;
+    detector->nthreads = 1;
+    detector->refine_edges = true;
+
+    std::vector<Pose> marqPoses, apriltagPoses;
+    std::vector<float> scratch;
+    std::vector<std::uint8_t> luma;
+    for (int i = 0; i < frames; ++i) {
+        synth::renderBoardView(texture, camera, boardToCamera, 4, effects,
+                               1000 + static_cast<std::uint64_t>(i), scratch, luma);
+        for (const track::Detection& d : marq->detect({luma.data(), width, height, width, 1})) {
+            if (d.id == 42 && d.hasPose) marqPoses.push_back(d.markerToCamera);
+        }
+        image_u8_t image{width, height, width, luma.data()};
+        zarray_t* found = apriltag_detector_detect(detector, &image);
+        for (int k = 0; k < zarray_size(found); ++k) {
+            apriltag_detection_t* det = nullptr;
+            zarray_get(found, k, &det);
+            if (det->id != 42) continue;
+            apriltag_detection_info_t info{det,       kMarkerM,        camera.fx,
+                                           camera.fy, camera.cx + 0.5, camera.cy + 0.5};
+            apriltag_pose_t pose{};
+            estimate_tag_pose(&info, &pose);
+            Pose p;
+            for (int r = 0; r < 3; ++r) {
+                for (int c = 0; c < 3; ++c) p.R(r, c) = MATD_EL(pose.R, r, c);
+                p.t(r) = MATD_EL(pose.t, r, 0);
+            }
+            // One calloc each (flexible array member); libapriltag does not
+            // export matd_destroy.
+            std::free(pose.R);
+            std::free(pose.t);
+            apriltagPoses.push_back(p);
+        }
+        apriltag_detections_destroy(found);
+    }
+    apriltag_detector_destroy(detector);
+    tag36h11_destroy(family);
+
+    const double distanceMm = 1000 * boardToCamera.t.norm();
+    for (const auto& [label, poses] :
+         {std::pair<const char*, const std::vector<Pose>*>{"marq (fixed point)", &marqPoses},
+          {"libapriltag estimate_tag_pose", &apriltagPoses}}) {
+        const Jitter j = jitterOf(*poses);
+        std::printf("| %dx%d | %.0f | %.0f | %.0f | %s | %d/%d | %.3f | %.4f |\n", width, height,
+                    distanceMm, tiltDeg, noiseSigma, label, j.poses, frames, j.translationMm,
+                    j.rotationDeg);
+    }
+}
+
 }  // namespace
 
 int benchTrack(int argc, char** argv) {
@@ -95,11 +223,15 @@ int benchTrack(int argc, char** argv) {
     args.option("repeats", "N", "timed runs per picture, the best counts (default 3)");
     args.option("sets", "LIST", "comma-separated sets (default: all)");
     args.option("sizes", "LIST", "comma-separated WxH (default: 640x480,1280x720)");
+    args.option("jitter-frames", "N",
+                "frames of the static pose-jitter sequence (default 60; 0 skips it)");
     if (!args.parse(argc, argv)) return 0;
     const long frames = args.integer("frames", 8);
     const long repeats = args.integer("repeats", 3);
+    const long jitterFrames = args.integer("jitter-frames", 60);
     if (frames < 1 || repeats < 1)
         throw Error("marq bench track: --frames and --repeats must be at least 1");
+    if (jitterFrames < 0) throw Error("marq bench track: --jitter-frames must be 0 or more");
 
     std::vector<synth::BenchCondition> sets;
     if (const auto list = args.value("sets")) {
@@ -170,6 +302,20 @@ int benchTrack(int argc, char** argv) {
                             score.falsePositives, rmse, median, p95);
                 std::fflush(stdout);
             }
+        }
+    }
+    if (jitterFrames > 0) {
+        std::printf(
+            "\n# pose jitter: one 8 cm tag36h11 marker, static camera, %ld frames differing "
+            "only in sensor noise;\n# RMS spread of translation (mm) and rotation (deg) "
+            "about their means\n",
+            jitterFrames);
+        std::printf(
+            "| size | distance mm | tilt deg | noise sigma | estimator | poses | translation mm "
+            "| rotation deg |\n|---|---:|---:|---:|---|---:|---:|---:|\n");
+        for (const auto& [width, height] : sizes) {
+            for (const double tilt : {0.0, 40.0})
+                benchPoseJitter(width, height, static_cast<int>(jitterFrames), 3.0, tilt);
         }
     }
     return 0;

@@ -1,11 +1,17 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <fstream>
+#include <optional>
 
 #include "commands.h"
 #include "marq/app/cli.h"
 #include "marq/app/config.h"
+#include "marq/app/frame_loop.h"
+#include "marq/app/json_output.h"
 #include "marq/app/pipeline.h"
+#include "marq/base/calibration.h"
+#include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/capture/raw_recording.h"
@@ -31,13 +37,20 @@ int commandRecord(int argc, char** argv) {
     args.option("config", "FILE", "take the source from this pipeline configuration");
     args.option("out", "FILE.raw|FILE.y4m", "the recording to write (required)");
     args.option("frames", "N", "stop after N frames");
+    args.option("track", "FILE.jsonl",
+                "also track each frame as it is recorded (the configuration's tracker) and "
+                "write what `marq track --json` prints: the live output a replay must match");
     if (!args.parse(argc, argv)) return 0;
 
     const auto out = args.value("out");
     if (!out)
         throw Error("marq record: --out FILE.raw|FILE.y4m is required (see 'marq record --help')");
     SourceConfig source;
-    if (const auto file = args.value("config")) source = loadPipelineConfig(*file).source;
+    std::optional<PipelineConfig> pipeline;
+    if (const auto file = args.value("config")) {
+        pipeline = loadPipelineConfig(*file);
+        source = pipeline->source;
+    }
     if (!args.positionals().empty()) {
         source = SourceConfig{};
         source.path = args.positionals().front();
@@ -75,12 +88,36 @@ int commandRecord(int argc, char** argv) {
         throw Error("marq record: --out must end in .raw or .y4m, got " + target.string());
     }
 
+    std::unique_ptr<track::Tracker> tracker;
+    std::ofstream trackOut;
+    const auto trackFile = args.value("track");
+    if (trackFile) {
+        track::TrackerConfig config = pipeline ? pipeline->tracker : track::TrackerConfig{};
+        if (pipeline && pipeline->calibration)
+            config.camera =
+                cameraForVideo(loadCalibration(*pipeline->calibration), info.width, info.height);
+        tracker = track::createTracker(config);
+        trackOut.open(*trackFile, std::ios::trunc);
+        if (!trackOut) throw Error("marq record: cannot write " + *trackFile);
+    }
     capture::FrameRef frame;
     long frames = 0;
     while ((limit < 0 || frames < limit) && !stopRecording.load() && input->next(frame)) {
         if (raw) raw->write(*frame);
         if (y4m) y4m->write(*frame);
+        if (tracker) {
+            const std::int64_t start = monotonicNs();
+            const auto found = tracker->detect(lumaViewOf(*frame));
+            trackOut << detectionsJsonLine(input->describe(), static_cast<long>(frame->sequence),
+                                           frame->width, frame->height,
+                                           static_cast<double>(monotonicNs() - start) * 1e-6, found)
+                     << '\n';
+        }
         ++frames;
+    }
+    if (trackOut.is_open()) {
+        trackOut.flush();
+        if (!trackOut) throw Error("marq record: writing " + *trackFile + " failed");
     }
     if (raw) raw->close();
     if (y4m) y4m->close();

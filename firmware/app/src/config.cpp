@@ -67,7 +67,7 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
     if (root.IsNull()) return config;
     r.onlyKeys(root, "the configuration",
                {"source", "camera", "tracker", "compositor", "output", "stats", "detections",
-                "max_frames", "log_level"});
+                "max_frames", "log_level", "state", "dds", "debug", "scene"});
 
     if (const YAML::Node source = root["source"]) {
         r.onlyKeys(source, "source", {"type",         "path",
@@ -165,11 +165,18 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
             lc.camera = r.scalar<std::string>(source["camera_id"], "source.camera_id",
                                               "a libcamera camera id, part of one, or an index");
         if (source["rotation"]) {
-            v.rotationDegrees = r.scalar<int>(source["rotation"], "source.rotation", "0 or 180");
-            if (v.rotationDegrees != 0 && v.rotationDegrees != 180)
+            const int degrees =
+                r.scalar<int>(source["rotation"], "source.rotation", "0, 90, 180 or 270");
+            if (degrees != 0 && degrees != 90 && degrees != 180 && degrees != 270)
                 r.fail(source["rotation"],
-                       "source.rotation must be 0 or 180 (cameras rotate by flipping; 90 and 270 "
-                       "need a transpose)");
+                       "source.rotation must be 0, 90, 180 or 270 (degrees clockwise)");
+            // The camera turns by 180 (its flips); a quarter turn is a pass
+            // over each frame (capture::RotatingSource) after the flips.
+            if (degrees == 90 || degrees == 270) {
+                config.source.turnDegrees = degrees;
+            } else {
+                v.rotationDegrees = degrees;
+            }
         }
         if (source["hflip"])
             v.horizontalFlip = r.scalar<bool>(source["hflip"], "source.hflip", "true or false");
@@ -256,6 +263,7 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
                 r.scalar<bool>(compositor["enabled"], "compositor.enabled", "true or false");
     }
     if (root["output"]) config.output = r.path(root["output"], "output");
+    if (root["scene"]) config.scene = r.path(root["scene"], "scene");
     if (root["stats"]) config.statsFile = r.path(root["stats"], "stats");
     if (root["detections"]) config.detectionsFile = r.path(root["detections"], "detections");
     if (root["max_frames"])
@@ -266,6 +274,45 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
                 r.scalar<std::string>(root["log_level"], "log_level", "a level name"));
         } catch (const Error& e) {
             r.fail(root["log_level"], e.what());
+        }
+    }
+    if (const YAML::Node state = root["state"]) {
+        r.onlyKeys(state, "state",
+                   {"enabled", "device", "group", "offline_directory", "telemetry"});
+        auto& s = config.state;
+        if (state["enabled"])
+            s.enabled = r.scalar<bool>(state["enabled"], "state.enabled", "true or false");
+        if (state["device"]) {
+            s.device = r.scalar<std::string>(state["device"], "state.device", "a device name");
+            if (s.device.empty() || s.device.find_first_of("/\n'\"") != std::string::npos)
+                r.fail(state["device"],
+                       "state.device must be a non-empty name without / or quotes");
+        }
+        if (state["group"])
+            s.group =
+                r.scalar<std::string>(state["group"], "state.group", "an interest group name");
+        if (state["offline_directory"])
+            s.offlineDirectory = r.path(state["offline_directory"], "state.offline_directory");
+        if (state["telemetry"])
+            s.telemetry = r.scalar<bool>(state["telemetry"], "state.telemetry", "true or false");
+    }
+#if MARQ_WITH_DDS
+    // Parsed (and checked) by the net room, which names the file and line.
+    if (root["dds"] || config.state.enabled)
+        config.state.transport = net::loadTransportConfig(file);
+#else
+    if (config.state.enabled)
+        r.fail(root["state"]["enabled"],
+               "state.enabled: this build has no DDS (configure with MARQ_WITH_DDS=ON and "
+               "cyclonedds-dev)");
+#endif
+    if (const YAML::Node debug = root["debug"]) {
+        r.onlyKeys(debug, "debug", {"stall_after_frames"});
+        if (debug["stall_after_frames"]) {
+            config.stallAfterFrames = r.scalar<long>(debug["stall_after_frames"],
+                                                     "debug.stall_after_frames", "an integer");
+            if (config.stallAfterFrames < 1)
+                r.fail(debug["stall_after_frames"], "debug.stall_after_frames must be 1 or more");
         }
     }
     return config;

@@ -17,12 +17,20 @@ bool FrameLoop::runFrame() {
     // Update profiler and timings: one time base for the whole frame.
     const std::int64_t frameStart = monotonicNs();
 
-    // Application update and network requests belong here once they exist.
+    // Application update belongs here once it exists.
+
+    // Network requests: sent now, answered while video and tracking run.
+    std::int64_t networkNs = 0;
+    if (network_ != nullptr) {
+        network_->sendRequests();
+        networkNs = monotonicNs() - frameStart;
+    }
 
     // Retrieve video.
+    const std::int64_t videoStart = monotonicNs();
     if (!source_.next(frame_)) return false;
     std::int64_t t = monotonicNs();
-    stats_.recordStage(Stage::Video, t - frameStart);
+    stats_.recordStage(Stage::Video, t - videoStart);
 
     // Update tracking.
     if (frame_->dequeuedNs > 0) stats_.recordStage(Stage::CaptureLatency, t - frame_->dequeuedNs);
@@ -35,7 +43,15 @@ bool FrameLoop::runFrame() {
     if (compositor_ != nullptr) {
         // Render: video background, then the 3D scene.
         compositor_->drawVideo(*frame_);
-        compositor_->drawScene(detections);
+        if (scene_ != nullptr) {
+            // Stream time, not wall time: a replay animates the same way at
+            // any speed.
+            scene_->update({detections, static_cast<double>(frame_->timestampNs) * 1e-9});
+            scene_->render(sceneList_);
+            compositor_->drawMeshes(sceneList_);
+        } else {
+            compositor_->drawScene(detections);
+        }
         now = monotonicNs();
         stats_.recordStage(Stage::Render, now - t);
         t = now;
@@ -51,6 +67,12 @@ bool FrameLoop::runFrame() {
         if (sink_ != nullptr) sink_->write(picture);
         now = monotonicNs();
         stats_.recordStage(Stage::Present, now - t);
+    }
+    // Network replies: whatever arrived during the frame.
+    if (network_ != nullptr) {
+        const std::int64_t receiveStart = monotonicNs();
+        network_->receiveReplies(frame_->sequence, detections);
+        stats_.recordStage(Stage::Network, networkNs + monotonicNs() - receiveStart);
     }
     stats_.recordStage(Stage::Frame, monotonicNs() - frameStart);
     stats_.recordFrame(static_cast<int>(detections.size()));

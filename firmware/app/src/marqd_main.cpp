@@ -1,17 +1,26 @@
 // marqd: the device daemon. Runs the pipeline from its configuration until
 // the stream ends or SIGTERM/SIGINT arrives; tells systemd when it is ready
-// (after the first frame) and pings the watchdog from the frame loop.
+// (after the first frame) and pings the watchdog from the frame loop. With
+// `state: enabled` the device joins the shared game state (docs/marqd.md).
+
+#include <unistd.h>
 
 #include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <exception>
+#include <functional>
+#include <memory>
+#include <string>
 
 #include "marq/app/cli.h"
 #include "marq/app/run.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/hal/service_notifier.h"
+#if MARQ_WITH_DDS
+#include "marq/app/device_state.h"
+#endif
 
 namespace {
 
@@ -46,14 +55,32 @@ int main(int argc, char** argv) {
 
         marq::hal::ServiceNotifier notifier;
         marq::app::RunHooks hooks;
+        std::function<std::string()> stateStatus = [] { return std::string(); };
+#if MARQ_WITH_DDS
+        std::unique_ptr<marq::app::DeviceState> deviceState;
+        if (config.state.enabled) {
+            deviceState = std::make_unique<marq::app::DeviceState>(config.state);
+            hooks.network = deviceState.get();
+            stateStatus = [&deviceState] { return ", " + deviceState->status(); };
+        }
+#endif
         hooks.shouldStop = [] { return stopRequested.load(); };
         hooks.afterFirstFrame = [&notifier] {
             notifier.ready();
             MARQ_LOG(Notice) << "first frame through the pipeline; ready";
         };
-        hooks.afterFrame = [&notifier](std::uint64_t done) {
+        const long stallAfter = config.stallAfterFrames;
+        hooks.afterFrame = [&notifier, &stateStatus, stallAfter](std::uint64_t done) {
+            if (stallAfter > 0 && done == static_cast<std::uint64_t>(stallAfter)) {
+                // debug.stall_after_frames: a hung pipeline, for watchdog tests.
+                // Only a stop request ends it; no watchdog pings meanwhile.
+                MARQ_LOG(Warning) << "debug.stall_after_frames: stalling after " << done
+                                  << " frames (no more frames or watchdog pings)";
+                while (!stopRequested.load()) ::usleep(50'000);
+                return;
+            }
             notifier.watchdog();
-            if (done % 300 == 0) notifier.status("frames " + std::to_string(done));
+            if (done % 300 == 0) notifier.status("frames " + std::to_string(done) + stateStatus());
         };
         MARQ_LOG(Notice) << "starting with " << configFile;
         const marq::app::RunStats stats = marq::app::runPipeline(config, hooks);

@@ -6,15 +6,31 @@
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/capture/raw_recording.h"
+#include "marq/capture/rotating_source.h"
 #include "marq/capture/y4m_source.h"
+#include "marq/gfx/scene_file.h"
 
 namespace marq::app {
 
+namespace {
+
+std::unique_ptr<capture::FrameSource> turned(std::unique_ptr<capture::FrameSource> camera,
+                                             int degrees) {
+    if (degrees == 0) return camera;
+    MARQ_LOG(Notice) << camera->describe() << ": turning every frame by " << degrees
+                     << " degrees (the camera cannot): one copying pass per frame";
+    return std::make_unique<capture::RotatingSource>(std::move(camera), degrees);
+}
+
+}  // namespace
+
 std::unique_ptr<capture::FrameSource> openSource(const SourceConfig& config) {
-    if (config.type == "v4l2") return std::make_unique<capture::V4l2Source>(config.v4l2);
+    if (config.type == "v4l2")
+        return turned(std::make_unique<capture::V4l2Source>(config.v4l2), config.turnDegrees);
     if (config.type == "libcamera") {
 #ifdef MARQ_WITH_LIBCAMERA
-        return std::make_unique<capture::LibcameraSource>(config.libcamera);
+        return turned(std::make_unique<capture::LibcameraSource>(config.libcamera),
+                      config.turnDegrees);
 #else
         throw Error(
             "source.type libcamera: this build has no libcamera backend "
@@ -72,6 +88,10 @@ Pipeline buildPipeline(const PipelineConfig& config) {
         compositorConfig.camera = pipeline.camera;
         compositorConfig.markerSizeM = trackerConfig.markerSizeM.value_or(0.0);
         pipeline.compositor = gfx::createCompositor(compositorConfig);
+        if (config.scene) {
+            pipeline.scene = gfx::scene::loadSceneFile(*config.scene,
+                                                       {pipeline.camera, info.width, info.height});
+        }
         if (config.output) {
             pipeline.sink = gfx::createFrameSink(*config.output, info.width, info.height,
                                                  info.fpsNumerator > 0 ? info.fpsNumerator : 30,

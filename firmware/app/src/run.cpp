@@ -19,6 +19,8 @@ RunStats runPipeline(const PipelineConfig& config, const RunHooks& hooks) {
                        : 4096);
     FrameLoop loop(*pipeline.source, *pipeline.tracker, pipeline.compositor.get(),
                    pipeline.sink.get(), stats);
+    loop.setNetwork(hooks.network);
+    loop.setScene(pipeline.scene.get());
 
     std::ofstream detections;
     std::filesystem::path detectionsTmp;

@@ -20,6 +20,7 @@ std::string_view stageName(Stage stage) {
         case Stage::Present: return "present";
         case Stage::Frame: return "frame";
         case Stage::CaptureLatency: return "dequeue_to_tracking";
+        case Stage::Network: return "network";
     }
     return "unknown";
 }

@@ -155,7 +155,8 @@ public:
     }
 
     void drawMeshes(const DrawList& list) override {
-        if (!projection_) return;
+        if (!projection_ && !list.projection) return;
+        const Mat4f& projection = list.projection ? *list.projection : *projection_;
         glEnable(GL_DEPTH_TEST);
         glDepthFunc(GL_LESS);
         glEnable(GL_CULL_FACE);
@@ -178,7 +179,7 @@ public:
         for (const DrawItem& item : list.items) {
             if (item.mesh == nullptr || item.mesh->indices.empty()) continue;
             const GlMesh& mesh = meshFor(*item.mesh);
-            const Mat4f clipFromModel = *projection_ * item.modelView;
+            const Mat4f clipFromModel = projection * item.modelView;
             const Eigen::Matrix3f normalMatrix = item.modelView.topLeftCorner<3, 3>();
             glUniformMatrix4fv(meshProgram_.uniform("clipFromModel"), 1, GL_FALSE,
                                clipFromModel.data());

@@ -24,7 +24,11 @@ void SoftwareRenderer::drawScene(const FramebufferView& target,
 }
 
 void SoftwareRenderer::drawMeshes(const FramebufferView& target, const DrawList& list) {
-    if (projection_) meshes_.draw(target, list, *projection_);
+    if (list.projection) {
+        meshes_.draw(target, list, *list.projection);
+    } else if (projection_) {
+        meshes_.draw(target, list, *projection_);
+    }
 }
 
 void SoftwareRenderer::drawOverlay(const FramebufferView& target,

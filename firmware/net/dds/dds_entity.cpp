@@ -46,6 +46,11 @@ Qos& Qos::keepAll() {
     dds_qset_history(qos_, DDS_HISTORY_KEEP_ALL, DDS_LENGTH_UNLIMITED);
     return *this;
 }
+Qos& Qos::durabilityHistory(std::int32_t depth) {
+    dds_qset_durability_service(qos_, 0, DDS_HISTORY_KEEP_LAST, depth, DDS_LENGTH_UNLIMITED,
+                                DDS_LENGTH_UNLIMITED, DDS_LENGTH_UNLIMITED);
+    return *this;
+}
 Qos& Qos::partitions(const std::vector<std::string>& names) {
     std::vector<const char*> raw;
     raw.reserve(names.size());

@@ -50,6 +50,8 @@ struct Pending {
     bool journaled = false;
     bool sent = false;
     Clock::time_point sentAt{};
+    /// Times sent again without an answer: each waits twice as long.
+    int resends = 0;
     /// Not the user's: a watch re-registration after a server restart.
     std::uint64_t reRegisters = 0;
 };
@@ -64,6 +66,13 @@ struct LocalWatch {
 struct ReplicaEntry {
     std::uint64_t seq = 0;
     std::vector<std::string> values;
+};
+
+/// A request on its way out, owned until the connection writes it.
+struct Outbound {
+    std::string session, group, text, body;
+    std::uint64_t id = 0, watch = 0;
+    std::uint8_t kind = 0, mode = 0;
 };
 
 struct NoticeReader {
@@ -112,10 +121,10 @@ struct StateConnection::Impl {
           id(randomHex(16)),
           participant(dds::Domain::acquire(config.domain, cycloneConfigXml(config)),
                       dds::Qos().lease(config.lease)),
-          requestTopic(dds::createTopic(participant, marq_state_Request_desc,
+          requestTopic(dds::createTopic(participant, marq_state_RequestBatch_desc,
                                         protocol::requestTopic(config.topicPrefix),
                                         protocol::requestQos())),
-          replyTopic(dds::createTopic(participant, marq_state_Reply_desc,
+          replyTopic(dds::createTopic(participant, marq_state_ReplyBatch_desc,
                                       protocol::replyTopic(config.topicPrefix),
                                       protocol::replyWriterQos())),
           noticeTopic(dds::createTopic(participant, marq_state_Notice_desc,
@@ -140,19 +149,53 @@ struct StateConnection::Impl {
         noticeReaders.emplace(group, std::move(nr));
     }
 
+    /// Queues one request; written at once unless a Batch holds the connection.
     void write(const Pending& p, const std::string& session, const std::string& group) {
-        marq_state_Request r{};
-        r.session = protocol::cstr(session);
-        r.id = p.id;
-        r.reply_to = protocol::cstr(replyPartition);
-        r.group = protocol::cstr(group);
-        r.kind = static_cast<std::uint8_t>(p.kind);
-        r.mode = p.mode;
-        r.watch = p.watch;
-        r.text = protocol::cstr(p.text);
-        r.body = protocol::octetsOf(p.body);
-        requests.write(r);
+        const std::size_t bytes = session.size() + group.size() + p.text.size() + p.body.size();
+        if (!outbox.empty() && outboxBytes + bytes > protocol::kMaxBatchBytes) flush();
+        outbox.push_back(Outbound{session, group, p.text, p.body, p.id, p.watch,
+                                  static_cast<std::uint8_t>(p.kind), p.mode});
+        outboxBytes += bytes;
+        if (holds == 0 || outbox.size() >= protocol::kMaxBatchRequests) flush();
     }
+
+    /// Writes everything queued as one sample, in order.
+    void flush() {
+        if (outbox.empty()) return;
+        std::vector<marq_state_Request> raw(outbox.size());
+        for (std::size_t i = 0; i < outbox.size(); ++i) {
+            const Outbound& o = outbox[i];
+            marq_state_Request& r = raw[i];
+            r.session = protocol::cstr(o.session);
+            r.id = o.id;
+            r.group = protocol::cstr(o.group);
+            r.kind = o.kind;
+            r.mode = o.mode;
+            r.watch = o.watch;
+            r.text = protocol::cstr(o.text);
+            r.body = protocol::octetsOf(o.body);
+        }
+        marq_state_RequestBatch sample{};
+        sample.connection = protocol::cstr(id);
+        sample.reply_to = protocol::cstr(replyPartition);
+        sample.requests._length = sample.requests._maximum = static_cast<uint32_t>(raw.size());
+        sample.requests._buffer = raw.data();
+        sample.requests._release = false;
+        try {
+            requests.write(sample);
+        } catch (const Error& e) {
+            // Flow control: the server has not acknowledged what we sent for
+            // a second. Nothing is lost; the requests stay pending and go
+            // out again with the next retry.
+            MARQ_LOG(Warning) << "state client: " << outbox.size() << " requests not sent yet ("
+                              << e.what() << "); retrying";
+            for (const Outbound& o : outbox) markUnsent(o.session, o.id);
+        }
+        outbox.clear();
+        outboxBytes = 0;
+    }
+
+    void markUnsent(const std::string& session, std::uint64_t request);
 
     /// Which server instances are matched: a new one means a restart (or a
     /// second server), and session state (watches) must be registered again.
@@ -165,6 +208,19 @@ struct StateConnection::Impl {
     }
 
     void poll() {
+        flush();
+        // Whatever is sent again below goes out as one sample.
+        ++holds;
+        try {
+            pollHeld();
+        } catch (...) {
+            --holds;
+            throw;
+        }
+        if (--holds == 0) flush();
+    }
+
+    void pollHeld() {
         const std::uint32_t total = requests.totalMatches();
         if (total != lastTotalMatches) {
             lastTotalMatches = total;
@@ -180,10 +236,16 @@ struct StateConnection::Impl {
         }
         // Drain everything: a backlog left behind would delay the reply a
         // blocking call waits for.
-        while (replies.take([&](const marq_state_Reply& reply, const dds_sample_info_t&) {
-            const auto it = clients.find(protocol::str(reply.session));
-            if (it != clients.end()) it->second->onReply(reply);
-        }) > 0) {
+        while (replies.take(
+                   [&](const marq_state_ReplyBatch& batch, const dds_sample_info_t&) {
+                       lastReplyAt = Clock::now();
+                       for (std::uint32_t i = 0; i < batch.replies._length; ++i) {
+                           const marq_state_Reply& reply = batch.replies._buffer[i];
+                           const auto it = clients.find(protocol::str(reply.session));
+                           if (it != clients.end()) it->second->onReply(reply);
+                       }
+                   },
+                   8) > 0) {
         }
         for (auto& entry : noticeReaders) {
             const std::string& group = entry.first;
@@ -209,16 +271,29 @@ struct StateConnection::Impl {
     std::string replyPartition = protocol::replyPartition(id);
     dds::Participant participant;
     dds::Entity requestTopic, replyTopic, noticeTopic;
-    dds::Writer<marq_state_Request> requests;
+    dds::Writer<marq_state_RequestBatch> requests;
     dds::Entity replySubscriber;
-    dds::Reader<marq_state_Reply> replies;
+    dds::Reader<marq_state_ReplyBatch> replies;
     std::map<std::string, NoticeReader> noticeReaders;
     dds::WaitSet waitset;
     std::map<std::string, StateClient::Impl*> clients;
     std::uint32_t lastTotalMatches = 0;
     std::set<dds_instance_handle_t> known;
     Clock::time_point lastRetryCheck{};
+    /// When a reply last arrived: while replies keep coming, the server is
+    /// busy, not gone.
+    Clock::time_point lastReplyAt{};
+    std::vector<Outbound> outbox;
+    std::size_t outboxBytes = 0;
+    int holds = 0;
 };
+
+void StateConnection::Impl::markUnsent(const std::string& session, std::uint64_t request) {
+    const auto client = clients.find(session);
+    if (client == clients.end()) return;
+    const auto p = client->second->pending.find(request);
+    if (p != client->second->pending.end()) p->second.sent = false;
+}
 
 // ---- StateConnection ------------------------------------------------------
 
@@ -241,6 +316,13 @@ bool StateConnection::waitForServer(std::chrono::milliseconds timeout) {
     return true;
 }
 const std::string& StateConnection::id() const { return impl_->id; }
+void StateConnection::flush() { impl_->flush(); }
+
+StateConnection::Batch StateConnection::batch() { return Batch(impl_.get()); }
+StateConnection::Batch::Batch(Impl* connection) : connection_(connection) { ++connection_->holds; }
+StateConnection::Batch::~Batch() {
+    if (connection_ != nullptr && --connection_->holds == 0) connection_->flush();
+}
 
 // ---- StateRequest ---------------------------------------------------------
 
@@ -445,7 +527,20 @@ void StateClient::Impl::resendAll(bool serverRestarted) {
 
 void StateClient::Impl::retryOverdue(Clock::time_point now) {
     for (auto& [id, p] : pending) {
-        if (!p.sent || now - p.sentAt >= options.retry) transmit(p);
+        if (!p.sent) {
+            transmit(p);
+            continue;
+        }
+        // Reliable DDS delivers what a matched server reads: a resend is for
+        // a reply the server could not write, or a server that went quiet.
+        // While the connection still gets replies, its requests are in a
+        // busy server's queue, in order, and every resend would lengthen
+        // that queue; and each resend waits twice as long as the one before.
+        const auto quiet = now - std::max(p.sentAt, connection->impl_->lastReplyAt);
+        if (quiet >= options.retry * (1 << std::min(p.resends, 4))) {
+            transmit(p);
+            ++p.resends;
+        }
     }
 }
 
@@ -484,6 +579,16 @@ void StateClient::Impl::onReply(const marq_state_Reply& reply) {
     }
     Pending p = std::move(it->second);
     pending.erase(it);
+    // A session's requests are answered in the order the server read them.
+    // An older request sent before this one and still unanswered had its
+    // reply lost (the server could not write it): send it again now.
+    for (auto& [older, q] : pending) {
+        if (older >= p.id) break;
+        if (q.sent && q.sentAt <= p.sentAt) {
+            transmit(q);
+            ++q.resends;
+        }
+    }
     if (p.kind == RequestKind::AddWatch && result.ok()) {
         std::uint64_t local = p.reRegisters;
         if (local == 0) {

@@ -50,18 +50,29 @@ inline bool validGroupName(std::string_view group) {
     return true;
 }
 
-/// Requests: reliable, every one kept until taken; a request written while
-/// no server is matched is not delivered (the client queues it instead).
+/// Requests: reliable, every one kept until taken (KEEP_ALL on both ends:
+/// a keep-last history would overwrite requests of a busy server); a
+/// request written while no server is matched is not delivered (the client
+/// queues it instead). A writer whose unacknowledged data piles up blocks
+/// for at most a second; the client then keeps the request and sends it
+/// again (flow control instead of loss).
 inline dds::Qos requestQos() {
     dds::Qos q;
     q.reliable(std::chrono::milliseconds(1000)).volatileDurability().keepAll();
     return q;
 }
-/// Replies: transient-local, so the first replies reach a connection whose
-/// reader is matched a moment after the server created the writer.
+/// Replies: KEEP_ALL, so a reply is never overwritten before the connection
+/// acknowledged it, however far behind the connection is; transient-local
+/// with the last few batches kept for late readers, so the first replies
+/// reach a connection whose reader is matched a moment after the server
+/// created the writer.
+inline constexpr std::int32_t kRepliesForLateReaders = 32;
 inline dds::Qos replyWriterQos() {
     dds::Qos q;
-    q.reliable(std::chrono::milliseconds(20)).transientLocal().keepLast(256);
+    q.reliable(std::chrono::milliseconds(20))
+        .transientLocal()
+        .keepAll()
+        .durabilityHistory(kRepliesForLateReaders);
     return q;
 }
 inline dds::Qos replyReaderQos() {
@@ -69,10 +80,22 @@ inline dds::Qos replyReaderQos() {
     q.reliable().transientLocal().keepAll();
     return q;
 }
-/// Notices: the current state per (group, xpath) for late joiners.
+/// A connection writes at most this much as one request sample; more goes
+/// in the next one.
+inline constexpr std::size_t kMaxBatchBytes = std::size_t{1} << 20;
+inline constexpr std::size_t kMaxBatchRequests = 4096;
+/// Notices: the current state per (group, xpath) for late joiners (the
+/// newest one is kept for them). The history holds a few per key so that a
+/// change made before a reader acknowledged the previous one does not
+/// overwrite it: every reader sees every change, not only the newest.
+inline constexpr std::int32_t kNoticesInFlight = 16;
 inline dds::Qos noticeWriterQos() {
     dds::Qos q;
-    q.reliable(std::chrono::milliseconds(100)).transientLocal().keepLast(1).noAutodispose();
+    q.reliable(std::chrono::milliseconds(100))
+        .transientLocal()
+        .keepLast(kNoticesInFlight)
+        .durabilityHistory(1)
+        .noAutodispose();
     return q;
 }
 /// A few per key, so a burst of changes is not collapsed before it is read.

@@ -39,6 +39,8 @@ struct Session {
     std::uint64_t highestSeen = 0;
     std::deque<Outgoing> cache;  // recent replies, oldest first
     std::vector<NoteData> notes;
+    std::chrono::steady_clock::time_point lastSeen;
+    int watches = 0;  // subscriptions held: such a session is not forgotten
 };
 
 struct Subscriber {
@@ -118,7 +120,11 @@ StateServerConfig loadStateServerConfig(const std::filesystem::path& yamlFile,
     r.onlyKeys(root, "the configuration", {"dds", "state", "log_level"});
     config.transport = detail::parseTransport(r, root["dds"]);
     if (const YAML::Node state = root["state"]) {
-        r.onlyKeys(state, "state", {"directory", "snapshot_every", "initial", "max_group"});
+        r.onlyKeys(state, "state",
+                   {"directory", "snapshot_every", "initial", "max_group", "session_idle_s"});
+        if (state["session_idle_s"])
+            config.store.sessionIdle = std::chrono::seconds(
+                r.integer(state["session_idle_s"], "state.session_idle_s", 0, 10LL * 365 * 86400));
         if (state["directory"])
             config.store.directory = r.path(state["directory"], "state.directory");
         if (state["snapshot_every"])
@@ -140,10 +146,10 @@ struct StateServer::Impl {
           participant(
               dds::Domain::acquire(config.transport.domain, cycloneConfigXml(config.transport)),
               dds::Qos().lease(config.transport.lease)),
-          requestTopic(dds::createTopic(participant, marq_state_Request_desc,
+          requestTopic(dds::createTopic(participant, marq_state_RequestBatch_desc,
                                         protocol::requestTopic(config.transport.topicPrefix),
                                         protocol::requestQos())),
-          replyTopic(dds::createTopic(participant, marq_state_Reply_desc,
+          replyTopic(dds::createTopic(participant, marq_state_ReplyBatch_desc,
                                       protocol::replyTopic(config.transport.topicPrefix),
                                       protocol::replyWriterQos())),
           noticeTopic(dds::createTopic(participant, marq_state_Notice_desc,
@@ -156,13 +162,13 @@ struct StateServer::Impl {
         waitset.attachCondition(waker.get(), 2);
     }
 
-    dds::Writer<marq_state_Reply>& replyWriter(const std::string& partition) {
+    dds::Writer<marq_state_ReplyBatch>& replyWriter(const std::string& partition) {
         auto it = replyWriters.find(partition);
         if (it != replyWriters.end()) return it->second.writer;
-        PartitionWriter<marq_state_Reply> pw;
+        PartitionWriter<marq_state_ReplyBatch> pw;
         pw.publisher = dds::createPublisher(participant, dds::Qos().partitions({partition}));
-        pw.writer = dds::Writer<marq_state_Reply>(pw.publisher.get(), replyTopic,
-                                                  protocol::replyWriterQos());
+        pw.writer = dds::Writer<marq_state_ReplyBatch>(pw.publisher.get(), replyTopic,
+                                                       protocol::replyWriterQos());
         return replyWriters.emplace(partition, std::move(pw)).first->second.writer;
     }
 
@@ -190,11 +196,13 @@ struct StateServer::Impl {
                 const RequestTag tag{in.session, in.id};
                 return store.applyBatch(ops, in.group, &tag);
             }
-            case RequestKind::RegisterScript:
+            case RequestKind::RegisterScript: {
                 if (in.text.size() > kMaxMessageBytes)
                     return invalid("script of " + std::to_string(in.text.size()) +
                                    " bytes, at most " + std::to_string(kMaxMessageBytes));
-                return single(store.registerScript(in.text));
+                const RequestTag tag{in.session, in.id};
+                return single(store.registerScript(in.text, &tag));
+            }
             case RequestKind::AddWatch: {
                 const auto key = std::make_pair(in.group, in.text);
                 auto found = byKey.find(key);
@@ -210,9 +218,22 @@ struct StateServer::Impl {
                 // keep-last-1 sample written before the match would be
                 // overwritten by the next one.
                 if (in.mode == 0) noticeWriter(in.group);
-                const std::uint64_t sub = nextSubscriber++;
-                entries[found->second].subscribers[sub] = Subscriber{in.session, in.mode == 1};
-                subscriptions[sub] = found->second;
+                // The same watch asked for again by its session (a device
+                // restarted with its session kept) is the same subscription.
+                auto& subscribers = entries[found->second].subscribers;
+                const auto again =
+                    std::find_if(subscribers.begin(), subscribers.end(), [&](const auto& e) {
+                        return e.second.session == in.session && e.second.sync == (in.mode == 1);
+                    });
+                std::uint64_t sub = 0;
+                if (again != subscribers.end()) {
+                    sub = again->first;
+                } else {
+                    sub = nextSubscriber++;
+                    subscribers[sub] = Subscriber{in.session, in.mode == 1};
+                    subscriptions[sub] = found->second;
+                    ++session.watches;
+                }
                 watchOut = sub;
                 Result r;
                 r.values = currentSelection(store.document(), in.text);
@@ -234,6 +255,7 @@ struct StateServer::Impl {
                     entries.erase(sub->second);
                 }
                 subscriptions.erase(sub);
+                --session.watches;
                 std::erase_if(session.notes,
                               [&](const NoteData& n) { return n.watch == in.watch; });
                 return single(Result{});
@@ -275,41 +297,51 @@ struct StateServer::Impl {
         }
     }
 
-    void sendReply(const Outgoing& out, std::vector<NoteData>* notes) {
-        marq_state_Reply reply{};
-        reply.session = protocol::cstr(out.session);
-        reply.id = out.id;
-        reply.watch = out.watch;
-        reply.seq = store.sequence();
-        reply.body = protocol::octetsOf(out.body);
-        std::vector<marq_state_Note> raw;
+    /// One sample per connection for all of a group's replies to it.
+    void sendReplies(const std::string& partition, const std::vector<const Outgoing*>& outs,
+                     std::vector<std::vector<NoteData>*>& notesOf) {
+        std::vector<marq_state_Reply> raw(outs.size());
+        std::vector<std::vector<marq_state_Note>> notes(outs.size());
         std::vector<std::vector<char*>> values;
-        if (notes != nullptr) {
-            raw.resize(notes->size());
-            values.resize(notes->size());
-            for (std::size_t i = 0; i < notes->size(); ++i) {
-                const NoteData& n = (*notes)[i];
-                for (const auto& v : n.values) values[i].push_back(protocol::cstr(v));
-                raw[i].watch = n.watch;
-                raw[i].group = protocol::cstr(n.group);
-                raw[i].xpath = protocol::cstr(n.xpath);
-                raw[i].values._length = raw[i].values._maximum =
-                    static_cast<uint32_t>(values[i].size());
-                raw[i].values._buffer = values[i].data();
-                raw[i].values._release = false;
+        for (std::size_t r = 0; r < outs.size(); ++r) {
+            const Outgoing& out = *outs[r];
+            marq_state_Reply& reply = raw[r];
+            reply.session = protocol::cstr(out.session);
+            reply.id = out.id;
+            reply.watch = out.watch;
+            reply.seq = store.sequence();
+            reply.body = protocol::octetsOf(out.body);
+            if (notesOf[r] != nullptr) {
+                for (const NoteData& n : *notesOf[r]) {
+                    std::vector<char*>& v = values.emplace_back();
+                    for (const auto& value : n.values) v.push_back(protocol::cstr(value));
+                    marq_state_Note note{};
+                    note.watch = n.watch;
+                    note.group = protocol::cstr(n.group);
+                    note.xpath = protocol::cstr(n.xpath);
+                    note.values._length = note.values._maximum = static_cast<uint32_t>(v.size());
+                    note.values._buffer = v.data();
+                    note.values._release = false;
+                    notes[r].push_back(note);
+                }
             }
+            reply.notes._length = reply.notes._maximum = static_cast<uint32_t>(notes[r].size());
+            reply.notes._buffer = notes[r].data();
+            reply.notes._release = false;
         }
-        reply.notes._length = reply.notes._maximum = static_cast<uint32_t>(raw.size());
-        reply.notes._buffer = raw.data();
-        reply.notes._release = false;
+        marq_state_ReplyBatch sample{};
+        sample.connection = protocol::cstr(partition);
+        sample.replies._length = sample.replies._maximum = static_cast<uint32_t>(raw.size());
+        sample.replies._buffer = raw.data();
+        sample.replies._release = false;
         try {
-            replyWriter(out.replyTo).write(reply);
+            replyWriter(partition).write(sample);
         } catch (const Error& e) {
             // A reader that does not acknowledge (a stalled or vanished
             // device) must not stop the server; the client sends again and
             // gets the cached reply.
-            ++stats.dropped;
-            MARQ_LOG(Debug) << "reply to " << out.session << " not sent: " << e.what();
+            stats.dropped += outs.size();
+            MARQ_LOG(Debug) << "replies to " << partition << " not sent: " << e.what();
         }
     }
 
@@ -335,27 +367,64 @@ struct StateServer::Impl {
         notices.clear();
     }
 
+    /// Bounds the session table: a session idle for `sessionIdle` is
+    /// forgotten here and in the store (which decides the same way after a
+    /// restart); its cached replies go after a few minutes already.
+    void expireSessions(std::chrono::steady_clock::time_point now) {
+        if (now - lastSweep < std::chrono::seconds(1)) return;
+        lastSweep = now;
+        stats.expired += store.expireIdleSessions();
+        const auto idle = config.store.sessionIdle;
+        const auto cacheIdle = idle.count() > 0
+                                   ? std::min<std::chrono::steady_clock::duration>(idle, kCacheIdle)
+                                   : kCacheIdle;
+        for (auto it = sessions.begin(); it != sessions.end();) {
+            Session& session = it->second;
+            const auto quiet = now - session.lastSeen;
+            if (quiet >= cacheIdle) session.cache.clear();
+            if (idle.count() > 0 && quiet >= idle && session.watches == 0 &&
+                session.notes.empty()) {
+                it = sessions.erase(it);
+                ++stats.expired;
+            } else {
+                ++it;
+            }
+        }
+        stats.sessions = sessions.size();
+    }
+
     std::size_t serveOnce(std::chrono::milliseconds timeout) {
+        expireSessions(std::chrono::steady_clock::now());
         if (pendingTake == 0) waitset.wait(timeout);
         waker.clear();
         std::vector<Incoming> batch;
         pendingTake = 0;
+        // Whole samples: a connection's batch is never split across groups.
         while (batch.size() < config.maxGroup) {
             const int n = requests.take(
-                [&](const marq_state_Request& r, const dds_sample_info_t&) {
-                    Incoming in;
-                    in.session = protocol::str(r.session);
-                    in.replyTo = protocol::str(r.reply_to);
-                    in.group = protocol::str(r.group);
-                    in.text = protocol::str(r.text);
-                    in.body = std::string(protocol::bytesOf(r.body));
-                    in.id = r.id;
-                    in.watch = r.watch;
-                    in.kind = r.kind;
-                    in.mode = r.mode;
-                    batch.push_back(std::move(in));
+                [&](const marq_state_RequestBatch& sample, const dds_sample_info_t& info) {
+                    const std::uint64_t waited = static_cast<std::uint64_t>(
+                        std::max<dds_time_t>(0, dds_time() - info.source_timestamp) / 1000);
+                    ++stats.samples;
+                    stats.waitSumUs += waited;
+                    stats.waitMaxUs = std::max(stats.waitMaxUs, waited);
+                    const std::string replyTo = protocol::str(sample.reply_to);
+                    for (std::uint32_t i = 0; i < sample.requests._length; ++i) {
+                        const marq_state_Request& r = sample.requests._buffer[i];
+                        Incoming in;
+                        in.session = protocol::str(r.session);
+                        in.replyTo = replyTo;
+                        in.group = protocol::str(r.group);
+                        in.text = protocol::str(r.text);
+                        in.body = std::string(protocol::bytesOf(r.body));
+                        in.id = r.id;
+                        in.watch = r.watch;
+                        in.kind = r.kind;
+                        in.mode = r.mode;
+                        batch.push_back(std::move(in));
+                    }
                 },
-                static_cast<int>(std::min<std::size_t>(64, config.maxGroup - batch.size())));
+                8);
             if (n <= 0) break;
         }
         if (batch.size() >= config.maxGroup) pendingTake = 1;  // more may be waiting
@@ -364,6 +433,8 @@ struct StateServer::Impl {
 
         std::vector<Outgoing> replies;
         replies.reserve(batch.size());
+        const auto applyStart = std::chrono::steady_clock::now();
+        const auto groupStart = applyStart;
         store.deferSync(true);
         for (const Incoming& in : batch) {
             if (!validSession(in.session) || !validReplyTo(in.replyTo)) {
@@ -372,6 +443,7 @@ struct StateServer::Impl {
                 continue;
             }
             Session& session = sessions[in.session];
+            session.lastSeen = groupStart;
             Outgoing out{in.session, in.replyTo, in.id, 0, {}};
             const std::uint64_t seen = std::max(session.highestSeen, store.lastRequest(in.session));
             if (in.id <= seen) {
@@ -410,18 +482,38 @@ struct StateServer::Impl {
             replies.push_back(std::move(out));
         }
         // Nothing is acknowledged, and nobody is notified, before it is durable.
+        const auto commitStart = std::chrono::steady_clock::now();
         store.commit();
+        const auto sendStart = std::chrono::steady_clock::now();
         store.deferSync(false);
         ++stats.groups;
         publishNotices();
         // The notes ride on the last reply of their session in this group.
         std::map<std::string, std::size_t> lastOfSession;
         for (std::size_t i = 0; i < replies.size(); ++i) lastOfSession[replies[i].session] = i;
+        std::map<std::string,
+                 std::pair<std::vector<const Outgoing*>, std::vector<std::vector<NoteData>*>>>
+            byPartition;
         for (std::size_t i = 0; i < replies.size(); ++i) {
-            Session& session = sessions[replies[i].session];
+            auto& [outs, notes] = byPartition[replies[i].replyTo];
             const bool last = lastOfSession[replies[i].session] == i;
-            sendReply(replies[i], last ? &session.notes : nullptr);
-            if (last) session.notes.clear();
+            const auto s = sessions.find(replies[i].session);
+            outs.push_back(&replies[i]);
+            notes.push_back(last && s != sessions.end() ? &s->second.notes : nullptr);
+        }
+        for (auto& [partition, entry] : byPartition)
+            sendReplies(partition, entry.first, entry.second);
+        const auto sendEnd = std::chrono::steady_clock::now();
+        const auto us = [](auto d) {
+            return static_cast<std::uint64_t>(
+                std::chrono::duration_cast<std::chrono::microseconds>(d).count());
+        };
+        stats.applyUs += us(commitStart - applyStart);
+        stats.commitUs += us(sendStart - commitStart);
+        stats.sendUs += us(sendEnd - sendStart);
+        for (auto& [session, last] : lastOfSession) {
+            const auto s = sessions.find(session);
+            if (s != sessions.end()) s->second.notes.clear();
         }
         return batch.size();
     }
@@ -436,10 +528,10 @@ struct StateServer::Impl {
     StateStore store;
     dds::Participant participant;
     dds::Entity requestTopic, replyTopic, noticeTopic;
-    dds::Reader<marq_state_Request> requests;
+    dds::Reader<marq_state_RequestBatch> requests;
     dds::GuardCondition waker;
     dds::WaitSet waitset;
-    std::map<std::string, PartitionWriter<marq_state_Reply>> replyWriters;
+    std::map<std::string, PartitionWriter<marq_state_ReplyBatch>> replyWriters;
     std::map<std::string, PartitionWriter<marq_state_Notice>> noticeWriters;
     std::map<std::string, Session> sessions;
     std::map<WatchId, WatchEntry> entries;
@@ -448,6 +540,8 @@ struct StateServer::Impl {
     std::vector<NoticeData> notices;
     std::uint64_t nextSubscriber = 1;
     int pendingTake = 0;
+    std::chrono::steady_clock::time_point lastSweep{};
+    static constexpr std::chrono::minutes kCacheIdle{5};
     StateServerStats stats;
 };
 

@@ -16,33 +16,36 @@ std::uint64_t realtimeNs() {
            static_cast<std::uint64_t>(ts.tv_nsec);
 }
 
-dds::Participant joinDomain(const TransportConfig& config) {
-    return dds::Participant(dds::Domain::acquire(config.domain, cycloneConfigXml(config)),
-                            dds::Qos().lease(config.lease));
-}
+/// The participant and the three telemetry topics, for either side.
+struct TelemetryTopics {
+    explicit TelemetryTopics(const TransportConfig& config)
+        : participant(dds::Domain::acquire(config.domain, cycloneConfigXml(config)),
+                      dds::Qos().lease(config.lease)),
+          heartbeat(topic(marq_state_Heartbeat_desc, protocol::heartbeatTopic(config.topicPrefix))),
+          pose(topic(marq_state_Pose_desc, protocol::poseTopic(config.topicPrefix))),
+          markers(
+              topic(marq_state_VisibleMarkers_desc, protocol::markersTopic(config.topicPrefix))) {}
+
+    dds::Entity topic(const dds_topic_descriptor_t& descriptor, const std::string& name) const {
+        return dds::createTopic(participant, descriptor, name, protocol::telemetryQos());
+    }
+
+    dds::Participant participant;
+    dds::Entity heartbeat, pose, markers;
+};
 
 }  // namespace
 
 struct TelemetryPublisher::Impl {
     Impl(const TransportConfig& config, std::string name)
         : device(std::move(name)),
-          participant(joinDomain(config)),
-          heartbeatTopic(dds::createTopic(participant, marq_state_Heartbeat_desc,
-                                          protocol::heartbeatTopic(config.topicPrefix),
-                                          protocol::telemetryQos())),
-          poseTopic(dds::createTopic(participant, marq_state_Pose_desc,
-                                     protocol::poseTopic(config.topicPrefix),
-                                     protocol::telemetryQos())),
-          markersTopic(dds::createTopic(participant, marq_state_VisibleMarkers_desc,
-                                        protocol::markersTopic(config.topicPrefix),
-                                        protocol::telemetryQos())),
-          heartbeats(participant.get(), heartbeatTopic, protocol::telemetryQos()),
-          poses(participant.get(), poseTopic, protocol::telemetryQos()),
-          markers(participant.get(), markersTopic, protocol::telemetryQos()) {}
+          topics(config),
+          heartbeats(topics.participant.get(), topics.heartbeat, protocol::telemetryQos()),
+          poses(topics.participant.get(), topics.pose, protocol::telemetryQos()),
+          markers(topics.participant.get(), topics.markers, protocol::telemetryQos()) {}
 
     std::string device;
-    dds::Participant participant;
-    dds::Entity heartbeatTopic, poseTopic, markersTopic;
+    TelemetryTopics topics;
     dds::Writer<marq_state_Heartbeat> heartbeats;
     dds::Writer<marq_state_Pose> poses;
     dds::Writer<marq_state_VisibleMarkers> markers;
@@ -85,22 +88,12 @@ void TelemetryPublisher::markers(std::span<const std::int32_t> ids) {
 
 struct TelemetryListener::Impl {
     explicit Impl(const TransportConfig& config)
-        : participant(joinDomain(config)),
-          heartbeatTopic(dds::createTopic(participant, marq_state_Heartbeat_desc,
-                                          protocol::heartbeatTopic(config.topicPrefix),
-                                          protocol::telemetryQos())),
-          poseTopic(dds::createTopic(participant, marq_state_Pose_desc,
-                                     protocol::poseTopic(config.topicPrefix),
-                                     protocol::telemetryQos())),
-          markersTopic(dds::createTopic(participant, marq_state_VisibleMarkers_desc,
-                                        protocol::markersTopic(config.topicPrefix),
-                                        protocol::telemetryQos())),
-          heartbeats(participant.get(), heartbeatTopic, protocol::telemetryQos()),
-          poses(participant.get(), poseTopic, protocol::telemetryQos()),
-          markers(participant.get(), markersTopic, protocol::telemetryQos()) {}
+        : topics(config),
+          heartbeats(topics.participant.get(), topics.heartbeat, protocol::telemetryQos()),
+          poses(topics.participant.get(), topics.pose, protocol::telemetryQos()),
+          markers(topics.participant.get(), topics.markers, protocol::telemetryQos()) {}
 
-    dds::Participant participant;
-    dds::Entity heartbeatTopic, poseTopic, markersTopic;
+    TelemetryTopics topics;
     dds::Reader<marq_state_Heartbeat> heartbeats;
     dds::Reader<marq_state_Pose> poses;
     dds::Reader<marq_state_VisibleMarkers> markers;

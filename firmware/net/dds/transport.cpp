@@ -28,6 +28,7 @@ std::string cycloneConfigXml(const TransportConfig& config) {
     }
     xml += config.peers.empty() ? "<AllowMulticast>default</AllowMulticast>"
                                 : "<AllowMulticast>false</AllowMulticast>";
+    xml += "<MaxMessageSize>65500B</MaxMessageSize>";
     xml += "</General><Discovery>";
     xml += "<LeaseDuration>" + std::to_string(config.lease.count()) + " ms</LeaseDuration>";
     if (!config.peers.empty()) {
@@ -37,6 +38,16 @@ std::string cycloneConfigXml(const TransportConfig& config) {
         xml += "</Peers>";
     }
     xml += "</Discovery>";
+    // A connection's requests of one frame, and the server's replies to it
+    // of one group commit, travel as one sample of tens of kilobytes.
+    // Cyclone's defaults (14 KB messages, a writer blocked once 30 KB are
+    // unacknowledged, growing to 500 KB) turn that into many small packets
+    // and stalled writers; these let a sample go out in a few packets and
+    // a writer keep a frame or two in flight.
+    xml +=
+        "<Internal><Watermarks><WhcHighInit>1 MB</WhcHighInit><WhcHigh>4 MB</WhcHigh>"
+        "</Watermarks><SocketReceiveBufferSize min=\"default\" max=\"4 MB\"/>"
+        "<SocketSendBufferSize min=\"default\" max=\"4 MB\"/></Internal>";
     if (config.security.enabled) {
         const SecurityConfig& s = config.security;
         // The plugin names resolve through Debian's patched loader path

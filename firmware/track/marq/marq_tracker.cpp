@@ -53,8 +53,8 @@ std::span<const Detection> MarqTracker::detect(const LumaView& view) {
         d.bitErrors = q.bitErrors;
         d.decisionMargin = q.decisionMargin;
         if (config_.camera && config_.markerSizeM) {
-            const PoseEstimate pose =
-                estimateMarkerPose(d.corners, *config_.markerSizeM, *config_.camera);
+            const PoseEstimate pose = estimateSquarePose(d.corners, *config_.markerSizeM,
+                                                         *config_.camera, config_.poseArithmetic);
             if (pose.valid) {
                 d.hasPose = true;
                 d.markerToCamera = pose.markerToCamera;

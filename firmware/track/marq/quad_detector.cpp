@@ -139,6 +139,31 @@ QuadDetector::QuadDetector(QuadDetectorConfig config, std::vector<CodeTable> tab
     }
     sampleLevels_.resize(maxCells);
     detections_.reserve(kMaxDetections);
+    chunkIndex_.resize(tables_.size());
+    for (std::size_t i = 0; i < tables_.size(); ++i) buildChunkIndex(tables_[i], chunkIndex_[i]);
+}
+
+void QuadDetector::buildChunkIndex(const CodeTable& table, ChunkIndex& index) const {
+    index.allowed = std::min(config_.maxBitErrors, (table.minHamming - 1) / 2);
+    if (index.allowed <= 0) return;
+    const int bits = static_cast<int>(table.bitX.size());
+    index.chunks = index.allowed + 1;
+    for (int c = 0; c < index.chunks; ++c) {
+        index.chunkLow[c] = bits * c / index.chunks;
+        index.chunkBits[c] = bits * (c + 1) / index.chunks - index.chunkLow[c];
+        const std::size_t buckets = std::size_t{1} << index.chunkBits[c];
+        const std::uint64_t mask = buckets - 1;
+        std::vector<std::uint32_t>& start = index.bucketStart[c];
+        start.assign(buckets + 1, 0);
+        for (std::uint64_t code : table.codes) ++start[((code >> index.chunkLow[c]) & mask) + 1];
+        for (std::size_t b = 0; b < buckets; ++b) start[b + 1] += start[b];
+        index.ids[c].resize(table.codes.size());
+        std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+        for (std::size_t id = 0; id < table.codes.size(); ++id) {
+            const std::uint64_t value = (table.codes[id] >> index.chunkLow[c]) & mask;
+            index.ids[c][fill[value]++] = static_cast<std::uint16_t>(id);
+        }
+    }
 }
 
 void QuadDetector::prepare(int width, int height) {
@@ -279,10 +304,12 @@ void QuadDetector::scanRows(const LumaView& view) {
                             ++counters_.quads;
                             // The contour runs through the outermost dark
                             // pixels; the edge is about half a pixel further
-                            // out. Start there, refine, then refine again
-                            // with profiles centred on the first fit.
+                            // out. Start there and refine once; a marker the
+                            // decoder reads is refined again, centred on this
+                            // fit and at its own grey levels (decodeQuad), so
+                            // the many quads of clutter pay one pass.
                             expandQuad(corners);
-                            if (refineCorners(view, corners)) refineCorners(view, corners);
+                            refineCorners(view, corners);
                             decodeQuad(view, corners);
                         }
                     }
@@ -418,19 +445,45 @@ bool QuadDetector::fitQuad(int length, std::array<PointQ8, 4>& corners) const {
         const std::int64_t e = cross(cx[at] - cx[from], cy[at] - cy[from], ux, uy);
         return e * e * 81 > limit;
     };
-    int index[4];
+    // Douglas-Peucker may split a side that is parallel to its chord (a and
+    // b adjacent on a parallelogram: every point of the opposite side is
+    // equally far) at an arbitrary point; such vertices are merged below.
+    constexpr int kMaxVertices = 8;
+    int index[kMaxVertices];
     int count = 0;
     auto split = [&](auto& self, int from, int to) -> bool {
         const int m = farthestFromChord(from, to);
         if (m < 0 || m == from || !bows(from, to, m)) return true;
-        if (!self(self, from, m) || count >= 4) return false;
+        if (!self(self, from, m) || count >= kMaxVertices) return false;
         index[count++] = m;
         return self(self, m, to);
     };
     index[count++] = a;
-    if (!split(split, a, b) || count >= 4) return false;
+    if (!split(split, a, b) || count >= kMaxVertices) return false;
     index[count++] = b;
-    if (!split(split, b, a) || count != 4) return false;
+    if (!split(split, b, a)) return false;
+    // Drop the vertex that bows least from the chord of its neighbours while
+    // it is within the straightness allowance.
+    while (count > 4) {
+        int weakest = -1;
+        std::int64_t weakestBow = INT64_MAX;
+        for (int k = 0; k < count; ++k) {
+            const int prev = index[(k + count - 1) % count], next = index[(k + 1) % count];
+            if (bows(prev, next, index[k])) continue;
+            const std::int64_t ux = cx[next] - cx[prev], uy = cy[next] - cy[prev];
+            const std::int64_t len2 = std::max<std::int64_t>(1, ux * ux + uy * uy);
+            const std::int64_t e = cross(cx[index[k]] - cx[prev], cy[index[k]] - cy[prev], ux, uy);
+            const std::int64_t bow = e * e / len2;  // squared distance, px^2
+            if (bow < weakestBow) {
+                weakestBow = bow;
+                weakest = k;
+            }
+        }
+        if (weakest < 0) return false;
+        for (int k = weakest; k + 1 < count; ++k) index[k] = index[k + 1];
+        --count;
+    }
+    if (count != 4) return false;
     // Each arc must be straight: no point farther from its chord than
     // max(2 px, chord / 9): lens distortion bows long sides.
     for (int k = 0; k < 4; ++k) {
@@ -465,7 +518,8 @@ bool QuadDetector::fitQuad(int length, std::array<PointQ8, 4>& corners) const {
 /// Edge fitting: the grey-level midpoint crossing is found along the normal
 /// of each side at several places, a line is fitted through the crossings
 /// (principal axis of their moments), and neighbouring lines are intersected.
-bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& corners) const {
+bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& corners,
+                                 const int* cornerLevelQ8) const {
     constexpr int kProfile = 9;  // samples across the edge
     LineQ lines[4];
     std::int64_t sideLength[4];  // Q8
@@ -489,8 +543,12 @@ bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& c
             distance = distance < 0 ? -distance : distance;
             across = std::min(across, distance);
         }
-        const std::int64_t reach = std::clamp<std::int64_t>(across * 3 / 32, kOne, 4 * kOne);
-        const std::int64_t step = reach * 2 / (kProfile - 1);
+        const std::int64_t baseReach = std::clamp<std::int64_t>(across * 3 / 32, kOne, 4 * kOne);
+        // A blurred edge is a ramp wider than a sharp one's profile: while
+        // the profile is still rising at one of its ends, it is widened (up
+        // to two cells, 12 px) so that its mid level is the ramp's middle.
+        const std::int64_t widest =
+            std::max(baseReach, std::min<std::int64_t>(across / 4, 12 * kOne));
         const int along = static_cast<int>(std::clamp<std::int64_t>(len / (2 * kOne), 3, 16));
         std::int64_t n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
         for (int j = 0; j < along; ++j) {
@@ -499,26 +557,54 @@ bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& c
             const std::int64_t baseX = a.x + t * ux / (1 << 14);
             const std::int64_t baseY = a.y + t * uy / (1 << 14);
             int profile[kProfile];
+            std::int64_t innerReach = baseReach, outerReach = baseReach;
+            std::int64_t step = 0;
             bool inside = true;
-            for (int k = 0; k < kProfile && inside; ++k) {
-                const std::int64_t s = -reach + step * k;
-                profile[k] = bilinearQ8(view, static_cast<std::int32_t>(baseX + s * nx / (1 << 14)),
-                                        static_cast<std::int32_t>(baseY + s * ny / (1 << 14)));
-                inside = profile[k] >= 0;
+            for (;;) {
+                step = (innerReach + outerReach) / (kProfile - 1);
+                for (int k = 0; k < kProfile && inside; ++k) {
+                    const std::int64_t s = -innerReach + step * k;
+                    profile[k] =
+                        bilinearQ8(view, static_cast<std::int32_t>(baseX + s * nx / (1 << 14)),
+                                   static_cast<std::int32_t>(baseY + s * ny / (1 << 14)));
+                    inside = profile[k] >= 0;
+                }
+                if (!inside) break;
+                const int rise = profile[kProfile - 1] - profile[0];
+                const bool innerRising = (profile[1] - profile[0]) * 8 >= rise;
+                const bool outerRising =
+                    (profile[kProfile - 1] - profile[kProfile - 2]) * 8 >= rise;
+                const bool innerDone = !innerRising || innerReach >= widest;
+                const bool outerDone = !outerRising || outerReach >= widest;
+                if (rise <= 0 || (innerDone && outerDone)) {
+                    break;
+                }
+                if (innerRising) innerReach = std::min(widest, innerReach * 2);
+                if (outerRising) outerReach = std::min(widest, outerReach * 2);
             }
+            const std::int64_t reach = innerReach;
             if (!inside) continue;
-            const int innerLevel = (profile[0] + profile[1]) / 2;
-            const int outerLevel = (profile[kProfile - 1] + profile[kProfile - 2]) / 2;
-            if (outerLevel - innerLevel < config_.minContrast * kOne / 2 &&
-                innerLevel - outerLevel < config_.minContrast * kOne / 2) {
-                continue;
+            // The edge is the crossing of the profile's mid level, dark
+            // inside to light outside, nearest the current estimate. The
+            // levels are the profile's extremes, not its ends: on a
+            // foreshortened side the inner end may fall on a white cell.
+            int darkest = profile[0], lightest = profile[0];
+            for (int k = 1; k < kProfile; ++k) {
+                darkest = std::min(darkest, profile[k]);
+                lightest = std::max(lightest, profile[k]);
             }
-            const int mid = (innerLevel + outerLevel) / 2;
+            if (lightest - darkest < config_.minContrast * kOne / 2) continue;
+            const int mid =
+                cornerLevelQ8 == nullptr
+                    ? (darkest + lightest) / 2
+                    : static_cast<int>(cornerLevelQ8[side] +
+                                       (cornerLevelQ8[(side + 1) & 3] - cornerLevelQ8[side]) * t /
+                                           len);
             std::int64_t bestS = 0;
             std::int64_t bestDistance = INT64_MAX;
             for (int k = 0; k + 1 < kProfile; ++k) {
                 const int p = profile[k] - mid, q = profile[k + 1] - mid;
-                if ((p < 0) == (q < 0) || p == q) continue;
+                if (p >= 0 || q < 0) continue;
                 const std::int64_t s = -reach + step * k + step * (-p) / (q - p);
                 const std::int64_t distance = s < 0 ? -s : s;
                 if (distance < bestDistance) {
@@ -580,7 +666,7 @@ bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& c
     return true;
 }
 
-void QuadDetector::decodeQuad(const LumaView& view, const std::array<PointQ8, 4>& corners) {
+void QuadDetector::decodeQuad(const LumaView& view, std::array<PointQ8, 4>& corners) {
     HomographyQ H{};
     if (!squareToQuad(corners, H)) return;
     for (int tableIndex = 0; tableIndex < static_cast<int>(tables_.size()); ++tableIndex) {
@@ -692,15 +778,23 @@ void QuadDetector::decodeQuad(const LumaView& view, const std::array<PointQ8, 4>
                 bestErrors = 0;
             }
         }
-        const int allowed = std::min(config_.maxBitErrors, (table.minHamming - 1) / 2);
+        const ChunkIndex& chunked = chunkIndex_[static_cast<std::size_t>(tableIndex)];
+        const int allowed = chunked.allowed;
         if (bestErrors > 0 && allowed > 0) {
             for (int k = 0; k < 4; ++k) {
-                for (std::size_t id = 0; id < table.codes.size(); ++id) {
-                    const int errors = fixed::popcount64(observed[k] ^ table.codes[id]);
-                    if (errors < bestErrors) {
-                        bestErrors = errors;
-                        bestId = static_cast<int>(id);
-                        bestRotation = k;
+                for (int c = 0; c < chunked.chunks; ++c) {
+                    const std::uint64_t mask = (std::uint64_t{1} << chunked.chunkBits[c]) - 1;
+                    const std::uint64_t value = (observed[k] >> chunked.chunkLow[c]) & mask;
+                    const std::uint32_t end = chunked.bucketStart[c][value + 1];
+                    for (std::uint32_t e = chunked.bucketStart[c][value]; e < end; ++e) {
+                        const int id = chunked.ids[c][e];
+                        const int errors = fixed::popcount64(
+                            observed[k] ^ table.codes[static_cast<std::size_t>(id)]);
+                        if (errors < bestErrors) {
+                            bestErrors = errors;
+                            bestId = id;
+                            bestRotation = k;
+                        }
                     }
                 }
             }
@@ -716,6 +810,14 @@ void QuadDetector::decodeQuad(const LumaView& view, const std::array<PointQ8, 4>
                                                 kOne);
         found.blackLevel = black / kOne;
         found.whiteLevel = white / kOne;
+        // Once the marker's black and white are known, its edges are where
+        // the grey is halfway between them: exact for a blurred edge too,
+        // whose ramp may be wider than any profile's plateaus.
+        // (Per corner of the quad, so a gradient across the marker is followed.)
+        const int cornerLevel[4] = {thresholdAt[0], thresholdAt[1], thresholdAt[3], thresholdAt[2]};
+        std::array<PointQ8, 4> refined = corners;
+        for (int pass = 0; pass < 2 && refineCorners(view, refined, cornerLevel); ++pass)
+            corners = refined;
         // Marker corner (u, v) of the decoded marker sits at the quad's
         // corner R^k(u, v), R(u, v) = (1 - v, u); quad corners are (0,0),
         // (1,0), (1,1), (0,1). marq's order is (0,1) (1,1) (1,0) (0,0).

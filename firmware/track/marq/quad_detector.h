@@ -76,12 +76,31 @@ private:
     void scanRows(const LumaView& view);
     int traceContour(const LumaView& view, int startX, int startY);
     bool fitQuad(int length, std::array<fixed::PointQ8, 4>& corners) const;
-    bool refineCorners(const LumaView& view, std::array<fixed::PointQ8, 4>& corners) const;
-    void decodeQuad(const LumaView& view, const std::array<fixed::PointQ8, 4>& corners);
+    /// Edge fit at the grey level interpolated between the quad corners'
+    /// levels (Q8, quad order), or without them at the midpoint of each
+    /// profile's extremes.
+    bool refineCorners(const LumaView& view, std::array<fixed::PointQ8, 4>& corners,
+                       const int* cornerLevelQ8 = nullptr) const;
+    void decodeQuad(const LumaView& view, std::array<fixed::PointQ8, 4>& corners);
     void updateGlobalThreshold();
+
+    /// Nearest-code search for up to `allowed` bit errors: the code is cut
+    /// into allowed + 1 chunks, so a reading with that many errors matches
+    /// its code exactly in at least one chunk (pigeonhole); buckets list the
+    /// ids per chunk value, and only those are compared bit by bit.
+    struct ChunkIndex {
+        int allowed = 0;
+        int chunks = 0;
+        int chunkLow[4] = {};                       ///< first bit of each chunk
+        int chunkBits[4] = {};                      ///< width of each chunk
+        std::vector<std::uint32_t> bucketStart[4];  ///< 2^chunkBits + 1 offsets into ids
+        std::vector<std::uint16_t> ids[4];
+    };
+    void buildChunkIndex(const CodeTable& table, ChunkIndex& index) const;
 
     QuadDetectorConfig config_;
     std::vector<CodeTable> tables_;
+    std::vector<ChunkIndex> chunkIndex_;  // per table
     int width_ = 0, height_ = 0;
     int tilesX_ = 0, tilesY_ = 0;
     std::vector<std::uint8_t> tileMin_, tileMax_;  // per tile

@@ -11,6 +11,7 @@
 #include "marq/capture/frame_source.h"
 #include "marq/capture/libcamera_source.h"
 #include "marq/capture/v4l2_source.h"
+#include "marq/net/state_transport.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
@@ -23,12 +24,34 @@ struct SourceConfig {
     bool loop = false;                                           ///< y4m
     capture::V4l2Config v4l2;                                    ///< v4l2
     capture::LibcameraConfig libcamera;                          ///< libcamera
+    /// Clockwise quarter turn (90 or 270) the camera cannot make itself:
+    /// done by capture::RotatingSource, the one copying pass; 0 otherwise.
+    int turnDegrees = 0;
     /// Checked by live sources while they wait; true ends the stream.
     void setStopFlag(const std::atomic<bool>* stop) {
         v4l2.stop = stop;
         libcamera.stop = stop;
     }
     bool live() const { return type == "v4l2" || type == "libcamera"; }
+};
+
+/// The `state:` section: this device in the shared game state (marq-stated
+/// over DDS, docs/marqd.md "Shared state"). Off by default, so the demo
+/// needs no server.
+struct StateConfig {
+    bool enabled = false;
+    /// Session name on the server and telemetry key; empty: the host name.
+    std::string device;
+    /// Interest group (DDS partition marq.g.<group>) of the device's changes.
+    std::string group = "default";
+    /// Journal of requests made while no server is reachable; empty: kept
+    /// in memory only (lost at exit).
+    std::filesystem::path offlineDirectory;
+    /// Heartbeat, pose and visible markers every frame, best effort.
+    bool telemetry = true;
+    /// The file's `dds:` section (domain, peers, interfaces, security), the
+    /// same one marq-stated and `marq state` read.
+    net::TransportConfig transport;
 };
 
 struct PipelineConfig {
@@ -43,6 +66,13 @@ struct PipelineConfig {
     std::optional<std::filesystem::path> detectionsFile;  ///< JSON lines, one per frame
     long maxFrames = -1;  ///< stop after this many frames; -1 = no limit
     std::optional<LogLevel> logLevel;
+    /// XML scene file drawn instead of the marker cubes (docs/scene.md).
+    std::optional<std::filesystem::path> scene;
+    StateConfig state;
+    /// debug.stall_after_frames, a test aid: marqd's loop stops making
+    /// progress after this many frames (no frames, no watchdog pings) so a
+    /// board test can watch systemd's WatchdogSec restart it. -1: never.
+    long stallAfterFrames = -1;
 };
 
 /// Reads a YAML configuration (see docs/config.md). Relative paths in it are

@@ -4,6 +4,7 @@
 /// video, tracking, render (video background + 3D scene), 2D overlay,
 /// present — in one place.
 
+#include <cstdint>
 #include <functional>
 #include <span>
 
@@ -11,6 +12,7 @@
 #include "marq/capture/frame_source.h"
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/frame_sink.h"
+#include "marq/gfx/scene_graph.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
@@ -22,6 +24,20 @@ track::LumaView lumaViewOf(const capture::Frame& frame);
 /// Called after tracking with the frame and its detections (both valid for the call).
 using FrameObserver = std::function<void(const capture::Frame&, std::span<const track::Detection>)>;
 
+/// The shared state's part of a frame (thesis chapter 5, figure 5.7): the
+/// frame's requests go out before video and tracking, and the replies are
+/// taken after the picture is presented, so the network round trip overlaps
+/// the frame's work instead of adding to it. Neither call may block.
+class FrameNetwork {
+public:
+    virtual ~FrameNetwork() = default;
+    /// Early: sends what the previous frames decided.
+    virtual void sendRequests() = 0;
+    /// Late: takes replies and notices; `detections` are this frame's.
+    virtual void receiveReplies(std::uint64_t sequence,
+                                std::span<const track::Detection> detections) = 0;
+};
+
 class FrameLoop {
 public:
     /// All references are borrowed and must outlive the loop. `compositor`
@@ -30,6 +46,11 @@ public:
               gfx::FrameSink* sink, RunStats& stats);
 
     void setObserver(FrameObserver observer) { observer_ = std::move(observer); }
+    /// Borrowed; null: no shared state.
+    void setNetwork(FrameNetwork* network) { network_ = network; }
+    /// Borrowed; drawn instead of the marker cubes, animated by the frames'
+    /// timestamps. Null: the cubes.
+    void setScene(gfx::scene::Scene* scene) { scene_ = scene; }
 
     /// Runs one frame; false at the end of the stream.
     bool runFrame();
@@ -41,6 +62,9 @@ private:
     gfx::FrameSink* sink_;
     RunStats& stats_;
     FrameObserver observer_;
+    FrameNetwork* network_ = nullptr;
+    gfx::scene::Scene* scene_ = nullptr;
+    gfx::DrawList sceneList_;  ///< reused: grows to the scene's size once
     capture::FrameRef frame_;
 };
 

@@ -10,6 +10,7 @@
 #include "marq/capture/frame_source.h"
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/frame_sink.h"
+#include "marq/gfx/scene_graph.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
@@ -20,6 +21,7 @@ struct Pipeline {
     std::unique_ptr<track::Tracker> tracker;
     std::unique_ptr<gfx::Compositor> compositor;  ///< null when compose is off
     std::unique_ptr<gfx::FrameSink> sink;         ///< null without an output
+    std::unique_ptr<gfx::scene::Scene> scene;     ///< null: a cube on every marker
 };
 
 /// Throws marq::Error naming what is wrong (file, key, option).

@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "marq/app/config.h"
+#include "marq/app/frame_loop.h"
 #include "marq/app/stats.h"
 
 namespace marq::app {
@@ -15,6 +16,8 @@ struct RunHooks {
     std::function<void()> afterFirstFrame;          ///< e.g. sd_notify READY=1
     std::function<bool()> shouldStop;               ///< polled once per frame
     std::function<void(std::uint64_t)> afterFrame;  ///< frames done so far
+    /// The shared state's part of each frame (marqd's DeviceState); may be null.
+    FrameNetwork* network = nullptr;
 };
 
 /// Builds the pipeline, runs it, writes the configured outputs (frames,

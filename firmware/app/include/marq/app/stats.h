@@ -10,12 +10,22 @@
 
 namespace marq::app {
 
-/// The steps of one frame (thesis Figure 6.3) that exist so far. Stages that
-/// are not built yet (application update, network requests) are absent.
+/// The steps of one frame (thesis Figure 6.3) that exist so far; the
+/// application update is not built yet. Network is the shared state's share
+/// of a frame: sending the requests early plus taking the replies late.
 /// CaptureLatency is not a step: the time from the driver handing over the
 /// buffer (dequeue) to tracking starting on it, recorded for live sources.
-enum class Stage : int { Video, Tracking, Render, Overlay, Present, Frame, CaptureLatency };
-constexpr int kStageCount = 7;
+enum class Stage : int {
+    Video,
+    Tracking,
+    Render,
+    Overlay,
+    Present,
+    Frame,
+    CaptureLatency,
+    Network
+};
+constexpr int kStageCount = 8;
 std::string_view stageName(Stage stage);
 
 struct Percentiles {

@@ -45,7 +45,8 @@ public:
     /// A lit, textured cube standing on each posed marker.
     virtual void drawScene(std::span<const track::Detection> detections) = 0;
     /// Any 3D content (a scene graph's draw list), depth-tested against what
-    /// drawScene drew this frame. Needs the camera (no-op without it).
+    /// drawScene drew this frame. Needs the camera or list.projection (no-op
+    /// without either).
     virtual void drawMeshes(const DrawList& list) = 0;
     /// Marker outlines, corner dots and ids.
     virtual void drawOverlay(std::span<const track::Detection> detections) = 0;

@@ -67,6 +67,10 @@ struct DrawItem {
 struct DrawList {
     std::vector<DrawItem> items;
     DirectionalLight light;
+    /// Eye frame -> clip (NDC y down, as projectionFor) when the content
+    /// brings its own camera (a scene graph's Camera node); otherwise the
+    /// backend's projection from the calibration is used.
+    std::optional<Mat4f> projection;
 };
 
 /// Near and far plane distances of the scene's projection, metres.

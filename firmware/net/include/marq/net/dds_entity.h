@@ -65,6 +65,9 @@ public:
     Qos& transientLocal();
     Qos& keepLast(std::int32_t depth);
     Qos& keepAll();
+    /// What a transient-local writer keeps per instance for readers that
+    /// match later (DDS durability service history; default 1).
+    Qos& durabilityHistory(std::int32_t depth);
     Qos& partitions(const std::vector<std::string>& names);
     /// Keep instances when their writer goes away (late joiners still see them).
     Qos& noAutodispose();

@@ -49,6 +49,8 @@ public:
     static Result compile(std::string_view xml, Script& script);
 
     const std::string& name() const { return name_; }
+    /// The XML it was compiled from (what the store persists).
+    const std::string& source() const { return source_; }
     /// Whether some action may change the document.
     bool mayModify() const { return mayModify_; }
 
@@ -64,7 +66,7 @@ public:
     };
 
 private:
-    std::string name_;
+    std::string name_, source_;
     Action root_;
     bool mayModify_ = false;
 };
@@ -78,6 +80,8 @@ public:
     /// nullptr when no script has that name.
     const Script* find(std::string_view name) const;
     std::size_t size() const { return scripts_.size(); }
+    /// Every registered script, by name.
+    std::vector<const Script*> all() const;
 
 private:
     std::map<std::string, Script, std::less<>> scripts_;

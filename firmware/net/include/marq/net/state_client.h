@@ -62,8 +62,32 @@ public:
     const std::string& id() const;
 
 private:
-    friend class StateClient;
     struct Impl;
+
+public:
+    /// Holds back the requests of every client of this connection while it
+    /// lives, and writes them as one DDS sample when the last Batch ends: a
+    /// frame's requests of many sessions cost one write, and the server
+    /// answers a connection with one sample per group commit. poll(),
+    /// wait() and blocking calls write what is held, so they never wait on
+    /// their own request.
+    class Batch {
+    public:
+        ~Batch();
+        Batch(const Batch&) = delete;
+        Batch& operator=(const Batch&) = delete;
+
+    private:
+        friend class StateConnection;
+        explicit Batch(StateConnection::Impl* connection);
+        StateConnection::Impl* connection_;
+    };
+    [[nodiscard]] Batch batch();
+    /// Writes what a Batch holds now.
+    void flush();
+
+private:
+    friend class StateClient;
     std::unique_ptr<Impl> impl_;
 };
 
@@ -105,7 +129,9 @@ struct ClientOptions {
     std::filesystem::path offlineDirectory;
     /// Blocking calls give up after this.
     std::chrono::milliseconds timeout{5000};
-    /// A request without a reply is sent again after this.
+    /// A request without a reply is sent again once the connection has had
+    /// no reply for this long (doubling with each resend, up to 16 times),
+    /// or at once when a reply to a later request of the session arrives.
     std::chrono::milliseconds retry{1000};
 };
 

@@ -47,6 +47,8 @@ struct StateServerConfig {
 ///       directory: /var/lib/marq/state   # journal + snapshots
 ///       snapshot_every: 10000            # units between snapshots
 ///       initial: /etc/marq/world.xml     # loaded into an empty store once
+///       max_group: 1024                  # requests per group commit
+///       session_idle_s: 604800           # forget sessions idle this long (0: never)
 StateServerConfig loadStateServerConfig(const std::filesystem::path& yamlFile,
                                         std::filesystem::path* initialDocument = nullptr);
 
@@ -58,6 +60,15 @@ struct StateServerStats {
     std::uint64_t notices = 0;     ///< asynchronous notices published
     std::uint64_t notes = 0;       ///< synchronous notes queued
     std::uint64_t dropped = 0;     ///< replies/notices DDS refused (a reader not acknowledging)
+    std::uint64_t samples = 0;     ///< request samples (a connection's batch each)
+    std::uint64_t expired = 0;     ///< idle sessions forgotten (server table and store)
+    std::uint64_t sessions = 0;    ///< sessions in the server's table at the last sweep
+    /// From a request sample's write to the server taking it (transport and
+    /// queue), summed over samples and the largest: where a backlog builds.
+    std::uint64_t waitSumUs = 0, waitMaxUs = 0;
+    /// Time spent applying groups, making them durable (fdatasync), and
+    /// writing replies and notices.
+    std::uint64_t applyUs = 0, commitUs = 0, sendUs = 0;
 };
 
 class StateServer {

@@ -10,7 +10,16 @@
 ///
 /// Directory layout: `state.snapshot`, `state.journal` (snapshot.h, journal.h),
 /// `state.sessions` (each client session's last journaled request at the
-/// snapshot: "MARQSES1" count:u32 (length:u32 session id:u64)* crc:u32).
+/// snapshot and when it was made: "MARQSES2" count:u32 (length:u32 session
+/// id:u64 unixMs:i64)* crc:u32; "MARQSES1" without the time is read too),
+/// `state.scripts` (the registered scripts at the snapshot: "MARQSCR1"
+/// count:u32 (length:u32 xml)* crc:u32). Registering a script is a journaled
+/// unit, so scripts survive a restart like the document does.
+///
+/// Sessions idle for longer than `sessionIdle` are forgotten. The decision
+/// depends only on the last journaled time of each session and the clock, so
+/// recovery forgets exactly what the running store would have: nothing
+/// comes back after a restart, and nothing younger is lost.
 ///
 /// If writing the journal fails, the in-memory document is ahead of the disk;
 /// the store then refuses all further calls (they throw marq::Error) and the
@@ -22,6 +31,7 @@
 #include <cstdint>
 #include <deque>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <span>
@@ -46,6 +56,13 @@ struct StoreOptions {
     bool sync = true;
     /// Write a snapshot after this many journaled units (0: only on snapshot()).
     std::uint64_t snapshotEvery = 10000;
+    /// A session with no journaled unit for this long is forgotten (0:
+    /// never): a request it sends after that is new to the store. Choose it
+    /// longer than any device stays offline with requests queued.
+    std::chrono::seconds sessionIdle{std::chrono::hours(24 * 7)};
+    /// Wall clock in milliseconds since 1970 (CLOCK_REALTIME when empty);
+    /// tests pass their own.
+    std::function<std::int64_t()> clock{};
 };
 
 struct RecoveryReport {
@@ -77,6 +94,11 @@ public:
     /// applied again. Kept in the journal and, at snapshots, in
     /// `state.sessions`.
     std::uint64_t lastRequest(std::string_view session) const;
+    /// Forgets sessions idle for longer than StoreOptions::sessionIdle;
+    /// returns how many. Also done on opening and before each snapshot.
+    std::size_t expireIdleSessions();
+    /// Sessions whose last journaled request is remembered.
+    std::size_t sessionCount() const { return lastRequests_.size(); }
 
     /// Group commit: while deferred, journaled units are written but not yet
     /// fdatasync'ed, and commit() makes all of them durable at once. A server
@@ -84,9 +106,11 @@ public:
     void deferSync(bool deferred);
     void commit();
 
-    /// Registers a Muddleware script (script.h). Scripts are not persisted:
-    /// clients register them again after a server restart.
-    Result registerScript(std::string_view xml);
+    /// Registers a Muddleware script (script.h) as a journaled unit: it is
+    /// durable like a change (after commit() while sync is deferred) and
+    /// registered again on recovery. `tag` as for applyBatch().
+    Result registerScript(std::string_view xml, const RequestTag* tag = nullptr);
+    const ScriptRegistry& scripts() const { return scripts_; }
     /// UnknownScript names the missing script.
     Result invokeScript(std::string_view name, std::string_view group = {});
 
@@ -104,8 +128,18 @@ public:
     std::uint64_t sequence() const { return seq_; }
 
 private:
+    struct SessionMark {
+        std::uint64_t request = 0;
+        std::int64_t unixMs = 0;  ///< when its last journaled unit was applied
+    };
     void recover();
     void checkUsable() const;
+    std::int64_t nowMs() const;
+    void remember(const RequestTag& tag);
+    /// Remembers who made the unit now, and returns the journal's tag for it.
+    std::string tagUnit(const RequestTag* tag);
+    /// Journals one unit (and snapshots when due); the caller has changed memory.
+    void journalUnit(const std::string& payload);
     Result runOne(StateDocument& doc, const Operation& op, std::vector<Operation>& applied) const;
 
     StoreOptions options_;
@@ -117,7 +151,7 @@ private:
     std::uint64_t seq_ = 0;
     std::uint64_t sinceSnapshot_ = 0;
     RecoveryReport recovery_;
-    std::map<std::string, std::uint64_t, std::less<>> lastRequests_;
+    std::map<std::string, SessionMark, std::less<>> lastRequests_;
     bool failed_ = false;
 };
 

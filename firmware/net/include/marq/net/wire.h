@@ -52,16 +52,27 @@ BatchResult decodeBatchResult(std::string_view bytes);
 
 /// Who asked for a journaled unit: the client session and its request id, so
 /// a request sent again after a crash or an offline period is recognised and
-/// not applied twice. Journal payload = [tag] batch; tag = 'T' 1 session:str id:u64.
+/// not applied twice, and when (wall clock), so sessions idle for long are
+/// forgotten the same way before and after a restart.
+/// Journal payload = [tag] (batch | script registration);
+/// tag = 'U' 1 session:str id:u64 unixMs:i64 (older journals: 'T' 1 session:str id:u64).
 struct RequestTag {
     std::string session;
     std::uint64_t request = 0;
+    /// Milliseconds since 1970 when the unit was applied; 0: unknown (a 'T' tag).
+    std::int64_t unixMs = 0;
     bool operator==(const RequestTag&) const = default;
 };
 std::string encodeRequestTag(const RequestTag& tag);
 /// If `bytes` starts with a request tag, decodes it into `tag` and returns
 /// its size; 0 when there is none. Throws marq::Error on a damaged tag.
 std::size_t decodeRequestTag(std::string_view bytes, RequestTag& tag);
+
+/// A journaled script registration (tag 'M' 1 xml:str): replayed on
+/// recovery, so a script registered before a crash can be invoked after it.
+std::string encodeScriptRegistration(std::string_view xml);
+/// True and `xml` filled if `bytes` is a script registration.
+bool decodeScriptRegistration(std::string_view bytes, std::string& xml);
 
 Operation decodeOperation(std::string_view bytes);
 std::vector<Operation> decodeBatch(std::string_view bytes, WireLimits limits = kNetworkLimits);

@@ -19,7 +19,7 @@
 namespace marq::track {
 
 struct TrackerConfig {
-    std::string backend = "apriltag";
+    std::string backend = "marq";
     std::vector<MarkerFamily> families{MarkerFamily::Tag36h11};
     int maxBitErrors = 2;
     /// Edge length of the marker's black square, metres; poses need it and a camera.

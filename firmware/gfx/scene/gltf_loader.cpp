@@ -1,0 +1,421 @@
+// glTF 2.0 through tinygltf (Debian's libtinygltf, which decodes images with
+// stb_image): accessors to marq meshes, images to textures, animation
+// samplers to keyframe tracks.
+#include <tiny_gltf.h>
+
+#include <algorithm>
+#include <cstring>
+#include <functional>
+#include <string>
+
+#include "marq/base/error.h"
+#include "marq/base/log.h"
+#include "scene/gltf_content.h"
+
+namespace marq::gfx::scene {
+namespace {
+
+class Reader {
+public:
+    Reader(const tinygltf::Model& model, std::filesystem::path file)
+        : model_(model), file_(std::move(file)) {}
+
+    [[noreturn]] void fail(const std::string& what) const { throw Error::inFile(file_, what); }
+
+    const tinygltf::Accessor& accessor(int index, const char* what) const {
+        if (index < 0 || static_cast<std::size_t>(index) >= model_.accessors.size()) {
+            fail(std::string(what) + ": accessor " + std::to_string(index) + " does not exist");
+        }
+        const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(index)];
+        if (a.sparse.isSparse) fail(std::string(what) + ": sparse accessors are not supported");
+        return a;
+    }
+
+    /// `components` floats per element (normalized integers are scaled to
+    /// [0,1] or [-1,1] as the glTF spec says).
+    std::vector<float> floats(const tinygltf::Accessor& a, int components, const char* what) const {
+        const int have = tinygltf::GetNumComponentsInType(static_cast<std::uint32_t>(a.type));
+        if (have != components) {
+            fail(std::string(what) + ": expected " + std::to_string(components) +
+                 " components per element, the accessor has " + std::to_string(have));
+        }
+        std::vector<float> out(a.count * static_cast<std::size_t>(components));
+        if (a.bufferView < 0) return out;  // all zeros, as the spec says
+        const int size =
+            tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType));
+        const std::uint8_t* base = bytes(a, static_cast<std::size_t>(size) * components, what);
+        const std::size_t stride = strideOf(a, static_cast<std::size_t>(size) * components);
+        for (std::size_t i = 0; i < a.count; ++i) {
+            const std::uint8_t* element = base + i * stride;
+            for (int c = 0; c < components; ++c) {
+                out[i * components + c] = component(element + static_cast<std::ptrdiff_t>(c) * size,
+                                                    a.componentType, a.normalized, what);
+            }
+        }
+        return out;
+    }
+
+    std::vector<std::uint32_t> indices(const tinygltf::Accessor& a) const {
+        const int size =
+            tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType));
+        if (a.type != TINYGLTF_TYPE_SCALAR ||
+            (a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+             a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+             a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)) {
+            fail("indices must be unsigned byte, short or int scalars");
+        }
+        const std::uint8_t* base = bytes(a, static_cast<std::size_t>(size), "indices");
+        const std::size_t stride = strideOf(a, static_cast<std::size_t>(size));
+        std::vector<std::uint32_t> out(a.count);
+        for (std::size_t i = 0; i < a.count; ++i) {
+            const std::uint8_t* p = base + i * stride;
+            std::uint32_t v = 0;
+            if (size == 1) v = *p;
+            if (size == 2) v = static_cast<std::uint32_t>(p[0] | (p[1] << 8));
+            if (size == 4) std::memcpy(&v, p, 4);
+            out[i] = v;
+        }
+        return out;
+    }
+
+private:
+    const std::uint8_t* bytes(const tinygltf::Accessor& a, std::size_t elementSize,
+                              const char* what) const {
+        if (a.bufferView < 0 ||
+            static_cast<std::size_t>(a.bufferView) >= model_.bufferViews.size()) {
+            fail(std::string(what) + ": buffer view " + std::to_string(a.bufferView) +
+                 " does not exist");
+        }
+        const tinygltf::BufferView& view =
+            model_.bufferViews[static_cast<std::size_t>(a.bufferView)];
+        if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model_.buffers.size()) {
+            fail(std::string(what) + ": buffer " + std::to_string(view.buffer) + " does not exist");
+        }
+        const tinygltf::Buffer& buffer = model_.buffers[static_cast<std::size_t>(view.buffer)];
+        const std::size_t stride = strideOf(a, elementSize);
+        const std::size_t start = view.byteOffset + a.byteOffset;
+        const std::size_t end = a.count == 0 ? start : start + (a.count - 1) * stride + elementSize;
+        if (end > view.byteOffset + view.byteLength || end > buffer.data.size()) {
+            fail(std::string(what) + ": accessor reads past its buffer (" + std::to_string(end) +
+                 " > " + std::to_string(buffer.data.size()) + " bytes)");
+        }
+        return buffer.data.data() + start;
+    }
+
+    std::size_t strideOf(const tinygltf::Accessor& a, std::size_t elementSize) const {
+        const tinygltf::BufferView& view =
+            model_.bufferViews[static_cast<std::size_t>(a.bufferView)];
+        return view.byteStride != 0 ? view.byteStride : elementSize;
+    }
+
+    float component(const std::uint8_t* p, int type, bool normalized, const char* what) const {
+        switch (type) {
+            case TINYGLTF_COMPONENT_TYPE_FLOAT: {
+                float f = 0;
+                std::memcpy(&f, p, 4);
+                return f;
+            }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: return normalized ? *p / 255.0F : *p;
+            case TINYGLTF_COMPONENT_TYPE_BYTE: {
+                const auto v = static_cast<std::int8_t>(*p);
+                return normalized ? std::max(v / 127.0F, -1.0F) : v;
+            }
+            case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
+                std::uint16_t v = 0;
+                std::memcpy(&v, p, 2);
+                return normalized ? v / 65535.0F : v;
+            }
+            case TINYGLTF_COMPONENT_TYPE_SHORT: {
+                std::int16_t v = 0;
+                std::memcpy(&v, p, 2);
+                return normalized ? std::max(v / 32767.0F, -1.0F) : v;
+            }
+            default: break;
+        }
+        fail(std::string(what) + ": component type " + std::to_string(type) + " is not supported");
+    }
+
+    const tinygltf::Model& model_;
+    std::filesystem::path file_;
+};
+
+Texture textureFrom(const tinygltf::Image& image, const Reader& reader) {
+    if (image.bits != 8 || image.component < 1 || image.component > 4 || image.width <= 0 ||
+        image.height <= 0 ||
+        image.image.size() <
+            static_cast<std::size_t>(image.width) * image.height * image.component) {
+        reader.fail("image \"" + image.name + "\": only 8-bit images are supported");
+    }
+    Texture texture;
+    texture.width = image.width;
+    texture.height = image.height;
+    texture.texels.resize(static_cast<std::size_t>(image.width) * image.height);
+    const auto n = static_cast<std::size_t>(image.component);
+    for (std::size_t i = 0; i < texture.texels.size(); ++i) {
+        const std::uint8_t* p = &image.image[i * n];
+        const Argb r = p[0];
+        const Argb g = n >= 3 ? p[1] : r;
+        const Argb b = n >= 3 ? p[2] : r;
+        const Argb a = n == 4 ? p[3] : (n == 2 ? p[1] : 255);
+        texture.texels[i] = (a << 24) | (r << 16) | (g << 8) | b;
+    }
+    return texture;
+}
+
+/// Per-vertex normals from the faces around each vertex, for meshes that
+/// come without them.
+void computeNormals(Mesh& mesh) {
+    std::vector<Vec3f> sums(mesh.vertices.size(), Vec3f::Zero());
+    for (std::size_t i = 0; i + 2 < mesh.indices.size(); i += 3) {
+        const Vec3f& a = mesh.vertices[mesh.indices[i]].position;
+        const Vec3f& b = mesh.vertices[mesh.indices[i + 1]].position;
+        const Vec3f& c = mesh.vertices[mesh.indices[i + 2]].position;
+        const Vec3f n = (b - a).cross(c - a);
+        for (int k = 0; k < 3; ++k) sums[mesh.indices[i + k]] += n;
+    }
+    for (std::size_t v = 0; v < sums.size(); ++v) {
+        if (sums[v].norm() > 0) mesh.vertices[v].normal = sums[v].normalized();
+    }
+}
+
+}  // namespace
+
+std::unique_ptr<GltfContent> GltfContent::load(const std::filesystem::path& file) {
+    tinygltf::TinyGLTF loader;
+    tinygltf::Model model;
+    std::string err;
+    std::string warn;
+    const bool binary = file.extension() == ".glb";
+    const bool ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, file.string())
+                           : loader.LoadASCIIFromFile(&model, &err, &warn, file.string());
+    if (!warn.empty()) {
+        MARQ_LOG(Warning) << file.string() << ": " << warn;
+    }
+    if (!ok) throw Error::inFile(file, "not a readable glTF 2.0 file: " + err);
+    const Reader reader(model, file);
+    auto content = std::make_unique<GltfContent>();
+
+    for (const tinygltf::Image& image : model.images)
+        content->textures_.push_back(textureFrom(image, reader));
+    for (const tinygltf::Material& m : model.materials) {
+        GltfMaterial material;
+        const auto& pbr = m.pbrMetallicRoughness;
+        for (std::size_t c = 0; c < 4 && c < pbr.baseColorFactor.size(); ++c) {
+            material.baseColor[static_cast<Eigen::Index>(c)] =
+                static_cast<float>(pbr.baseColorFactor[c]);
+        }
+        const int t = pbr.baseColorTexture.index;
+        if (t >= 0 && static_cast<std::size_t>(t) < model.textures.size()) {
+            const int source = model.textures[static_cast<std::size_t>(t)].source;
+            if (source >= 0 && static_cast<std::size_t>(source) < content->textures_.size()) {
+                material.texture = source;
+            }
+        }
+        content->materials_.push_back(material);
+    }
+
+    for (const tinygltf::Mesh& m : model.meshes) {
+        std::vector<Primitive> primitives;
+        for (const tinygltf::Primitive& p : m.primitives) {
+            if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1) {
+                reader.fail("mesh \"" + m.name + "\": primitive mode " + std::to_string(p.mode) +
+                            " is not supported (triangles only)");
+            }
+            const auto position = p.attributes.find("POSITION");
+            if (position == p.attributes.end())
+                reader.fail("mesh \"" + m.name + "\": a primitive has no POSITION");
+            const auto positions =
+                reader.floats(reader.accessor(position->second, "POSITION"), 3, "POSITION");
+            const std::size_t count = positions.size() / 3;
+            Mesh mesh;
+            mesh.vertices.resize(count);
+            for (std::size_t v = 0; v < count; ++v) {
+                mesh.vertices[v].position =
+                    Vec3f(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+            }
+            const auto normal = p.attributes.find("NORMAL");
+            if (normal != p.attributes.end()) {
+                const auto& a = reader.accessor(normal->second, "NORMAL");
+                if (a.count != count)
+                    reader.fail("mesh \"" + m.name + "\": NORMAL and POSITION counts differ");
+                const auto normals = reader.floats(a, 3, "NORMAL");
+                for (std::size_t v = 0; v < count; ++v) {
+                    mesh.vertices[v].normal =
+                        Vec3f(normals[3 * v], normals[3 * v + 1], normals[3 * v + 2]);
+                }
+            }
+            const auto uv = p.attributes.find("TEXCOORD_0");
+            if (uv != p.attributes.end()) {
+                const auto& a = reader.accessor(uv->second, "TEXCOORD_0");
+                if (a.count != count)
+                    reader.fail("mesh \"" + m.name + "\": TEXCOORD_0 and POSITION counts differ");
+                const auto uvs = reader.floats(a, 2, "TEXCOORD_0");
+                for (std::size_t v = 0; v < count; ++v)
+                    mesh.vertices[v].uv = Vec2f(uvs[2 * v], uvs[2 * v + 1]);
+            }
+            if (p.indices >= 0) {
+                mesh.indices = reader.indices(reader.accessor(p.indices, "indices"));
+            } else {
+                mesh.indices.resize(count);
+                for (std::size_t v = 0; v < count; ++v)
+                    mesh.indices[v] = static_cast<std::uint32_t>(v);
+            }
+            if (mesh.indices.size() % 3 != 0)
+                reader.fail("mesh \"" + m.name + "\": index count is not a multiple of 3");
+            for (const std::uint32_t i : mesh.indices) {
+                if (i >= count)
+                    reader.fail("mesh \"" + m.name + "\": index " + std::to_string(i) +
+                                " past the last vertex");
+            }
+            if (normal == p.attributes.end()) computeNormals(mesh);
+            int material = p.material;
+            if (material >= static_cast<int>(content->materials_.size())) material = -1;
+            content->meshes_.push_back(std::move(mesh));
+            primitives.push_back({content->meshes_.size() - 1, material});
+        }
+        content->primitives_.push_back(std::move(primitives));
+    }
+
+    const int nodeCount = static_cast<int>(model.nodes.size());
+    for (const tinygltf::Node& n : model.nodes) {
+        GltfNodeData node;
+        Trs trs;
+        if (n.matrix.size() == 16) {
+            Mat4f m;
+            for (int i = 0; i < 16; ++i)
+                m(i % 4, i / 4) = static_cast<float>(n.matrix[static_cast<std::size_t>(i)]);
+            node.matrix = m;
+        }
+        if (n.translation.size() == 3) {
+            trs.translation =
+                Vec3f(static_cast<float>(n.translation[0]), static_cast<float>(n.translation[1]),
+                      static_cast<float>(n.translation[2]));
+        }
+        if (n.rotation.size() == 4) {
+            trs.rotation =
+                Quatf(static_cast<float>(n.rotation[3]), static_cast<float>(n.rotation[0]),
+                      static_cast<float>(n.rotation[1]), static_cast<float>(n.rotation[2]))
+                    .normalized();
+        }
+        if (n.scale.size() == 3) {
+            trs.scale = Vec3f(static_cast<float>(n.scale[0]), static_cast<float>(n.scale[1]),
+                              static_cast<float>(n.scale[2]));
+        }
+        node.mesh = n.mesh >= 0 && static_cast<std::size_t>(n.mesh) < content->primitives_.size()
+                        ? n.mesh
+                        : -1;
+        for (const int child : n.children) {
+            if (child < 0 || child >= nodeCount)
+                reader.fail("node \"" + n.name + "\": child " + std::to_string(child) +
+                            " does not exist");
+            node.children.push_back(child);
+        }
+        if (n.skin >= 0) {
+            MARQ_LOG(Warning) << file.string() << ": node \"" << n.name
+                              << "\": skins are not supported, drawn unskinned";
+        }
+        content->nodes_.push_back(std::move(node));
+        content->restPose_.push_back(trs);
+    }
+    content->pose_ = content->restPose_;
+
+    const int sceneIndex = model.defaultScene >= 0 ? model.defaultScene : 0;
+    if (static_cast<std::size_t>(sceneIndex) < model.scenes.size()) {
+        for (const int root : model.scenes[static_cast<std::size_t>(sceneIndex)].nodes) {
+            if (root < 0 || root >= nodeCount)
+                reader.fail("scene: node " + std::to_string(root) + " does not exist");
+            content->roots_.push_back(root);
+        }
+    } else {
+        // No scene: every node that is nobody's child is a root.
+        std::vector<bool> isChild(model.nodes.size(), false);
+        for (const auto& node : content->nodes_) {
+            for (const int c : node.children) isChild[static_cast<std::size_t>(c)] = true;
+        }
+        for (int i = 0; i < nodeCount; ++i) {
+            if (!isChild[static_cast<std::size_t>(i)]) content->roots_.push_back(i);
+        }
+    }
+    // A node list that loops back would never finish drawing, and drawing
+    // recurses per level: refuse cycles and absurd depths alike.
+    constexpr int kMaxDepth = 256;
+    const std::function<void(int, int)> visit = [&](int index, int level) {
+        if (level > kMaxDepth) {
+            reader.fail("the node hierarchy contains a cycle or is deeper than " +
+                        std::to_string(kMaxDepth) + " levels");
+        }
+        for (const int c : content->nodes_[static_cast<std::size_t>(index)].children)
+            visit(c, level + 1);
+    };
+    for (const int root : content->roots_) visit(root, 0);
+
+    for (const tinygltf::Animation& a : model.animations) {
+        Animation animation;
+        animation.name = a.name;
+        for (const tinygltf::AnimationChannel& c : a.channels) {
+            if (c.target_path == "weights") {
+                MARQ_LOG(Warning) << file.string() << ": animation \"" << a.name
+                                  << "\": morph target weights are not supported";
+                continue;
+            }
+            if (c.target_node < 0 || c.target_node >= nodeCount)
+                reader.fail("animation \"" + a.name + "\": channel targets a missing node");
+            if (c.sampler < 0 || static_cast<std::size_t>(c.sampler) >= a.samplers.size()) {
+                reader.fail("animation \"" + a.name + "\": channel uses a missing sampler");
+            }
+            const tinygltf::AnimationSampler& s = a.samplers[static_cast<std::size_t>(c.sampler)];
+            Channel channel;
+            channel.node = c.target_node;
+            int components = 3;
+            if (c.target_path == "translation") {
+                channel.path = Path::Translation;
+            } else if (c.target_path == "rotation") {
+                channel.path = Path::Rotation;
+                components = 4;
+            } else if (c.target_path == "scale") {
+                channel.path = Path::Scale;
+            } else {
+                reader.fail("animation \"" + a.name + "\": unknown target path \"" + c.target_path +
+                            "\"");
+            }
+            const bool cubic = s.interpolation == "CUBICSPLINE";
+            if (s.interpolation == "STEP") {
+                channel.track.interpolation = Interpolation::Step;
+            } else if (s.interpolation != "LINEAR" && !cubic) {
+                reader.fail("animation \"" + a.name + "\": unknown interpolation \"" +
+                            s.interpolation + "\"");
+            }
+            channel.track.times =
+                reader.floats(reader.accessor(s.input, "animation input"), 1, "animation input");
+            const auto values = reader.floats(reader.accessor(s.output, "animation output"),
+                                              components, "animation output");
+            // A cubic spline stores in-tangent, value, out-tangent per key;
+            // marq samples the values linearly.
+            const std::size_t perKey = cubic ? 3 : 1;
+            const std::size_t keys = channel.track.times.size();
+            if (values.size() != keys * perKey * static_cast<std::size_t>(components)) {
+                reader.fail("animation \"" + a.name + "\": " + std::to_string(keys) +
+                            " key times but " +
+                            std::to_string(values.size() / components / perKey) + " values");
+            }
+            for (std::size_t k = 0; k < keys; ++k) {
+                const float* v = &values[(k * perKey + (cubic ? 1 : 0)) * components];
+                channel.track.values.emplace_back(v[0], v[1], v[2], components == 4 ? v[3] : 0.0F);
+            }
+            try {
+                checkTrack(channel.track, "animation");
+            } catch (const Error& e) {
+                reader.fail("animation \"" + a.name + "\": " + e.what());
+            }
+            animation.duration = std::max(animation.duration, channel.track.duration());
+            animation.channels.push_back(std::move(channel));
+        }
+        content->animations_.push_back(std::move(animation));
+    }
+    MARQ_LOG(Info) << file.string() << ": " << content->meshes_.size() << " primitives, "
+                   << content->triangleCount() << " triangles, " << content->textures_.size()
+                   << " textures, " << content->animations_.size() << " animations";
+    return content;
+}
+
+}  // namespace marq::gfx::scene

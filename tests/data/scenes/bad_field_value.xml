@@ -1,0 +1,5 @@
+<Scene>
+  <Transform
+     translation="0 0 one"/>
+  <Cube/>
+</Scene>

@@ -1,0 +1,6 @@
+<Scene>
+  <Separator>
+    <Cube/>
+    <Cuboid size="2"/>
+  </Separator>
+</Scene>

@@ -1,0 +1,5 @@
+<Scene>
+  <Separator>
+    <Cube size="1">
+  </Separator>
+</Scene>
