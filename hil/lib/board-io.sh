@@ -32,3 +32,42 @@ sim=/sys/devices/platform/$(cat "$g/dev_name")/$chip
 f marq-exhibits "$chip"
 SNIP
 }
+
+# exhibit_config SHARE: the exhibit scenarios' marq-exhibitd configuration
+# (morse on exhibit1_switch/_mode, enigma on exhibit2_switch/_mode, the
+# emulated board's board file copied beside it) on stdout; a scenario
+# appends its own sections.
+exhibit_config() {
+    cp "$top/bsp/boards/emulated-qemu.yaml" "$1/board.yaml"
+    cat <<'CONF'
+board: board.yaml
+state_directory: /tmp/exhibit-state
+exhibits:
+  morse:
+    name: Morse station
+    switch: exhibit1_switch
+    mode_output: exhibit1_mode
+    active_modes: [free, input]
+  enigma:
+    name: Enigma
+    switch: exhibit2_switch
+    mode_output: exhibit2_mode
+CONF
+}
+
+# guest_exhibit_switches (after guest_gpio_bank): defines bounce LINE FINAL
+# (6 edges through sim_gpioLINE/pull ending at FINAL: pull-up = open,
+# pull-down = closed) and sets the start: morse's switch closed (on),
+# enigma's open (off), both mode outputs pulled low.
+guest_exhibit_switches() {
+    cat <<'SNIP'
+bounce() {
+    other=pull-up; [ "$2" = pull-up ] && other=pull-down
+    for p in $2 $other $2 $other $2 $other $2; do echo $p >"$sim/sim_gpio$1/pull"; done
+}
+echo pull-down >"$sim/sim_gpio0/pull"
+echo pull-up >"$sim/sim_gpio1/pull"
+echo pull-down >"$sim/sim_gpio4/pull"; echo pull-down >"$sim/sim_gpio5/pull"
+mkdir -p /tmp/exhibit-state
+SNIP
+}

@@ -60,3 +60,44 @@ i=0; until ping -c 1 -W 1 $link_host_addr >/dev/null 2>&1 || [ \$i -ge 20 ]; do 
 ping -c 1 -W 2 $link_host_addr >/dev/null 2>&1; echo "link-ping \$?" >>"\$HIL_OUT/facts.txt"
 SNIP
 }
+
+# Shared state over the link (the dds-peer and exhibit-dds scenarios).
+# link_dds_section DOMAIN PEERS NAME SECURITY_DIR [INTERFACE]: the `dds:`
+# section of docs/marq-stated.md for identity NAME of a venue provisioned in
+# SECURITY_DIR (`marq state provision`), unicast PEERS, DDS Security on.
+link_dds_section() {
+    cat <<CONF
+dds:
+  domain: $1
+  peers: [$2]
+${5:+  interfaces: [$5]
+}  lease_ms: 20000
+  max_participants: 8
+  security:
+    enabled: true
+    identity_ca: $4/identity_ca.pem
+    certificate: $4/$3.pem
+    private_key: $4/$3.key
+    permissions_ca: $4/permissions_ca.pem
+    governance: $4/governance.p7s
+    permissions: $4/$3.permissions.p7s
+CONF
+}
+
+# link_state_server SHARE CLIENT_CONFIG XPATH: starts the host build's
+# marq-stated on SHARE/server.yaml inside the link's namespace (log:
+# SHARE/../server.log) and waits up to 20 s until a client with
+# CLIENT_CONFIG reads XPATH from it.
+link_state_server() {
+    local i
+    [ -x "$build_host/services/state/marq-stated" ] ||
+        die "$build_host/services/state/marq-stated is missing (host build with Cyclone DDS)"
+    link_spawn "$build_host/services/state/marq-stated" --config "$1/server.yaml" \
+        2>"$1/../server.log"
+    for i in $(seq 1 40); do
+        in_link "$build_host/firmware/app/marq" state --config "$2" --timeout 1000 get "$3" \
+            >/dev/null 2>&1 && return 0
+        sleep 0.5
+    done
+    die "marq-stated did not answer on the link (log: $1/../server.log)"
+}

@@ -73,6 +73,21 @@ nodes
 SNIP
 }
 
+# guest_vivid_player SECONDS FACT LOG: defines f (append a fact) and the
+# vivid nodes (guest_vivid_nodes), records them as fact FACT, and starts
+# `vloop --play` looping /share/clip.yuyv into vivid for SECONDS in the
+# background ($player; its output in $HIL_OUT/LOG), then gives it 2 s.
+guest_vivid_player() {
+    echo 'f() { echo "$*" >>"$HIL_OUT/facts.txt"; }'
+    guest_vivid_nodes
+    cat <<SNIP
+f $2 "\$cap" "\$out"
+vloop --play "\$cap" "\$out" /share/clip.yuyv $1 >"\$HIL_OUT/$3" 2>&1 &
+player=\$!
+sleep 2
+SNIP
+}
+
 # guest_marqd_config WIDTH HEIGHT FRAMES: writes /tmp/marqd.yaml for marqd on
 # vivid's capture node ($cap, YUYV like the player) with the clip's
 # calibration, detections to /share/out/detections.jsonl and stats beside.

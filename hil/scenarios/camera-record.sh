@@ -13,13 +13,8 @@ width=640 height=480 frames=30
 prepare() { share_camera_clip "$1" "$width" "$height" "$frames"; }
 
 guest() {
-    echo 'f() { echo "$*" >>"$HIL_OUT/facts.txt"; }'
-    guest_vivid_nodes
+    guest_vivid_player 150 nodes play.txt
     cat <<'EOF'
-f nodes "$cap" "$out"
-vloop --play "$cap" "$out" /share/clip.yuyv 150 >"$HIL_OUT/play.txt" 2>&1 &
-player=$!
-sleep 2
 cat >/tmp/camera.yaml <<CONF
 source:
   type: v4l2

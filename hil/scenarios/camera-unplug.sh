@@ -14,14 +14,7 @@ width=640 height=480 frames=30
 prepare() { share_camera_clip "$1" "$width" "$height" "$frames"; }
 
 guest() {
-    echo 'f() { echo "$*" >>"$HIL_OUT/facts.txt"; }'
-    guest_vivid_nodes
-    cat <<'EOF'
-f nodes-before "$cap" "$out"
-vloop --play "$cap" "$out" /share/clip.yuyv 300 >"$HIL_OUT/play1.txt" 2>&1 &
-player=$!
-sleep 2
-EOF
+    guest_vivid_player 300 nodes-before play1.txt
     guest_marqd_config "$width" "$height" -1
     cat <<'EOF'
 marqd --config /tmp/marqd.yaml >"$HIL_OUT/marqd.log" 2>&1 &

@@ -14,38 +14,16 @@ description="marq state on the board <-> marq-stated on the host over a virtual 
 timeout=240
 network=link
 
-# The board's and the host's configuration: the dds: section of docs/marq-stated.md.
-dds_config() {  # PEER INTERFACE NAME SECURITY_DIR
-    cat <<CONF
-dds:
-  domain: 17
-  peers: [$1]
-  interfaces: [$2]
-  lease_ms: 20000
-  max_participants: 8
-  security:
-    enabled: true
-    identity_ca: $4/identity_ca.pem
-    certificate: $4/$3.pem
-    private_key: $4/$3.key
-    permissions_ca: $4/permissions_ca.pem
-    governance: $4/governance.p7s
-    permissions: $4/$3.permissions.p7s
-CONF
-}
-
 marq_host() { printf '%s\n' "$build_host/firmware/app/marq"; }
 
 prepare() {
     local marq
     marq=$(marq_host)
-    [ -x "$build_host/services/state/marq-stated" ] ||
-        die "$build_host/services/state/marq-stated is missing (host build with Cyclone DDS)"
     "$marq" state provision "$1/venue" server board host
     # A second venue: its board certificate must be refused by this server.
     "$marq" state provision "$1/rogue" board
     rm -f "$1/venue/identity_ca.key" "$1/rogue/identity_ca.key"
-    dds_config "$link_host_addr, $link_board_addr" "$link_tap" server "$1/venue" >"$1/server.yaml"
+    link_dds_section 17 "$link_host_addr, $link_board_addr" server "$1/venue" "$link_tap" >"$1/server.yaml"
     cat >>"$1/server.yaml" <<CONF
 state:
   directory: $1/server-state
@@ -55,24 +33,17 @@ CONF
     cat >"$1/world.xml" <<'XML'
 <World><Greeting from="host"/><Lock owner="none"/><Signal n="0"/></World>
 XML
-    dds_config "$link_host_addr, $link_board_addr" "$link_tap" host "$1/venue" >"$1/host-client.yaml"
-    dds_config "$link_host_addr" eth0 board /share/venue >"$1/board.yaml"
-    dds_config "$link_host_addr" eth0 board /share/rogue >"$1/rogue.yaml"
+    link_dds_section 17 "$link_host_addr, $link_board_addr" host "$1/venue" "$link_tap" >"$1/host-client.yaml"
+    link_dds_section 17 "$link_host_addr" board /share/venue eth0 >"$1/board.yaml"
+    link_dds_section 17 "$link_host_addr" board /share/rogue eth0 >"$1/rogue.yaml"
 }
 
 # The host's peers: the server, and a host client that changes Signal once
 # the board's watch is registered (the board writes out/watching).
 host_start() {
-    local share=$1 marq i
+    local share=$1 marq
     marq=$(marq_host)
-    link_spawn "$build_host/services/state/marq-stated" --config "$share/server.yaml" \
-        2>"$share/../server.log"
-    for i in $(seq 1 40); do
-        in_link "$marq" state --config "$share/host-client.yaml" --timeout 1000 \
-            get /World/Greeting/@from >/dev/null 2>&1 && break
-        sleep 0.5
-    done
-    [ "$i" -lt 40 ] || die "marq-stated did not answer on the link (log: $share/../server.log)"
+    link_state_server "$share" "$share/host-client.yaml" /World/Greeting/@from
     link_spawn bash -c '
         for i in $(seq 1 600); do [ -f "$1/out/watching" ] && break; sleep 0.5; done
         [ -f "$1/out/watching" ] || exit 1

@@ -18,32 +18,12 @@ network=link
 
 marq_host() { printf '%s\n' "$build_host/firmware/app/marq"; }
 
-dds_section() {  # PEERS NAME SECURITY_DIR
-    cat <<CONF
-dds:
-  domain: 19
-  peers: [$1]
-  lease_ms: 20000
-  max_participants: 8
-  security:
-    enabled: true
-    identity_ca: $3/identity_ca.pem
-    certificate: $3/$2.pem
-    private_key: $3/$2.key
-    permissions_ca: $3/permissions_ca.pem
-    governance: $3/governance.p7s
-    permissions: $3/$2.permissions.p7s
-CONF
-}
-
 prepare() {
     local marq
     marq=$(marq_host)
-    [ -x "$build_host/services/state/marq-stated" ] ||
-        die "$build_host/services/state/marq-stated is missing (host build with Cyclone DDS)"
     "$marq" state provision "$1/venue" server exhibit board-client master
     rm -f "$1/venue/identity_ca.key"
-    { dds_section "$link_host_addr, $link_board_addr" server "$1/venue"
+    { link_dds_section 19 "$link_host_addr, $link_board_addr" server "$1/venue"
       cat <<CONF
 state:
   directory: $1/server-state
@@ -52,44 +32,25 @@ log_level: info
 CONF
     } >"$1/server.yaml"
     echo '<Game/>' >"$1/world.xml"
-    dds_section "$link_host_addr, $link_board_addr" master "$1/venue" >"$1/master.yaml"
-    dds_section "$link_host_addr" board-client /share/venue >"$1/board-client.yaml"
-    cp "$top/bsp/boards/emulated-qemu.yaml" "$1/board.yaml"
-    { cat <<'CONF'
-board: board.yaml
-state_directory: /tmp/exhibit-state
-exhibits:
-  morse:
-    name: Morse station
-    switch: exhibit1_switch
-    mode_output: exhibit1_mode
-    active_modes: [free, input]
-  enigma:
-    name: Enigma
-    switch: exhibit2_switch
-    mode_output: exhibit2_mode
+    link_dds_section 19 "$link_host_addr, $link_board_addr" master "$1/venue" >"$1/master.yaml"
+    link_dds_section 19 "$link_host_addr" board-client /share/venue >"$1/board-client.yaml"
+    { exhibit_config "$1"
+      cat <<'CONF'
 state:
   enabled: true
   device: hall2-exhibit
   group: exhibits
 CONF
-      dds_section "$link_host_addr" exhibit /share/venue
+      link_dds_section 19 "$link_host_addr" exhibit /share/venue
     } >"$1/exhibitd.yaml"
 }
 
 # The server, and the game master: once the board says enigma is in the
 # game (out/enigma-on), it commands enigma's mode in the exhibits group.
 host_start() {
-    local share=$1 marq i
+    local share=$1 marq
     marq=$(marq_host)
-    link_spawn "$build_host/services/state/marq-stated" --config "$share/server.yaml" \
-        2>"$share/../server.log"
-    for i in $(seq 1 40); do
-        in_link "$marq" state --config "$share/master.yaml" --timeout 1000 get /Game \
-            >/dev/null 2>&1 && break
-        sleep 0.5
-    done
-    [ "$i" -lt 40 ] || die "marq-stated did not answer on the link (log: $share/../server.log)"
+    link_state_server "$share" "$share/master.yaml" /Game
     link_spawn bash -c '
         for i in $(seq 1 600); do [ -f "$1/out/enigma-on" ] && break; sleep 0.5; done
         [ -f "$1/out/enigma-on" ] || exit 1
@@ -101,6 +62,7 @@ host_start() {
 guest() {
     guest_link_up
     guest_gpio_bank
+    guest_exhibit_switches
     cat <<'EOF2'
 S="marq state --config /share/board-client.yaml --timeout 30000"
 # A second client on the board: the exhibit element as the server has it.
@@ -113,14 +75,6 @@ on_server() {  # XPATH present|absent: wait up to 60 s
     done
     return 1
 }
-bounce() {  # LINE FINAL: 6 edges ending at FINAL (pull-up = open, pull-down = closed)
-    other=pull-up; [ "$2" = pull-up ] && other=pull-down
-    for p in $2 $other $2 $other $2 $other $2; do echo $p >"$sim/sim_gpio$1/pull"; done
-}
-echo pull-down >"$sim/sim_gpio0/pull"   # morse switch closed: on
-echo pull-up >"$sim/sim_gpio1/pull"     # enigma switch open: off
-echo pull-down >"$sim/sim_gpio4/pull"; echo pull-down >"$sim/sim_gpio5/pull"
-mkdir -p /tmp/exhibit-state
 marq-exhibitd --config /share/exhibitd.yaml 2>"$HIL_OUT/exhibitd.log" &
 d=$!
 on_server "/Game/Exhibits/Exhibit[@id='morse']" present; f start $?

@@ -17,26 +17,11 @@ timeout=150
 # shellcheck source-path=SCRIPTDIR source=../lib/board-io.sh
 . "$hil_dir/lib/board-io.sh"
 
-prepare() {
-    cp "$top/bsp/boards/emulated-qemu.yaml" "$1/board.yaml"
-    cat >"$1/exhibitd.yaml" <<'CONF'
-board: board.yaml
-state_directory: /tmp/exhibit-state
-exhibits:
-  morse:
-    name: Morse station
-    switch: exhibit1_switch
-    mode_output: exhibit1_mode
-    active_modes: [free, input]
-  enigma:
-    name: Enigma
-    switch: exhibit2_switch
-    mode_output: exhibit2_mode
-CONF
-}
+prepare() { exhibit_config "$1" >"$1/exhibitd.yaml"; }
 
 guest() {
     guest_gpio_bank
+    guest_exhibit_switches
     cat <<'EOF2'
 C=/share/exhibitd.yaml X=/tmp/state.xml
 wait_for_text() {  # FILE TEXT present|absent
@@ -47,14 +32,6 @@ wait_for_text() {  # FILE TEXT present|absent
     done
     return 1
 }
-bounce() {  # LINE FINAL: 6 edges ending at FINAL (pull-up = open, pull-down = closed)
-    other=pull-up; [ "$2" = pull-up ] && other=pull-down
-    for p in $2 $other $2 $other $2 $other $2; do echo $p >"$sim/sim_gpio$1/pull"; done
-}
-echo pull-down >"$sim/sim_gpio0/pull"   # morse switch closed: on
-echo pull-up >"$sim/sim_gpio1/pull"     # enigma switch open: off
-echo pull-down >"$sim/sim_gpio4/pull"; echo pull-down >"$sim/sim_gpio5/pull"
-mkdir -p /tmp/exhibit-state
 marq-exhibitd --config $C --control /tmp/ctl --publish $X 2>"$HIL_OUT/exhibitd.log" &
 d=$!
 wait_for_text $X 'Exhibit id="morse"' present; f start $?

@@ -12,14 +12,7 @@ width=640 height=480 frames=30 capture_frames=40
 prepare() { share_camera_clip "$1" "$width" "$height" "$frames"; }
 
 guest() {
-    echo 'f() { echo "$*" >>"$HIL_OUT/facts.txt"; }'
-    guest_vivid_nodes
-    cat <<'EOF'
-f nodes "$cap" "$out"
-vloop --play "$cap" "$out" /share/clip.yuyv 150 >"$HIL_OUT/play.txt" 2>&1 &
-player=$!
-sleep 2
-EOF
+    guest_vivid_player 150 nodes play.txt
     guest_marqd_config "$width" "$height" "$capture_frames"
     cat <<'EOF'
 marqd --config /tmp/marqd.yaml >"$HIL_OUT/marqd.log" 2>&1

@@ -18,49 +18,15 @@
 #include <vector>
 
 #include "marq/base/clock.h"
+#include "support/notify_socket.h"
 #include "support/run_program.h"
 
 namespace {
 
 constexpr std::int64_t kMs = 1'000'000;
 
-struct Message {
-    std::int64_t atNs;
-    std::string text;
-};
-
-class NotifySocket {
-public:
-    explicit NotifySocket(const std::string& name) {
-        path_ = (std::filesystem::path(::testing::TempDir()) / name).string();
-        std::filesystem::remove(path_);
-        fd_ = ::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-        sockaddr_un addr{};
-        addr.sun_family = AF_UNIX;
-        std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", path_.c_str());
-        bound_ = ::bind(fd_, reinterpret_cast<sockaddr*>(&addr), sizeof addr) == 0;
-    }
-    ~NotifySocket() { ::close(fd_); }
-    NotifySocket(const NotifySocket&) = delete;
-    NotifySocket& operator=(const NotifySocket&) = delete;
-    bool bound() const { return bound_; }
-    const std::string& path() const { return path_; }
-    void collect(std::int64_t durationNs, std::vector<Message>& out) const {
-        const std::int64_t end = marq::monotonicNs() + durationNs;
-        char buffer[512];
-        while (marq::monotonicNs() < end) {
-            for (ssize_t n; (n = ::recv(fd_, buffer, sizeof buffer, 0)) > 0;)
-                out.push_back(
-                    {marq::monotonicNs(), std::string(buffer, static_cast<std::size_t>(n))});
-            std::this_thread::sleep_for(std::chrono::milliseconds(1));
-        }
-    }
-
-private:
-    std::string path_;
-    int fd_ = -1;
-    bool bound_ = false;
-};
+using Message = marq::testing::NotifyMessage;
+using marq::testing::NotifySocket;
 
 int count(const std::vector<Message>& m, const std::string& text) {
     int n = 0;
