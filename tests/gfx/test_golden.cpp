@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "golden_support.h"
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
 
@@ -19,11 +20,6 @@ namespace {
 
 constexpr int kWidth = 160;
 constexpr int kHeight = 120;
-
-bool hasBackend(const std::string& name) {
-    const auto names = compositorBackends();
-    return std::find(names.begin(), names.end(), name) != names.end();
-}
 
 CameraModel smallCamera() {
     CameraModel camera;
@@ -101,37 +97,9 @@ std::unique_ptr<Compositor> make(const std::string& backend) {
     return createCompositor(config);
 }
 
-/// The EGL compositor, or the reason there is none here.
-std::unique_ptr<Compositor> makeEgl(std::string& reason) {
-    if (!hasBackend("egl")) {
-        reason = "built without MARQ_WITH_EGL";
-        return nullptr;
-    }
-    if (std::string(MARQ_EMULATOR).size() > 0) {
-        reason = "under an emulator (" + std::string(MARQ_EMULATOR) +
-                 "): llvmpipe's JIT is not exercised under qemu-user";
-        return nullptr;
-    }
-    try {
-        return make("egl");
-    } catch (const Error& e) {
-        reason = std::string("no EGL display: ") + e.what();
-        return nullptr;
-    }
-}
-
-int channelDiff(Xrgb a, Xrgb b) {
-    int worst = 0;
-    for (int shift : {0, 8, 16}) {
-        worst = std::max(worst, std::abs(static_cast<int>((a >> shift) & 0xFF) -
-                                         static_cast<int>((b >> shift) & 0xFF)));
-    }
-    return worst;
-}
-
 TEST(Golden, SoftwareAndGlesDrawTheSameFrame) {
     std::string reason;
-    auto gl = makeEgl(reason);
+    auto gl = test::makeEglOrSayWhy(make, reason);
     if (!gl) GTEST_SKIP() << reason;
     auto software = make("software");
     for (const int padding : {0, 13}) {
@@ -144,7 +112,7 @@ TEST(Golden, SoftwareAndGlesDrawTheSameFrame) {
         long sceneChanged = 0;  // pixels that are not the video
         int worst = 0;
         for (std::size_t i = 0; i < a.size(); ++i) {
-            const int d = channelDiff(a[i], b[i]);
+            const int d = test::channelDiff(a[i], b[i]);
             worst = std::max(worst, d);
             differing += d > 3;
             exact += d == 0;

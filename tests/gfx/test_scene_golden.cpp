@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "golden_support.h"
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/scene_file.h"
@@ -52,25 +53,6 @@ std::unique_ptr<Compositor> make(const std::string& backend) {
     return createCompositor(config);
 }
 
-std::unique_ptr<Compositor> makeEgl(std::string& reason) {
-    const auto names = compositorBackends();
-    if (std::find(names.begin(), names.end(), "egl") == names.end()) {
-        reason = "built without MARQ_WITH_EGL";
-        return nullptr;
-    }
-    if (std::string(MARQ_EMULATOR).size() > 0) {
-        reason = "under an emulator (" + std::string(MARQ_EMULATOR) +
-                 "): llvmpipe's JIT is not exercised under qemu-user";
-        return nullptr;
-    }
-    try {
-        return make("egl");
-    } catch (const Error& e) {
-        reason = std::string("no EGL display: ") + e.what();
-        return nullptr;
-    }
-}
-
 std::vector<Xrgb> draw(Compositor& compositor, const capture::Frame& frame, const DrawList& list) {
     compositor.drawVideo(frame);
     compositor.drawMeshes(list);
@@ -82,18 +64,9 @@ std::vector<Xrgb> draw(Compositor& compositor, const capture::Frame& frame, cons
     return pixels;
 }
 
-int channelDiff(Xrgb a, Xrgb b) {
-    int worst = 0;
-    for (int shift : {0, 8, 16}) {
-        worst = std::max(worst, std::abs(static_cast<int>((a >> shift) & 0xFF) -
-                                         static_cast<int>((b >> shift) & 0xFF)));
-    }
-    return worst;
-}
-
 TEST(SceneGolden, SoftwareAndGlesDrawTheSameSceneFile) {
     std::string reason;
-    auto gl = makeEgl(reason);
+    auto gl = gfx::test::makeEglOrSayWhy(make, reason);
     if (!gl) GTEST_SKIP() << reason;
     std::unique_ptr<Scene> scene;
     try {
@@ -135,7 +108,7 @@ TEST(SceneGolden, SoftwareAndGlesDrawTheSameSceneFile) {
         long drawn = 0;  // pixels that are not the video
         int worst = 0;
         for (std::size_t i = 0; i < a.size(); ++i) {
-            const int d = channelDiff(a[i], b[i]);
+            const int d = gfx::test::channelDiff(a[i], b[i]);
             worst = std::max(worst, d);
             differing += d > 3;
             exact += d == 0;
