@@ -26,3 +26,14 @@ endif()
 # The watchdog: in-process and through marqd under a stand-in NOTIFY_SOCKET.
 marq_add_test(test_watchdog SOURCES test_watchdog.cpp LIBS marq::hal FIXTURES synth_videos)
 add_dependencies(test_watchdog marqd)
+
+# Both libgpiod APIs build: the v2 backend is compiled against Debian 13's
+# v2 header (scripts/fetch-libgpiod2; scripts/test fetches it).
+if(NOT CMAKE_CROSSCOMPILING)
+  set(MARQ_GPIOD2_INCLUDE "$ENV{HOME}/.cache/marq/deps/libgpiod2/usr/include" CACHE PATH
+      "libgpiod v2 headers for the v2 backend's compile check (scripts/fetch-libgpiod2)")
+  add_test(NAME lint_gpiod_v2_backend_compiles
+    COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DINCLUDE=${MARQ_GPIOD2_INCLUDE}
+            -DTOP=${PROJECT_SOURCE_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/gpiod_v2_compiles.cmake)
+  set_tests_properties(lint_gpiod_v2_backend_compiles PROPERTIES LABELS lint)
+endif()
