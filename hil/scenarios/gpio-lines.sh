@@ -34,8 +34,11 @@ marq gpio watch --board $B exhibit1_switch >"$HIL_OUT/watch.txt" 2>"$HIL_OUT/wat
 w=$!
 wait_for_line "$HIL_OUT/watch.txt" watching
 t0=$(cut -d' ' -f1 /proc/uptime)
+# 3 ms apart (21 ms in all, inside the 50 ms debounce): written faster, on a
+# quiet host, gpio-sim's interrupt simulator merges the edges into one.
 for p in pull-down pull-up pull-down pull-up pull-down pull-up pull-down; do
     echo $p >"$sim/sim_gpio0/pull"
+    usleep 3000
 done
 t1=$(cut -d' ' -f1 /proc/uptime)
 f bounce-close-s "$t0" "$t1"
@@ -44,6 +47,7 @@ echo pull-up >"$sim/sim_gpio0/pull"; echo pull-down >"$sim/sim_gpio0/pull"
 sleep 0.5
 for p in pull-up pull-down pull-up pull-down pull-up; do
     echo $p >"$sim/sim_gpio0/pull"
+    usleep 3000
 done
 sleep 0.5
 kill -TERM $w; wait $w; f watch-exit $?
