@@ -6,63 +6,18 @@
 #include <set>
 
 #include "marq/base/error.h"
+#include "marq/base/yaml_reader.h"
 
 namespace marq::app {
 namespace {
 
-class Reader {
-public:
-    explicit Reader(std::filesystem::path file) : file_(std::move(file)) {}
-
-    [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
-        const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
-        throw Error::atLine(file_, line, message);
-    }
-
-    void onlyKeys(const YAML::Node& map, const std::string& where,
-                  const std::set<std::string>& known) const {
-        if (!map.IsMap()) fail(map, "'" + where + "' must be a mapping");
-        for (const auto& entry : map) {
-            const std::string key = entry.first.as<std::string>();
-            if (known.count(key) == 0) {
-                std::string list;
-                for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-                fail(entry.first,
-                     "unknown key '" + key + "' in " + where + " (known: " + list + ")");
-            }
-        }
-    }
-
-    template <typename T>
-    T scalar(const YAML::Node& node, const std::string& key, const std::string& expected) const {
-        try {
-            return node.as<T>();
-        } catch (const YAML::Exception&) {
-            fail(node, "'" + key + "' must be " + expected);
-        }
-    }
-
-    std::filesystem::path path(const YAML::Node& node, const std::string& key) const {
-        const std::filesystem::path p = scalar<std::string>(node, key, "a path");
-        return p.is_absolute() ? p : file_.parent_path() / p;
-    }
-
-private:
-    std::filesystem::path file_;
-};
+using Reader = YamlReader;
 
 }  // namespace
 
 PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
-    YAML::Node root;
-    try {
-        root = YAML::LoadFile(file.string());
-    } catch (const YAML::BadFile&) {
-        throw Error::inFile(file, "cannot open configuration file");
-    } catch (const YAML::ParserException& e) {
-        throw Error::atLine(file, e.mark.line + 1, "YAML syntax error: " + e.msg);
-    }
     const Reader r(file);
+    const YAML::Node root = r.load();
     PipelineConfig config;
     if (root.IsNull()) return config;
     r.onlyKeys(root, "the configuration",

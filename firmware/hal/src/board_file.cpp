@@ -3,71 +3,13 @@
 #include <set>
 
 #include "marq/base/error.h"
+#include "marq/base/yaml_reader.h"
 #include "marq/hal/board.h"
 
 namespace marq::hal {
 namespace {
 
-class Reader {
-public:
-    explicit Reader(std::filesystem::path file) : file_(std::move(file)) {}
-
-    [[noreturn]] void fail(const YAML::Node& node, const std::string& message) const {
-        const int line = node.Mark().line >= 0 ? node.Mark().line + 1 : 0;
-        throw Error::atLine(file_, line, message);
-    }
-
-    void onlyKeys(const YAML::Node& map, const std::string& where,
-                  const std::set<std::string>& known) const {
-        if (!map.IsMap()) fail(map, "'" + where + "' must be a mapping");
-        std::set<std::string> seen;
-        for (const auto& entry : map) {
-            const std::string key = entry.first.as<std::string>();
-            if (!seen.insert(key).second)
-                fail(entry.first, "'" + key + "' appears twice in " + where);
-            if (known.count(key) == 0) {
-                std::string list;
-                for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
-                fail(entry.first,
-                     "unknown key '" + key + "' in " + where + " (known: " + list + ")");
-            }
-        }
-    }
-
-    const YAML::Node required(const YAML::Node& map, const std::string& key,
-                              const std::string& where) const {
-        const YAML::Node n = map[key];
-        if (!n) fail(map, where + " needs '" + key + "'");
-        return n;
-    }
-
-    template <typename T>
-    T scalar(const YAML::Node& node, const std::string& key, const std::string& expected) const {
-        if (!node.IsScalar()) fail(node, "'" + key + "' must be " + expected);
-        try {
-            return node.as<T>();
-        } catch (const YAML::Exception&) {
-            fail(node, "'" + key + "' must be " + expected);
-        }
-    }
-
-    int positive(const YAML::Node& node, const std::string& key) const {
-        const int v = scalar<int>(node, key, "a positive integer");
-        if (v <= 0)
-            fail(node, "'" + key + "' must be a positive integer, got " + std::to_string(v));
-        return v;
-    }
-
-    std::filesystem::path path(const YAML::Node& node, const std::string& key) const {
-        const std::filesystem::path p = scalar<std::string>(node, key, "a path");
-        return p.is_absolute() ? p : file_.parent_path() / p;
-    }
-
-    const std::filesystem::path& file() const { return file_; }
-
-private:
-    std::filesystem::path file_;
-};
+using Reader = YamlReader;
 
 BoardCamera readCamera(const Reader& r, const YAML::Node& n) {
     r.onlyKeys(n, "camera", {"source", "device", "width", "height", "fps", "sensor"});
