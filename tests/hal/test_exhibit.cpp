@@ -170,4 +170,16 @@ TEST(ExhibitConfig, LoadsAndChecksLinesAgainstTheBoard) {
               "exhibits:\n  a:\n    switch: exhibit1_switch\n  b:\n    switch: exhibit1_switch\n")
             .find("is used twice"),
         std::string::npos);
+    EXPECT_NE(error("idtwice.yaml",
+                    "exhibits:\n  a:\n    switch: exhibit1_switch\n  a:\n    switch: "
+                    "exhibit2_switch\n")
+                  .find("idtwice.yaml:6: exhibit 'a' appears twice"),
+              std::string::npos);
+    EXPECT_NE(error("modes.yaml",
+                    "exhibits:\n  a:\n    switch: exhibit1_switch\n    active_modes: free\n")
+                  .find("modes.yaml:6: 'active_modes' must be a list of strings"),
+              std::string::npos);
+    EXPECT_NE(error("unknown.yaml", "exhibits:\n  a:\n    switch: exhibit1_switch\n    lamp: x\n")
+                  .find("unknown.yaml:6: unknown key 'lamp' in exhibit 'a'"),
+              std::string::npos);
 }
