@@ -5,12 +5,13 @@
 # The guest checks: the start reached READY (active/running) as the unit's
 # own user, the watchdog is armed and fed (still running after longer than
 # WatchdogSec), the journal has marqd's lines with their levels, a stalled
-# process (SIGSTOP) is killed by the watchdog and restarted, and a stop is
+# process (SIGSTOP) is killed by the watchdog and restarted, so is a running
+# process whose frame loop hangs (debug.stall_after_frames), and a stop is
 # clean (Result=success).
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
-description="marqd as its systemd unit on the full board: READY, watchdog fed, stall -> watchdog restart, clean stop"
+description="marqd as its systemd unit on the full board: READY, watchdog fed, stall and hung loop -> watchdog restart, clean stop"
 board=full
-timeout=600
+timeout=900
 
 prepare() { :; }
 
@@ -41,6 +42,36 @@ for _ in $(seq 60); do
 done
 f after-stall "$(prop ActiveState)/$(prop SubState) pid=$(prop MainPID) restarts=$(prop NRestarts)"
 
+# A hung pipeline inside a running process (debug.stall_after_frames): the
+# process keeps running, only its frame loop stops, and with it the pings.
+# The watchdog must be tied to the loop's progress, not to the process.
+conf=$(systemctl cat marqd.service | sed -n 's/^ExecStart=.*--config \([^ ]*\).*/\1/p' | tail -n1)
+exe=$(systemctl cat marqd.service | sed -n 's/^ExecStart=\([^ ]*marqd\) .*/\1/p' | tail -n1)
+stall_conf=$(dirname "$conf")/marqd-stall.yaml
+f shipped "exe=$exe config=$conf"
+{ cat "$conf"; printf 'debug:\n  stall_after_frames: 60\n'; } >"$stall_conf"
+mkdir -p /run/systemd/system/marqd.service.d
+printf '[Service]\nExecStart=\nExecStart=%s --config %s\n' "$exe" "$stall_conf" \
+    >/run/systemd/system/marqd.service.d/stall.conf
+systemctl daemon-reload
+before=$(prop NRestarts)
+systemctl restart marqd.service
+hung_pid=$(prop MainPID)
+for _ in $(seq 90); do
+    [ "$(prop NRestarts)" -gt "$before" ] && break
+    sleep 1
+done
+f hook-stall "restarts-before=$before restarts-after=$(prop NRestarts) hung-pid=$hung_pid"
+f hook-logged "$(journalctl -b -u marqd.service --no-pager _PID="$hung_pid" | grep -c 'stalling after 60 frames')"
+rm /run/systemd/system/marqd.service.d/stall.conf
+systemctl daemon-reload
+# The stop below is checked for a clean exit: let the restarted process reach
+# READY (its signal handlers are in place by then), not stop it mid-start.
+for _ in $(seq 60); do
+    [ "$(prop ActiveState)/$(prop SubState)" = active/running ] && break
+    sleep 1
+done
+
 systemctl stop marqd.service
 f stop "$(prop ActiveState) result=$(prop Result) status=$(prop ExecMainStatus)"
 journalctl -b -u marqd.service --no-pager -o short-monotonic >"$HIL_OUT/marqd-journal.txt" 2>&1
@@ -63,6 +94,13 @@ check() {
         grep -q "^after-stall active/running pid=[0-9]* restarts=1$" "$out/facts.txt"
     expect watchdog-logged "systemd did not log a watchdog timeout for marqd" \
         grep -q "Watchdog timeout" "$out/marqd-journal.txt"
+    expect hook-stall-restart "a loop hung by debug.stall_after_frames: $(fact hook-stall)" \
+        awk '$1 == "hook-stall" { split($2, a, "="); split($3, b, "="); exit !(b[2] > a[2]) }' \
+        "$out/facts.txt"
+    expect hook-stall-logged "the hung marqd logged 'stalling after 60 frames' $(fact hook-logged) times" \
+        [ "$(fact hook-logged)" = 1 ]
+    expect hook-watchdog-logged "fewer than two watchdog timeouts in the journal" \
+        [ "$(grep -c 'Watchdog timeout' "$out/marqd-journal.txt")" -ge 2 ]
     expect journal-levels "no marqd notice-level (PRIORITY 5) lines in the journal" \
         grep -q '"PRIORITY":"5"' "$out/marqd-journal.json"
     expect clean-stop "stop: $(fact stop)" [ "$(fact stop)" = "inactive result=success status=0" ]
