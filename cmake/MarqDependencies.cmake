@@ -74,6 +74,10 @@ marq_pkg_option(MARQ_WITH_EGL MARQ_EGL "egl;glesv2;gbm" "compositor: egl (GLES2)
 marq_pkg_option(MARQ_WITH_GLTF MARQ_TINYGLTF tinygltf "scene: glTF (tinygltf)" libtinygltf-dev
   "glTF 2.0 meshes, textures and animations in scene files (firmware/gfx/scene)")
 
+# FreeType: text in the 2D widget layer (firmware/gfx/widgets, docs/widgets.md).
+marq_pkg_option(MARQ_WITH_FREETYPE MARQ_FREETYPE freetype2 "widgets: text (FreeType)"
+  libfreetype-dev "Anti-aliased text for UI files and the profiling overlay (firmware/gfx/widgets)")
+
 # Cyclone DDS: the shared-state transport (firmware/net/dds, marq-stated).
 # CONFIG package (Debian cyclonedds-dev); idlc comes from the host
 # (cyclonedds-tools) even when cross-compiling.

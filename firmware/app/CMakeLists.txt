@@ -12,7 +12,7 @@ endif()
 add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_track.cpp
                     src/command_synth.cpp src/command_record.cpp
                     src/command_bench.cpp src/bench_common.cpp src/bench_capture.cpp src/bench_gfx.cpp
-                    src/bench_track.cpp
+                    src/bench_track.cpp src/bench_pose.cpp
                     src/command_gpio.cpp src/command_input.cpp)
 target_link_libraries(marq PRIVATE marq::app marq::synth nlohmann_json::nlohmann_json)
 target_link_libraries(marq PRIVATE marq::hal)

@@ -3,9 +3,10 @@ set(_gfx_sources
   raster/triangle.cpp raster/mesh_renderer.cpp raster/video.cpp
   scene/marker_scene.cpp scene/primitives.cpp overlay/marker_overlay.cpp
   scene/fields.cpp scene/keyframes.cpp scene/scene_graph.cpp scene/scene_nodes.cpp
-  scene/scene_file.cpp scene/gltf_content.cpp
+  scene/scene_file.cpp scene/gltf_content.cpp scene/morph_animator.cpp
   software/software_renderer.cpp software/raster.cpp software/font.cpp
-  sinks/frame_sink.cpp sinks/y4m_sink.cpp sinks/png_sink.cpp)
+  sinks/frame_sink.cpp sinks/y4m_sink.cpp sinks/png_sink.cpp
+  widgets/layer.cpp widgets/layout_choice.cpp)
 set(_gfx_private_deps PNG::PNG)
 # Scene files (scene/scene_file.cpp); libpugixml-dev, as firmware/net.
 find_package(pugixml 1.11 REQUIRED)
@@ -16,12 +17,27 @@ if(MARQ_WITH_GLTF)
 else()
   list(APPEND _gfx_sources scene/gltf_unavailable.cpp)
 endif()
+# The widget layer's text (docs/widgets.md); libfreetype-dev.
+if(MARQ_WITH_FREETYPE)
+  list(APPEND _gfx_sources widgets/text.cpp widgets/image.cpp widgets/widgets.cpp
+                           widgets/screen.cpp)
+  list(APPEND _gfx_private_deps PkgConfig::MARQ_FREETYPE)
+else()
+  list(APPEND _gfx_sources widgets/ui_unavailable.cpp)
+endif()
 if(MARQ_WITH_KMS)
-  list(APPEND _gfx_sources kms/kms_device.cpp kms/dumb_buffer.cpp kms/kms_compositor.cpp)
+  list(APPEND _gfx_sources kms/kms_device.cpp kms/dumb_buffer.cpp kms/page_flip.cpp
+                           kms/kms_compositor.cpp)
   list(APPEND _gfx_private_deps PkgConfig::MARQ_LIBDRM)
 endif()
 if(MARQ_WITH_EGL)
-  list(APPEND _gfx_sources egl/headless_egl.cpp egl/gl_program.cpp egl/egl_compositor.cpp)
+  list(APPEND _gfx_sources egl/egl_context.cpp egl/headless_egl.cpp egl/gl_program.cpp
+                           egl/egl_compositor.cpp)
+  # "egl-kms": the GLES2 renderer on the display through GBM.
+  if(MARQ_WITH_KMS)
+    list(APPEND _gfx_sources egl/gbm_egl.cpp)
+  endif()
+  list(APPEND _gfx_sources widgets/gl_layer.cpp)
   list(APPEND _gfx_private_deps PkgConfig::MARQ_EGL)
 endif()
 marq_add_room(gfx

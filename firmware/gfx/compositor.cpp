@@ -35,6 +35,9 @@ std::unique_ptr<Compositor> createCompositor(const CompositorConfig& config) {
 #ifdef MARQ_WITH_EGL
     if (config.backend == "egl") return createEglCompositor(config);
 #endif
+#if defined(MARQ_WITH_EGL) && defined(MARQ_WITH_KMS)
+    if (config.backend == "egl-kms") return createEglKmsCompositor(config);
+#endif
     std::string known;
     for (const std::string& name : compositorBackends())
         known += (known.empty() ? "" : ", ") + name;
@@ -49,6 +52,9 @@ std::vector<std::string> compositorBackends() {
 #endif
 #ifdef MARQ_WITH_EGL
     names.emplace_back("egl");
+#endif
+#if defined(MARQ_WITH_EGL) && defined(MARQ_WITH_KMS)
+    names.emplace_back("egl-kms");
 #endif
     return names;
 }

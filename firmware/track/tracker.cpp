@@ -3,6 +3,7 @@
 #include <string>
 
 #include "apriltag/apriltag_tracker.h"
+#include "filter/pose_layer.h"
 #include "marq/base/error.h"
 #include "marq/marq_tracker.h"
 
@@ -17,13 +18,16 @@ std::string_view familyName(MarkerFamily family) {
         case MarkerFamily::ArtkSimple: return "artk-simple";
         case MarkerFamily::ArtkSimpleThin: return "artk-simple-thin";
         case MarkerFamily::ArtkBch: return "artk-bch";
+        case MarkerFamily::Template: return "template";
     }
     return "unknown";
 }
 
 MarkerFamily parseFamily(std::string_view name) {
-    for (MarkerFamily family : {MarkerFamily::Tag36h11, MarkerFamily::Tag36h10,
-                                MarkerFamily::Tag25h9, MarkerFamily::Tag16h5}) {
+    for (MarkerFamily family :
+         {MarkerFamily::Tag36h11, MarkerFamily::Tag36h10, MarkerFamily::Tag25h9,
+          MarkerFamily::Tag16h5, MarkerFamily::ArtkSimple, MarkerFamily::ArtkSimpleThin,
+          MarkerFamily::ArtkBch}) {
         if (name == familyName(family)) return family;
     }
     throw Error(
@@ -43,9 +47,21 @@ std::unique_ptr<Tracker> createTracker(const TrackerConfig& config) {
     if (config.families.empty()) throw Error("no marker family configured");
     if (config.fixedThreshold < 1 || config.fixedThreshold > 254)
         throw Error("fixed threshold must be 1..254, got " + std::to_string(config.fixedThreshold));
-    if (config.backend == "apriltag") return std::make_unique<AprilTagTracker>(config);
-    if (config.backend == "marq") return std::make_unique<MarqTracker>(config);
-    throw Error("unknown tracker backend '" + config.backend + "' (known: apriltag, marq)");
+    // With the undistortion table the layer poses the marq backend's markers.
+    const bool layerPoses = PoseLayer::posesMarkers(config);
+    TrackerConfig backendConfig = config;
+    if (layerPoses) backendConfig.markerSizeM.reset();
+    std::unique_ptr<Tracker> backend;
+    if (config.backend == "apriltag") {
+        backend = std::make_unique<AprilTagTracker>(backendConfig);
+    } else if (config.backend == "marq") {
+        backend = std::make_unique<MarqTracker>(backendConfig);
+    } else {
+        throw Error("unknown tracker backend '" + config.backend + "' (known: apriltag, marq)");
+    }
+    // Boards and smoothing work on any backend's detections.
+    if (config.boards.empty() && !config.poseFilter.enabled && !layerPoses) return backend;
+    return std::make_unique<PoseLayer>(std::move(backend), config);
 }
 
 }  // namespace marq::track

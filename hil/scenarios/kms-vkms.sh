@@ -34,6 +34,7 @@ tracker:
 compositor:
   backend: kms
   device: $card
+  planes: one
 output: /share/out/readback.y4m
 stats: /share/out/stats.json
 max_frames: $frames

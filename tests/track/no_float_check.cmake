@@ -10,6 +10,7 @@ string(REPLACE "|" ";" SOURCES "${SOURCES}")
 foreach(source IN LISTS SOURCES)
   execute_process(
     COMMAND ${COMPILER} -std=c++20 -O2 -mgeneral-regs-only -I${TOP}/firmware/track/include
+            -I${TOP}/firmware/base/include
             -I${TOP}/firmware/track -c ${TOP}/${source} -o ${OUT}/no_float_check.o
     RESULT_VARIABLE rc ERROR_VARIABLE err)
   if(NOT rc EQUAL 0)

@@ -370,3 +370,59 @@ TEST(MarqTracker, RejectsARToolKitPlusMarkersOfAnotherKindOrBorder) {
 }
 
 }  // namespace
+
+namespace {
+
+bool sameDetection(const marq::track::Detection& a, const marq::track::Detection& b) {
+    if (a.family != b.family || a.id != b.id) return false;
+    for (int c = 0; c < 4; ++c) {
+        if ((a.corners[c] - b.corners[c]).norm() > 0.01) return false;
+    }
+    return true;
+}
+
+}  // namespace
+
+// Region-of-interest frames give exactly the full pass's detections, and a
+// marker the windows do not cover (it entered the picture) is found by the
+// next full pass, at most fullFrameInterval frames later.
+TEST(MarqTracker, RegionOfInterestTrackingMatchesTheFullPass) {
+    const auto frames = framesOf("small");
+    ASSERT_GT(frames.size(), 10u);
+    marq::track::TrackerConfig full;
+    marq::track::TrackerConfig windows;
+    windows.fullFrameInterval = 4;
+    auto reference = marq::track::createTracker(full);
+    auto tracked = marq::track::createTracker(windows);
+    std::vector<std::vector<marq::track::Detection>> expected, got;
+    for (const auto& frame : frames) {
+        const auto a = reference->detect(frame.view());
+        expected.emplace_back(a.begin(), a.end());
+        const auto b = tracked->detect(frame.view());
+        got.emplace_back(b.begin(), b.end());
+    }
+    int missedThenFound = 0, total = 0;
+    for (std::size_t f = 0; f < frames.size(); ++f) {
+        for (const auto& d : got[f]) {
+            EXPECT_TRUE(std::any_of(expected[f].begin(), expected[f].end(),
+                                    [&](const auto& e) { return sameDetection(d, e); }))
+                << "frame " << f << " id " << d.id;
+        }
+        for (const auto& e : expected[f]) {
+            ++total;
+            if (std::any_of(got[f].begin(), got[f].end(),
+                            [&](const auto& d) { return sameDetection(d, e); }))
+                continue;
+            // Missed: a marker new to the windows; found within 4 frames.
+            bool later = false;
+            for (std::size_t g = f + 1; g < std::min(frames.size(), f + 4); ++g) {
+                later = later || std::any_of(got[g].begin(), got[g].end(),
+                                             [&](const auto& d) { return d.id == e.id; });
+            }
+            EXPECT_TRUE(later || f + 4 > frames.size()) << "frame " << f << " id " << e.id;
+            ++missedThenFound;
+        }
+    }
+    EXPECT_GT(total, 20);
+    EXPECT_LT(missedThenFound * 4, total);
+}

@@ -210,6 +210,94 @@ void benchPoseJitter(int width, int height, int frames, double noiseSigma, doubl
     }
 }
 
+/// Region-of-interest tracking on a moving-camera sequence (marq synth's
+/// orbit over the default board, optionally on the cluttered table): the
+/// marq tracker with a full pass every frame and with windows around the
+/// last frame's markers (a full pass every `interval` frames), and
+/// libapriltag. Each frame's time is the best of `repeats` runs of the whole
+/// sequence (every run replays the same history); "same as full pass" counts
+/// the frames whose detections (ids, every corner within 0.01 px) equal
+/// the full-pass tracker's.
+void benchSequence(int width, int height, int frames, int repeats, int interval, bool clutter) {
+    CameraModel camera;
+    camera.width = width;
+    camera.height = height;
+    camera.fx = camera.fy = 0.9 * width;
+    camera.cx = (width - 1) / 2.0;
+    camera.cy = (height - 1) / 2.0;
+    synth::BoardLayout layout = synth::defaultBoardLayout(0.08);
+    layout.clutteredTable = clutter;
+    const synth::BoardTexture texture(layout);
+    synth::Effects effects;
+    effects.noiseSigma = 2;
+    std::vector<std::vector<std::uint8_t>> pictures(static_cast<std::size_t>(frames));
+    std::vector<float> scratch;
+    for (int f = 0; f < frames; ++f) {
+        // A quarter of the orbit: the camera sweeps, markers move 5-20 px a frame.
+        const Pose boardToCamera = synth::orbitPose(0.25 * f / frames);
+        synth::renderBoardView(texture, camera, boardToCamera, 2, effects,
+                               500 + static_cast<std::uint64_t>(f), scratch,
+                               pictures[static_cast<std::size_t>(f)]);
+    }
+    struct Run {
+        std::string label;
+        track::TrackerConfig config;
+        std::vector<double> ms;
+        std::vector<std::vector<track::Detection>> found;
+        int fullPasses = 0;
+    };
+    std::vector<Run> runs(3);
+    runs[0].label = "marq, full pass every frame";
+    runs[1].label = "marq, windows, full pass every " + std::to_string(interval);
+    runs[1].config.fullFrameInterval = interval;
+    runs[2].label = "apriltag d1";
+    runs[2].config.backend = "apriltag";
+    for (Run& run : runs) {
+        run.ms.assign(static_cast<std::size_t>(frames), 1e30);
+        run.found.resize(static_cast<std::size_t>(frames));
+        for (int r = 0; r < repeats; ++r) {
+            // A fresh tracker per run: every run replays the same history.
+            auto tracker = track::createTracker(run.config);
+            for (int f = 0; f < frames; ++f) {
+                const auto& picture = pictures[static_cast<std::size_t>(f)];
+                const std::int64_t start = monotonicNs();
+                const auto found = tracker->detect({picture.data(), width, height, width, 1});
+                const double ms = static_cast<double>(monotonicNs() - start) * 1e-6;
+                auto& best = run.ms[static_cast<std::size_t>(f)];
+                best = std::min(best, ms);
+                if (r == 0)
+                    run.found[static_cast<std::size_t>(f)].assign(found.begin(), found.end());
+            }
+        }
+    }
+    auto sameAs = [](const std::vector<track::Detection>& a,
+                     const std::vector<track::Detection>& b) {
+        if (a.size() != b.size()) return false;
+        for (std::size_t i = 0; i < a.size(); ++i) {
+            if (a[i].id != b[i].id || a[i].family != b[i].family) return false;
+            for (int c = 0; c < 4; ++c)
+                if ((a[i].corners[c] - b[i].corners[c]).norm() > 0.01) return false;
+        }
+        return true;
+    };
+    const double fullMedian = percentileOf(runs[0].ms, 0.5);
+    for (Run& run : runs) {
+        int detections = 0, same = 0;
+        for (int f = 0; f < frames; ++f) {
+            detections += static_cast<int>(run.found[static_cast<std::size_t>(f)].size());
+            same += sameAs(run.found[static_cast<std::size_t>(f)],
+                           runs[0].found[static_cast<std::size_t>(f)])
+                        ? 1
+                        : 0;
+        }
+        const double median = percentileOf(run.ms, 0.5);
+        std::printf("| %s | %dx%d | %s | %d | %d/%d | %.3f | %.3f | %.2f |\n",
+                    clutter ? "orbit, cluttered table" : "orbit", width, height, run.label.c_str(),
+                    detections, same, frames, median, percentileOf(run.ms, 0.95),
+                    fullMedian / median);
+    }
+}
+
 }  // namespace
 
 int benchTrack(int argc, char** argv) {
@@ -223,12 +311,22 @@ int benchTrack(int argc, char** argv) {
     args.option("repeats", "N", "timed runs per picture, the best counts (default 3)");
     args.option("sets", "LIST", "comma-separated sets (default: all)");
     args.option("sizes", "LIST", "comma-separated WxH (default: 640x480,1280x720)");
+    args.option("sequence-frames", "N",
+                "frames of the region-of-interest sequences (default 48; 0 skips them)");
+    args.option("full-frame-interval", "N",
+                "full pass every N frames in the region-of-interest run (default 8)");
     args.option("jitter-frames", "N",
                 "frames of the static pose-jitter sequence (default 60; 0 skips it)");
     if (!args.parse(argc, argv)) return 0;
     const long frames = args.integer("frames", 8);
     const long repeats = args.integer("repeats", 3);
     const long jitterFrames = args.integer("jitter-frames", 60);
+    const long sequenceFrames = args.integer("sequence-frames", 48);
+    const long interval = args.integer("full-frame-interval", 8);
+    if (sequenceFrames < 0 || interval < 1 || interval > 1000)
+        throw Error(
+            "marq bench track: --sequence-frames must be 0 or more, "
+            "--full-frame-interval 1..1000");
     if (frames < 1 || repeats < 1)
         throw Error("marq bench track: --frames and --repeats must be at least 1");
     if (jitterFrames < 0) throw Error("marq bench track: --jitter-frames must be 0 or more");
@@ -302,6 +400,21 @@ int benchTrack(int argc, char** argv) {
                             score.falsePositives, rmse, median, p95);
                 std::fflush(stdout);
             }
+        }
+    }
+    if (sequenceFrames > 0) {
+        std::printf(
+            "\n# region-of-interest tracking: %ld frames of a camera orbiting the default "
+            "board,\n# best of %ld runs per frame; 'same' = frames whose detections equal the "
+            "full pass's\n",
+            sequenceFrames, repeats);
+        std::printf(
+            "| sequence | size | tracker | detections | same as full pass | median ms | p95 ms "
+            "| speed-up |\n|---|---|---|---:|---:|---:|---:|---:|\n");
+        for (const bool clutter : {false, true}) {
+            for (const auto& [width, height] : sizes)
+                benchSequence(width, height, static_cast<int>(sequenceFrames),
+                              static_cast<int>(repeats), static_cast<int>(interval), clutter);
         }
     }
     if (jitterFrames > 0) {

@@ -22,6 +22,7 @@ constexpr BenchSubject kSubjects[] = {
     {"state", "shared-state server: CPU, notification latency, lost updates", benchState},
     {"gfx", "ms per frame of the compositor backends (thesis table 6.3 ladder)", benchGfx},
     {"track", "marq tracker vs libapriltag: recall, false positives, corner RMSE, ms", benchTrack},
+    {"pose", "pose stage: undistortion table, board pose, One Euro jitter, RGB luma", benchPose},
 };
 
 void printUsage(std::FILE* to) {

@@ -27,6 +27,8 @@ int commandReplay(int argc, char** argv) {
     args.option("stats", "FILE.json", "write frames, fps, per-stage p50/p95 ms, markers per frame");
     args.option("detections", "FILE.jsonl", "write detections, one JSON line per frame");
     args.option("max-frames", "N", "stop after N frames");
+    args.option("ui", "FILE.xml", "2D widget layer: a UI file (docs/widgets.md)");
+    args.flag("profiling", "draw fps and per-stage milliseconds on the picture");
     args.flag("realtime", "pace frames at the video's frame rate");
     args.flag("loop", "restart the video at its end (until interrupted or --max-frames)");
     args.flag("no-compose", "tracking only: no compositing, no output frames");
@@ -64,6 +66,8 @@ int commandReplay(int argc, char** argv) {
     if (args.has("realtime")) config.source.pacing = capture::Pacing::RealTime;
     if (args.has("loop")) config.source.loop = true;
     if (args.has("no-compose")) config.compose = false;
+    if (const auto ui = args.value("ui")) config.ui = *ui;
+    if (args.has("profiling")) config.profiling = true;
 
     const bool tty = ::isatty(STDERR_FILENO) != 0;
     std::int64_t lastProgress = monotonicNs();

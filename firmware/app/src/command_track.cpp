@@ -1,4 +1,6 @@
+#include <cmath>
 #include <cstdio>
+#include <nlohmann/json.hpp>
 #include <string>
 
 #include "commands.h"
@@ -61,9 +63,10 @@ private:
                                            frame.luma().stride, frame.luma().pixelStep});
         const double ms = static_cast<double>(monotonicNs() - start) * 1e-6;
         if (json_) {
-            std::puts(detectionsJsonLine(input, static_cast<long>(frame.sequence), frame.width,
-                                         frame.height, ms, found)
-                          .c_str());
+            std::string line = detectionsJsonLine(input, static_cast<long>(frame.sequence),
+                                                  frame.width, frame.height, ms, found);
+            if (!config_.boards.empty()) line = withBoards(line, tracker.boardPoses());
+            std::puts(line.c_str());
             return;
         }
         std::printf("%s frame %llu: %zu markers (%.2f ms)\n", input.c_str(),
@@ -77,6 +80,42 @@ private:
                             d.markerToCamera.t.y(), d.markerToCamera.t.z(), d.reprojectionErrorPx);
             std::printf("\n");
         }
+        for (const track::BoardPose& b : tracker.boardPoses()) {
+            const std::string& name = config_.boards[static_cast<std::size_t>(b.board)].name;
+            if (!b.valid) {
+                std::printf("  board %s not seen\n", name.c_str());
+                continue;
+            }
+            std::printf("  board %s: %d markers, t (%.4f, %.4f, %.4f) m, err %.3f px\n",
+                        name.c_str(), b.markersUsed, b.boardToCamera.t.x(), b.boardToCamera.t.y(),
+                        b.boardToCamera.t.z(), b.reprojectionErrorPx);
+        }
+    }
+
+    /// The JSON line with "boards":[{"name","markers","R","t","err"}] added
+    /// (R/t/err only for a board seen in this frame).
+    std::string withBoards(const std::string& line, std::span<const track::BoardPose> poses) const {
+        auto rounded = [](double v, double scale) { return std::round(v * scale) / scale; };
+        nlohmann::ordered_json json = nlohmann::ordered_json::parse(line);
+        nlohmann::ordered_json boards = nlohmann::ordered_json::array();
+        for (const track::BoardPose& b : poses) {
+            nlohmann::ordered_json entry;
+            entry["name"] = config_.boards[static_cast<std::size_t>(b.board)].name;
+            entry["markers"] = b.markersUsed;
+            if (b.valid) {
+                nlohmann::ordered_json R = nlohmann::ordered_json::array();
+                for (int i = 0; i < 3; ++i)
+                    for (int j = 0; j < 3; ++j) R.push_back(rounded(b.boardToCamera.R(i, j), 1e7));
+                entry["R"] = R;
+                entry["t"] = {rounded(b.boardToCamera.t.x(), 1e7),
+                              rounded(b.boardToCamera.t.y(), 1e7),
+                              rounded(b.boardToCamera.t.z(), 1e7)};
+                entry["err"] = rounded(b.reprojectionErrorPx, 1e4);
+            }
+            boards.push_back(std::move(entry));
+        }
+        json["boards"] = boards;
+        return json.dump();
     }
 
     track::TrackerConfig config_;
@@ -95,7 +134,9 @@ int commandTrack(int argc, char** argv) {
         "object per line: "
         "{\"image\",\"frame\",\"width\",\"height\",\"ms\",\"markers\":[{\"family\",\n"
         "\"id\",\"corners\",\"R\",\"t\",\"err\"}]}; corners have pixel centres at integer\n"
-        "coordinates; R/t (marker in camera frame, metres) need --calib and --size.");
+        "coordinates; R/t (marker in camera frame, metres) need --calib and --size.\n"
+        "With --board, the line also has \"boards\":[{\"name\",\"markers\",\"R\",\"t\",\"err\"}]\n"
+        "(board in camera frame; R/t/err when the board is seen).");
     args.positional("IMAGE.pgm|VIDEO.y4m|VIDEO.raw", "inputs, processed in order", true, true);
     args.flag("json", "print JSON lines instead of text");
     args.option("calib", "FILE", "camera calibration (OpenCV or ROS YAML)");
@@ -104,6 +145,9 @@ int commandTrack(int argc, char** argv) {
     args.option("max-bit-errors", "N", "bits the decoder may correct, 0..3 (default 2)");
     args.option("decimate", "F", "quad search on an image decimated by F (default 1)");
     args.option("threads", "N", "tracker threads (default 1)");
+    args.option("board", "FILE", "multi-marker board (ARToolKit .cfg), posed from all its markers");
+    args.option("board-unit", "METRES", "metres per board-file unit (default 0.001)");
+    args.flag("filter", "One Euro smoothing of the poses (defaults of docs/config.md)");
     if (!args.parse(argc, argv)) return 0;
 
     track::TrackerConfig config;
@@ -112,8 +156,14 @@ int commandTrack(int argc, char** argv) {
     config.maxBitErrors = static_cast<int>(args.integer("max-bit-errors", config.maxBitErrors));
     config.decimate = static_cast<float>(args.number("decimate", config.decimate));
     config.threads = static_cast<int>(args.integer("threads", config.threads));
+    if (const auto board = args.value("board"))
+        config.boards = {
+            track::loadArtkMultiMarkerConfig(*board, args.number("board-unit", 0.001))};
+    config.poseFilter.enabled = args.has("filter");
     std::optional<CameraModel> calibration;
     if (const auto calib = args.value("calib")) calibration = loadCalibration(*calib);
+    if (!config.boards.empty() && !calibration) throw Error("--board needs --calib");
+    if (calibration) config.camera = *calibration;
     track::createTracker(config);  // validate options before the first input
 
     TrackCommand command(config, calibration, args.has("json"));

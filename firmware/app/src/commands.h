@@ -19,6 +19,7 @@ int benchCapture(int argc, char** argv);
 int benchState(int argc, char** argv);
 int benchGfx(int argc, char** argv);
 int benchTrack(int argc, char** argv);
+int benchPose(int argc, char** argv);
 
 /// The embedded default input: a synthetic video rendered on first use into
 /// the cache directory ($MARQ_DEMO_DIR, else $XDG_CACHE_HOME/marq, else

@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <set>
 
@@ -22,7 +23,7 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
     if (root.IsNull()) return config;
     r.onlyKeys(root, "the configuration",
                {"source", "camera", "tracker", "compositor", "output", "stats", "detections",
-                "max_frames", "log_level", "state", "dds", "debug", "scene"});
+                "max_frames", "log_level", "state", "dds", "debug", "scene", "ui", "display"});
 
     if (const YAML::Node source = root["source"]) {
         r.onlyKeys(source, "source", {"type",         "path",
@@ -173,7 +174,10 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
     }
     if (const YAML::Node tracker = root["tracker"]) {
         r.onlyKeys(tracker, "tracker",
-                   {"backend", "families", "marker_size", "max_bit_errors", "decimate", "threads"});
+                   {"backend", "families", "marker_size", "max_bit_errors", "decimate", "threads",
+                    "boards", "board_unit", "pose_filter", "frame_rate", "undistortion",
+                    "undistortion_cache", "templates", "template_min_confidence",
+                    "full_frame_interval", "roi_margin"});
         auto& t = config.tracker;
         if (tracker["backend"])
             t.backend = r.scalar<std::string>(tracker["backend"], "tracker.backend", "a string");
@@ -204,12 +208,101 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
             t.decimate = r.scalar<float>(tracker["decimate"], "tracker.decimate", "a number 1..8");
         if (tracker["threads"])
             t.threads = r.scalar<int>(tracker["threads"], "tracker.threads", "an integer");
+        double boardUnit = 0.001;  // ARToolKit's board files are in millimetres
+        if (tracker["board_unit"]) {
+            boardUnit = r.scalar<double>(tracker["board_unit"], "tracker.board_unit",
+                                         "metres per board-file unit");
+            if (!(boardUnit > 0))
+                r.fail(tracker["board_unit"], "tracker.board_unit must be positive");
+        }
+        if (const YAML::Node boards = tracker["boards"]) {
+            if (!boards.IsSequence())
+                r.fail(boards, "tracker.boards must be a list of board files (ARToolKit .cfg)");
+            for (const auto& b : boards)
+                t.boards.push_back(
+                    track::loadArtkMultiMarkerConfig(r.path(b, "tracker.boards"), boardUnit));
+        }
+        if (const YAML::Node filter = tracker["pose_filter"]) {
+            r.onlyKeys(filter, "tracker.pose_filter",
+                       {"enabled", "min_cutoff", "beta", "d_cutoff"});
+            auto& f = t.poseFilter;
+            f.enabled =
+                !filter["enabled"] ||
+                r.scalar<bool>(filter["enabled"], "tracker.pose_filter.enabled", "true or false");
+            auto positive = [&](const char* key, double& value) {
+                if (!filter[key]) return;
+                const std::string name = std::string("tracker.pose_filter.") + key;
+                value = r.scalar<double>(filter[key], name, "a positive number");
+                if (!(value > 0)) r.fail(filter[key], name + " must be positive");
+            };
+            positive("min_cutoff", f.minCutoffHz);
+            positive("d_cutoff", f.derivativeCutoffHz);
+            if (filter["beta"]) {
+                f.beta =
+                    r.scalar<double>(filter["beta"], "tracker.pose_filter.beta", "a number >= 0");
+                if (!(f.beta >= 0))
+                    r.fail(filter["beta"], "tracker.pose_filter.beta must not be negative");
+            }
+        }
+        if (tracker["undistortion"]) {
+            const auto mode = r.scalar<std::string>(tracker["undistortion"], "tracker.undistortion",
+                                                    "lut or iterative");
+            if (mode != "lut" && mode != "iterative")
+                r.fail(tracker["undistortion"], "tracker.undistortion must be lut or iterative");
+            t.undistortionLut = mode == "lut";
+        }
+        if (tracker["undistortion_cache"])
+            t.undistortionCacheDirectory =
+                r.path(tracker["undistortion_cache"], "tracker.undistortion_cache").string();
+        if (tracker["frame_rate"]) {
+            t.frameRateHz =
+                r.scalar<double>(tracker["frame_rate"], "tracker.frame_rate", "frames per second");
+            if (!(t.frameRateHz > 0 && t.frameRateHz <= 10000))
+                r.fail(tracker["frame_rate"], "tracker.frame_rate must be 0..10000");
+        }
+        if (const YAML::Node templates = tracker["templates"]) {
+            if (!templates.IsSequence())
+                r.fail(templates, "tracker.templates must be a list of pattern files (.patt)");
+            for (const auto& pattern : templates)
+                t.templateFiles.push_back(r.path(pattern, "tracker.templates"));
+            if (!t.templateFiles.empty() &&
+                std::find(t.families.begin(), t.families.end(), track::MarkerFamily::Template) ==
+                    t.families.end())
+                t.families.push_back(track::MarkerFamily::Template);
+        }
+        if (tracker["template_min_confidence"]) {
+            t.templateMinConfidence =
+                r.scalar<double>(tracker["template_min_confidence"],
+                                 "tracker.template_min_confidence", "a correlation 0..1");
+            if (!(t.templateMinConfidence > 0 && t.templateMinConfidence <= 1))
+                r.fail(tracker["template_min_confidence"],
+                       "tracker.template_min_confidence must be in (0, 1]");
+        }
+        if (tracker["full_frame_interval"]) {
+            t.fullFrameInterval = r.scalar<int>(tracker["full_frame_interval"],
+                                                "tracker.full_frame_interval", "frames 1..1000");
+            if (t.fullFrameInterval < 1 || t.fullFrameInterval > 1000)
+                r.fail(tracker["full_frame_interval"],
+                       "tracker.full_frame_interval must be 1..1000 frames");
+        }
+        if (tracker["roi_margin"]) {
+            t.roiMarginPx =
+                r.scalar<int>(tracker["roi_margin"], "tracker.roi_margin", "pixels 0..4096");
+            if (t.roiMarginPx < 0 || t.roiMarginPx > 4096)
+                r.fail(tracker["roi_margin"], "tracker.roi_margin must be 0..4096 pixels");
+        }
     }
     if (const YAML::Node compositor = root["compositor"]) {
-        r.onlyKeys(compositor, "compositor", {"backend", "enabled", "device"});
+        r.onlyKeys(compositor, "compositor", {"backend", "enabled", "device", "planes"});
         if (compositor["device"])
             config.compositorDevice =
                 r.scalar<std::string>(compositor["device"], "compositor.device", "a string");
+        if (compositor["planes"]) {
+            config.compositorPlanes =
+                r.scalar<std::string>(compositor["planes"], "compositor.planes", "auto or one");
+            if (config.compositorPlanes != "auto" && config.compositorPlanes != "one")
+                r.fail(compositor["planes"], "compositor.planes must be auto or one");
+        }
         if (compositor["backend"])
             config.compositorBackend =
                 r.scalar<std::string>(compositor["backend"], "compositor.backend", "a string");
@@ -219,6 +312,14 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
     }
     if (root["output"]) config.output = r.path(root["output"], "output");
     if (root["scene"]) config.scene = r.path(root["scene"], "scene");
+    if (root["ui"]) config.ui = r.path(root["ui"], "ui");
+    if (const YAML::Node display = root["display"]) {
+        r.onlyKeys(display, "display", {"profiling", "font"});
+        if (display["profiling"])
+            config.profiling =
+                r.scalar<bool>(display["profiling"], "display.profiling", "true or false");
+        if (display["font"]) config.font = r.path(display["font"], "display.font");
+    }
     if (root["stats"]) config.statsFile = r.path(root["stats"], "stats");
     if (root["detections"]) config.detectionsFile = r.path(root["detections"], "detections");
     if (root["max_frames"])

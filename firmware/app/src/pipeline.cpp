@@ -83,6 +83,7 @@ Pipeline buildPipeline(const PipelineConfig& config) {
         gfx::CompositorConfig compositorConfig;
         compositorConfig.backend = config.compositorBackend;
         compositorConfig.device = config.compositorDevice;
+        compositorConfig.planes = config.compositorPlanes;
         compositorConfig.width = info.width;
         compositorConfig.height = info.height;
         compositorConfig.camera = pipeline.camera;
@@ -91,6 +92,15 @@ Pipeline buildPipeline(const PipelineConfig& config) {
         if (config.scene) {
             pipeline.scene = gfx::scene::loadSceneFile(*config.scene,
                                                        {pipeline.camera, info.width, info.height});
+        }
+        if (config.ui || config.profiling) {
+            gfx::ui::ScreenOptions options;
+            options.width = info.width;
+            options.height = info.height;
+            options.profiling = config.profiling;
+            if (config.font) options.font = *config.font;
+            pipeline.ui = config.ui ? gfx::ui::Screen::load(*config.ui, options)
+                                    : std::make_unique<gfx::ui::Screen>(options);
         }
         if (config.output) {
             pipeline.sink = gfx::createFrameSink(*config.output, info.width, info.height,

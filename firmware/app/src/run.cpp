@@ -21,6 +21,7 @@ RunStats runPipeline(const PipelineConfig& config, const RunHooks& hooks) {
                    pipeline.sink.get(), stats);
     loop.setNetwork(hooks.network);
     loop.setScene(pipeline.scene.get());
+    loop.setUi(pipeline.ui.get());
 
     std::ofstream detections;
     std::filesystem::path detectionsTmp;

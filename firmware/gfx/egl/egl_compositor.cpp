@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <optional>
 #include <unordered_map>
+#include <utility>
 #include <vector>
 
 #include "egl/gl_program.h"
@@ -17,6 +18,7 @@
 #include "overlay/marker_overlay.h"
 #include "raster/video.h"
 #include "scene/marker_scene.h"
+#include "widgets/gl_layer.h"
 
 namespace marq::gfx {
 namespace {
@@ -87,17 +89,33 @@ struct GlMesh {
     GLsizei indexCount = 0;
     GLenum indexType = GL_UNSIGNED_INT;
     std::size_t vertexCount = 0;
+    std::uint64_t revision = 0;  ///< the Mesh's ContentStamp revision uploaded
+    std::uint64_t lastUsedFrame = 0;
 };
+
+struct GlTexture {
+    GLuint id = 0;
+    std::uint64_t revision = 0;
+    std::uint64_t lastUsedFrame = 0;
+};
+
+// GL copies not drawn for this many frames are deleted: content that went
+// away (a scene unloaded) does not hold GPU memory for the compositor's life.
+constexpr std::uint64_t kEvictAfterFrames = 120;
 
 class EglCompositor final : public Compositor {
 public:
-    explicit EglCompositor(const CompositorConfig& config)
+    EglCompositor(const CompositorConfig& config, std::unique_ptr<egl::EglContext> context)
         : width_(config.width),
           height_(config.height),
+          context_(std::move(context)),
+          egl_(*context_),
           videoProgram_("video", egl::shaders::kVideoVertex, egl::shaders::kVideoFragment),
           meshProgram_("mesh", egl::shaders::kMeshVertex, egl::shaders::kMeshFragment),
           rectProgram_("overlay", egl::shaders::kRectVertex, egl::shaders::kRectFragment),
+          presentProgram_("present", egl::shaders::kPresentVertex, egl::shaders::kPresentFragment),
           rects_(config.width, config.height, rectProgram_),
+          layer_(config.width, config.height),
           markers_(config.markerSizeM),
           picture_(config.width, config.height),
           readback_(static_cast<std::size_t>(config.width) * config.height * 4) {
@@ -109,7 +127,9 @@ public:
         MARQ_LOG(Info) << "egl compositor: " << egl_.renderer() << " (" << egl_.platform() << "), "
                        << width_ << "x" << height_ << ", dma-buf import "
                        << (egl_.hasEglExtension("EGL_EXT_image_dma_buf_import") ? "offered"
-                                                                                : "not offered");
+                                                                                : "not offered")
+                       << "; video uploaded per frame"
+                       << (egl_.hasWindow() ? "; shown through the window surface" : "");
     }
 
     ~EglCompositor() override {
@@ -117,7 +137,7 @@ public:
             glDeleteBuffers(1, &gl.vertices);
             glDeleteBuffers(1, &gl.indices);
         }
-        for (auto& [texture, id] : textures_) glDeleteTextures(1, &id);
+        for (auto& [id, texture] : textures_) glDeleteTextures(1, &texture.id);
         glDeleteTextures(1, &videoTexture_);
         glDeleteTextures(1, &colorTexture_);
         glDeleteRenderbuffers(1, &depthBuffer_);
@@ -127,6 +147,7 @@ public:
 
     void drawVideo(const capture::Frame& frame) override {
         raster::checkVideoFrame(frame, width_, height_);
+        egl_.beginFrame();
         uploadVideo(frame);
         glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
         glViewport(0, 0, width_, height_);
@@ -225,7 +246,16 @@ public:
         rects_.flush();
     }
 
+    void drawLayer(const LayerView& layer) override { layer_.draw(layer); }
+
     FramebufferView finish() override {
+        evictUnused();
+        if (egl_.hasWindow()) {
+            drawToWindow();
+            const FramebufferView shown = egl_.present();
+            glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
+            if (shown.pixels != nullptr) return shown;
+        }
         // Row 0 of the FBO is picture row 0 (rows go down in NDC y), so the
         // read-back needs no flip.
         glReadPixels(0, 0, width_, height_, GL_RGBA, GL_UNSIGNED_BYTE, readback_.data());
@@ -239,6 +269,32 @@ public:
     }
 
 private:
+    // The finished picture into the window, centred on black. The FBO's
+    // rows run down the picture, a window's up the screen: the quad flips.
+    void drawToWindow() {
+        glBindFramebuffer(GL_FRAMEBUFFER, 0);
+        glViewport(0, 0, egl_.windowWidth(), egl_.windowHeight());
+        glClearColor(0, 0, 0, 1);
+        glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+        const int left = (egl_.windowWidth() - width_) / 2;
+        const int top = (egl_.windowHeight() - height_) / 2;
+        glViewport(left, egl_.windowHeight() - top - height_, width_, height_);
+        glDisable(GL_DEPTH_TEST);
+        glDisable(GL_BLEND);
+        glDisable(GL_CULL_FACE);
+        glUseProgram(presentProgram_.id());
+        glActiveTexture(GL_TEXTURE0);
+        glBindTexture(GL_TEXTURE_2D, colorTexture_);
+        glUniform1i(presentProgram_.uniform("picture"), 0);
+        const auto position = static_cast<GLuint>(presentProgram_.attribute("position"));
+        glBindBuffer(GL_ARRAY_BUFFER, quad_);
+        glEnableVertexAttribArray(position);
+        glVertexAttribPointer(position, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+        glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+        glDisableVertexAttribArray(position);
+        glBindBuffer(GL_ARRAY_BUFFER, 0);
+    }
+
     void createTarget() {
         glGenTextures(1, &colorTexture_);
         glBindTexture(GL_TEXTURE_2D, colorTexture_);
@@ -307,20 +363,29 @@ private:
     }
 
     // GL copies of meshes and textures are made the first time they are
-    // drawn and kept for the compositor's life (keyed by address: content
-    // must not change under the same address).
+    // drawn, keyed by their ContentStamp id (never by address: a new mesh may
+    // land where a destroyed one was), updated when the stamp's revision
+    // moves (animated vertices) and deleted when unused (evictUnused).
     const GlMesh& meshFor(const Mesh& mesh) {
-        auto found = meshes_.find(&mesh);
-        if (found != meshes_.end() && found->second.vertexCount == mesh.vertices.size()) {
+        const auto found = meshes_.find(mesh.stamp.id());
+        if (found != meshes_.end() && found->second.revision == mesh.stamp.revision() &&
+            found->second.vertexCount == mesh.vertices.size() &&
+            found->second.indexCount == static_cast<GLsizei>(mesh.indices.size())) {
+            found->second.lastUsedFrame = frame_;
             return found->second;
         }
-        GlMesh gl = found != meshes_.end() ? found->second : GlMesh{};
+        GlMesh& gl = found != meshes_.end() ? found->second : meshes_[mesh.stamp.id()];
         if (gl.vertices == 0) glGenBuffers(1, &gl.vertices);
         if (gl.indices == 0) glGenBuffers(1, &gl.indices);
         glBindBuffer(GL_ARRAY_BUFFER, gl.vertices);
-        glBufferData(GL_ARRAY_BUFFER,
-                     static_cast<GLsizeiptr>(mesh.vertices.size() * sizeof(Vertex)),
-                     mesh.vertices.data(), GL_STATIC_DRAW);
+        const auto vertexBytes = static_cast<GLsizeiptr>(mesh.vertices.size() * sizeof(Vertex));
+        if (gl.vertexCount == mesh.vertices.size() && gl.revision != mesh.stamp.revision()) {
+            // Same size, new content (a morph): update in place.
+            glBufferSubData(GL_ARRAY_BUFFER, 0, vertexBytes, mesh.vertices.data());
+        } else {
+            glBufferData(GL_ARRAY_BUFFER, vertexBytes, mesh.vertices.data(),
+                         mesh.stamp.revision() > 0 ? GL_DYNAMIC_DRAW : GL_STATIC_DRAW);
+        }
         glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gl.indices);
         if (elementIndexUint_) {
             glBufferData(GL_ELEMENT_ARRAY_BUFFER,
@@ -332,33 +397,38 @@ private:
                 throw Error("GLES2: a mesh of " + std::to_string(mesh.vertices.size()) +
                             " vertices needs GL_OES_element_index_uint, which this GPU lacks");
             }
-            const std::vector<std::uint16_t> shortIndices(mesh.indices.begin(), mesh.indices.end());
+            shortIndices_.assign(mesh.indices.begin(), mesh.indices.end());
             glBufferData(GL_ELEMENT_ARRAY_BUFFER,
-                         static_cast<GLsizeiptr>(shortIndices.size() * sizeof(std::uint16_t)),
-                         shortIndices.data(), GL_STATIC_DRAW);
+                         static_cast<GLsizeiptr>(shortIndices_.size() * sizeof(std::uint16_t)),
+                         shortIndices_.data(), GL_STATIC_DRAW);
             gl.indexType = GL_UNSIGNED_SHORT;
         }
         gl.indexCount = static_cast<GLsizei>(mesh.indices.size());
         gl.vertexCount = mesh.vertices.size();
-        return meshes_[&mesh] = gl;
+        gl.revision = mesh.stamp.revision();
+        gl.lastUsedFrame = frame_;
+        return gl;
     }
 
     GLuint textureFor(const Texture& texture) {
-        auto found = textures_.find(&texture);
-        if (found != textures_.end()) return found->second;
-        std::vector<std::uint8_t> rgba(texture.texels.size() * 4);
+        const auto found = textures_.find(texture.stamp.id());
+        if (found != textures_.end() && found->second.revision == texture.stamp.revision()) {
+            found->second.lastUsedFrame = frame_;
+            return found->second.id;
+        }
+        GlTexture& gl = found != textures_.end() ? found->second : textures_[texture.stamp.id()];
+        rgba_.resize(texture.texels.size() * 4);
         for (std::size_t i = 0; i < texture.texels.size(); ++i) {
             const Argb t = texture.texels[i];
-            rgba[i * 4 + 0] = static_cast<std::uint8_t>(t >> 16);
-            rgba[i * 4 + 1] = static_cast<std::uint8_t>(t >> 8);
-            rgba[i * 4 + 2] = static_cast<std::uint8_t>(t);
-            rgba[i * 4 + 3] = static_cast<std::uint8_t>(t >> 24);
+            rgba_[i * 4 + 0] = static_cast<std::uint8_t>(t >> 16);
+            rgba_[i * 4 + 1] = static_cast<std::uint8_t>(t >> 8);
+            rgba_[i * 4 + 2] = static_cast<std::uint8_t>(t);
+            rgba_[i * 4 + 3] = static_cast<std::uint8_t>(t >> 24);
         }
-        GLuint id = 0;
-        glGenTextures(1, &id);
-        glBindTexture(GL_TEXTURE_2D, id);
+        if (gl.id == 0) glGenTextures(1, &gl.id);
+        glBindTexture(GL_TEXTURE_2D, gl.id);
         glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA, texture.width, texture.height, 0, GL_RGBA,
-                     GL_UNSIGNED_BYTE, rgba.data());
+                     GL_UNSIGNED_BYTE, rgba_.data());
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
         // GLES2 repeats only power-of-two textures.
@@ -367,14 +437,46 @@ private:
         const GLint wrap = pot ? GL_REPEAT : GL_CLAMP_TO_EDGE;
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, wrap);
         glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, wrap);
-        textures_[&texture] = id;
-        return id;
+        gl.revision = texture.stamp.revision();
+        gl.lastUsedFrame = frame_;
+        return gl.id;
+    }
+
+    void evictUnused() {
+        std::size_t evicted = 0;
+        for (auto it = meshes_.begin(); it != meshes_.end();) {
+            if (frame_ - it->second.lastUsedFrame < kEvictAfterFrames) {
+                ++it;
+                continue;
+            }
+            glDeleteBuffers(1, &it->second.vertices);
+            glDeleteBuffers(1, &it->second.indices);
+            it = meshes_.erase(it);
+            ++evicted;
+        }
+        for (auto it = textures_.begin(); it != textures_.end();) {
+            if (frame_ - it->second.lastUsedFrame < kEvictAfterFrames) {
+                ++it;
+                continue;
+            }
+            glDeleteTextures(1, &it->second.id);
+            it = textures_.erase(it);
+            ++evicted;
+        }
+        if (evicted > 0) {
+            MARQ_LOG(Debug) << "egl compositor: deleted " << evicted
+                            << " GL meshes/textures not drawn for " << kEvictAfterFrames
+                            << " frames";
+        }
+        ++frame_;
     }
 
     int width_, height_;
-    egl::HeadlessEgl egl_;
-    egl::GlProgram videoProgram_, meshProgram_, rectProgram_;
+    std::unique_ptr<egl::EglContext> context_;
+    egl::EglContext& egl_;
+    egl::GlProgram videoProgram_, meshProgram_, rectProgram_, presentProgram_;
     RectBatch rects_;
+    egl::GlLayer layer_;
     MarkerScene markers_;
     DrawList markerList_;
     std::optional<Mat4f> projection_;
@@ -384,14 +486,22 @@ private:
     GLenum videoFormat_ = 0;
     bool elementIndexUint_ = false;
     bool unpackSubimage_ = false;
-    std::unordered_map<const Mesh*, GlMesh> meshes_;
-    std::unordered_map<const Texture*, GLuint> textures_;
+    std::unordered_map<std::uint64_t, GlMesh> meshes_;       ///< by Mesh::stamp.id()
+    std::unordered_map<std::uint64_t, GlTexture> textures_;  ///< by Texture::stamp.id()
+    std::uint64_t frame_ = 0;                                ///< finish() calls so far
+    std::vector<std::uint16_t> shortIndices_;
+    std::vector<std::uint8_t> rgba_;
 };
 
 }  // namespace
 
 std::unique_ptr<Compositor> createEglCompositor(const CompositorConfig& config) {
-    return std::make_unique<EglCompositor>(config);
+    return std::make_unique<EglCompositor>(config, std::make_unique<egl::HeadlessEgl>());
+}
+
+std::unique_ptr<Compositor> createEglCompositor(const CompositorConfig& config,
+                                                std::unique_ptr<egl::EglContext> context) {
+    return std::make_unique<EglCompositor>(config, std::move(context));
 }
 
 }  // namespace marq::gfx

@@ -3,38 +3,17 @@
 #include <EGL/eglext.h>
 #include <GLES2/gl2.h>
 
-#include <cstring>
-#include <sstream>
+#include <string>
 
 #include "marq/base/error.h"
 
 namespace marq::gfx::egl {
-namespace {
-
-std::string eglErrorText(const char* what) {
-    std::ostringstream out;
-    out << "EGL: " << what << " failed (error 0x" << std::hex << eglGetError() << ")";
-    return out.str();
-}
-
-bool listHas(const std::string& list, const char* name) {
-    const std::size_t n = std::strlen(name);
-    for (std::size_t pos = list.find(name); pos != std::string::npos;
-         pos = list.find(name, pos + 1)) {
-        const bool startOk = pos == 0 || list[pos - 1] == ' ';
-        const bool endOk = pos + n == list.size() || list[pos + n] == ' ';
-        if (startOk && endOk) return true;
-    }
-    return false;
-}
-
-}  // namespace
 
 HeadlessEgl::HeadlessEgl() {
     const char* clientExtensions = eglQueryString(EGL_NO_DISPLAY, EGL_EXTENSIONS);
     const std::string client = clientExtensions != nullptr ? clientExtensions : "";
-    if (listHas(client, "EGL_MESA_platform_surfaceless") &&
-        listHas(client, "EGL_EXT_platform_base")) {
+    if (extensionListHas(client, "EGL_MESA_platform_surfaceless") &&
+        extensionListHas(client, "EGL_EXT_platform_base")) {
         auto getPlatformDisplay = reinterpret_cast<PFNEGLGETPLATFORMDISPLAYEXTPROC>(
             eglGetProcAddress("eglGetPlatformDisplayEXT"));
         if (getPlatformDisplay != nullptr) {
@@ -52,12 +31,12 @@ HeadlessEgl::HeadlessEgl() {
     EGLint minor = 0;
     if (eglInitialize(display_, &major, &minor) == EGL_FALSE) {
         display_ = EGL_NO_DISPLAY;
-        throw Error(eglErrorText(("eglInitialize on the " + platform_ + " platform").c_str()));
+        throw Error(eglErrorText("eglInitialize on the " + platform_ + " platform"));
     }
     const char* displayExtensions = eglQueryString(display_, EGL_EXTENSIONS);
     eglExtensions_ = displayExtensions != nullptr ? displayExtensions : "";
-    const bool surfaceless =
-        platform_ == "surfaceless" || listHas(eglExtensions_, "EGL_KHR_surfaceless_context");
+    const bool surfaceless = platform_ == "surfaceless" ||
+                             extensionListHas(eglExtensions_, "EGL_KHR_surfaceless_context");
     const EGLint configAttributes[] = {EGL_SURFACE_TYPE,
                                        surfaceless ? 0 : EGL_PBUFFER_BIT,
                                        EGL_RENDERABLE_TYPE,
@@ -95,10 +74,7 @@ HeadlessEgl::HeadlessEgl() {
         eglTerminate(display_);
         throw Error(message);
     }
-    const auto* rendererName = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
-    renderer_ = rendererName != nullptr ? rendererName : "?";
-    const auto* extensions = reinterpret_cast<const char*>(glGetString(GL_EXTENSIONS));
-    glExtensions_ = extensions != nullptr ? extensions : "";
+    readGlStrings();
 }
 
 HeadlessEgl::~HeadlessEgl() {
@@ -107,8 +83,5 @@ HeadlessEgl::~HeadlessEgl() {
     eglDestroyContext(display_, context_);
     eglTerminate(display_);
 }
-
-bool HeadlessEgl::hasGlExtension(const char* name) const { return listHas(glExtensions_, name); }
-bool HeadlessEgl::hasEglExtension(const char* name) const { return listHas(eglExtensions_, name); }
 
 }  // namespace marq::gfx::egl

@@ -6,35 +6,23 @@
 
 #include <EGL/egl.h>
 
-#include <string>
+#include "egl/egl_context.h"
 
 namespace marq::gfx::egl {
 
-class HeadlessEgl {
+class HeadlessEgl final : public EglContext {
 public:
     /// Throws marq::Error naming the step that failed (no display, no
     /// GLES2 config, context creation) and the EGL error code.
     HeadlessEgl();
-    ~HeadlessEgl();
+    ~HeadlessEgl() override;
     HeadlessEgl(const HeadlessEgl&) = delete;
     HeadlessEgl& operator=(const HeadlessEgl&) = delete;
-
-    /// "surfaceless" or "pbuffer".
-    const std::string& platform() const { return platform_; }
-    /// GL_RENDERER, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)".
-    const std::string& renderer() const { return renderer_; }
-    /// Whether the GL context offers this extension.
-    bool hasGlExtension(const char* name) const;
-    bool hasEglExtension(const char* name) const;
 
 private:
     EGLDisplay display_ = EGL_NO_DISPLAY;
     EGLContext context_ = EGL_NO_CONTEXT;
     EGLSurface surface_ = EGL_NO_SURFACE;
-    std::string platform_;
-    std::string renderer_;
-    std::string glExtensions_;
-    std::string eglExtensions_;
 };
 
 }  // namespace marq::gfx::egl

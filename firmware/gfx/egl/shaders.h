@@ -81,4 +81,24 @@ void main() {
 }
 )";
 
+// The finished picture (the FBO's colour texture) into a window: texture
+// row 0 is the picture's top row, a window's y runs up.
+inline constexpr const char* kPresentVertex = R"(
+attribute vec2 position;
+varying vec2 texcoord;
+void main() {
+    texcoord = vec2(position.x * 0.5 + 0.5, 0.5 - position.y * 0.5);
+    gl_Position = vec4(position, 0.0, 1.0);
+}
+)";
+
+inline constexpr const char* kPresentFragment = R"(
+precision mediump float;
+varying vec2 texcoord;
+uniform sampler2D picture;
+void main() {
+    gl_FragColor = vec4(texture2D(picture, texcoord).rgb, 1.0);
+}
+)";
+
 }  // namespace marq::gfx::egl::shaders

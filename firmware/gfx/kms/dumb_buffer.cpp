@@ -6,12 +6,13 @@
 #include <xf86drmMode.h>
 
 #include <cerrno>
+#include <string>
 
 #include "marq/base/error.h"
 
 namespace marq::gfx::kms {
 
-DumbBuffer::DumbBuffer(int fd, int width, int height) : fd_(fd) {
+DumbBuffer::DumbBuffer(int fd, int width, int height, std::uint32_t format) : fd_(fd) {
     drm_mode_create_dumb create{};
     create.width = static_cast<std::uint32_t>(width);
     create.height = static_cast<std::uint32_t>(height);
@@ -26,12 +27,14 @@ DumbBuffer::DumbBuffer(int fd, int width, int height) : fd_(fd) {
     const std::uint32_t handles[4] = {handle_, 0, 0, 0};
     const std::uint32_t pitches[4] = {create.pitch, 0, 0, 0};
     const std::uint32_t offsets[4] = {0, 0, 0, 0};
-    if (drmModeAddFB2(fd, create.width, create.height, DRM_FORMAT_XRGB8888, handles, pitches,
-                      offsets, &framebufferId_, 0) != 0) {
+    if (drmModeAddFB2(fd, create.width, create.height, format, handles, pitches, offsets,
+                      &framebufferId_, 0) != 0) {
         const int err = errno;
         drm_mode_destroy_dumb destroy{handle_};
         drmIoctl(fd, DRM_IOCTL_MODE_DESTROY_DUMB, &destroy);
-        throw Error::fromErrno("kms: drmModeAddFB2 (XRGB8888)", err);
+        throw Error::fromErrno(std::string("kms: drmModeAddFB2 (") +
+                                   (format == DRM_FORMAT_ARGB8888 ? "ARGB8888" : "XRGB8888") + ")",
+                               err);
     }
     drm_mode_map_dumb map{};
     map.handle = handle_;

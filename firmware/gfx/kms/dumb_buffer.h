@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// A CPU-mapped XRGB8888 scanout buffer (DRM "dumb" buffer) registered as a
-/// KMS framebuffer. Linear, CPU-only: the software renderer draws into it
+/// A CPU-mapped 32-bit scanout buffer (DRM "dumb" buffer; XRGB8888, or
+/// ARGB8888 for a plane blended over another) registered as a KMS
+/// framebuffer. Linear, CPU-only: the software renderer draws into it
 /// directly.
 
 #include <cstdint>
@@ -13,7 +14,7 @@ namespace marq::gfx::kms {
 class DumbBuffer {
 public:
     /// Throws marq::Error with the failing ioctl and errno.
-    DumbBuffer(int fd, int width, int height);
+    DumbBuffer(int fd, int width, int height, std::uint32_t format);
     ~DumbBuffer();
     DumbBuffer(const DumbBuffer&) = delete;
     DumbBuffer& operator=(const DumbBuffer&) = delete;

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <string_view>
+#include <utility>
 
 #include "marq/base/error.h"
 
@@ -33,14 +34,27 @@ std::uint32_t propertyId(int fd, std::uint32_t object, std::uint32_t type, std::
     return id;
 }
 
-bool supportsFormat(const drmModePlane& plane, std::uint32_t format) {
-    for (std::uint32_t i = 0; i < plane.count_formats; ++i) {
-        if (plane.formats[i] == format) return true;
-    }
-    return false;
+PlaneProperties planePropertiesOf(int fd, std::uint32_t planeId) {
+    const auto plane = [&](const char* name) {
+        return propertyId(fd, planeId, DRM_MODE_OBJECT_PLANE, name);
+    };
+    return {plane("FB_ID"), plane("CRTC_ID"), plane("SRC_X"),  plane("SRC_Y"),  plane("SRC_W"),
+            plane("SRC_H"), plane("CRTC_X"),  plane("CRTC_Y"), plane("CRTC_W"), plane("CRTC_H")};
+}
+
+bool complete(const PlaneProperties& p) {
+    return p.fbId != 0 && p.crtcId != 0 && p.srcW != 0 && p.srcH != 0 && p.crtcW != 0 &&
+           p.crtcH != 0 && p.crtcX != 0 && p.crtcY != 0;
 }
 
 }  // namespace
+
+bool Plane::supports(std::uint32_t format) const {
+    for (const std::uint32_t f : formats) {
+        if (f == format) return true;
+    }
+    return false;
+}
 
 KmsDevice::KmsDevice(const std::string& path) {
     std::string reasons;
@@ -87,8 +101,10 @@ bool KmsDevice::open(const std::string& path, std::string& whyNot) {
     } else if (drmSetClientCap(fd, DRM_CLIENT_CAP_UNIVERSAL_PLANES, 1) != 0 ||
                drmSetClientCap(fd, DRM_CLIENT_CAP_ATOMIC, 1) != 0) {
         whyNot = "no atomic modesetting (driver " + driver_ + ")";
-    } else if (choosePipe(whyNot)) {
-        return true;
+    } else {
+        // Writeback connectors are listed only to clients that ask; optional.
+        drmSetClientCap(fd, DRM_CLIENT_CAP_WRITEBACK_CONNECTORS, 1);
+        if (choosePipe(whyNot)) return true;
     }
     ::close(fd);
     fd_ = -1;
@@ -96,6 +112,10 @@ bool KmsDevice::open(const std::string& path, std::string& whyNot) {
 }
 
 bool KmsDevice::choosePipe(std::string& whyNot) {
+    planes_.clear();
+    overlayPlanes_ = 0;
+    planeId_ = 0;
+    writeback_.reset();
     drmModeRes* resources = drmModeGetResources(fd_);
     if (resources == nullptr) {
         whyNot = "not a modesetting device";
@@ -105,7 +125,9 @@ bool KmsDevice::choosePipe(std::string& whyNot) {
     for (int c = 0; c < resources->count_connectors && crtcIndex < 0; ++c) {
         drmModeConnector* connector = drmModeGetConnector(fd_, resources->connectors[c]);
         if (connector == nullptr) continue;
-        if (connector->connection == DRM_MODE_CONNECTED && connector->count_modes > 0) {
+        // A writeback connector is no display (found below for read-back).
+        if (connector->connector_type != DRM_MODE_CONNECTOR_WRITEBACK &&
+            connector->connection == DRM_MODE_CONNECTED && connector->count_modes > 0) {
             // The preferred mode, else the first (drivers list the best first).
             mode_ = connector->modes[0];
             for (int m = 0; m < connector->count_modes; ++m) {
@@ -142,23 +164,32 @@ bool KmsDevice::choosePipe(std::string& whyNot) {
     crtcId_ = resources->crtcs[crtcIndex];
     drmModeFreeResources(resources);
 
-    drmModePlaneRes* planes = drmModeGetPlaneResources(fd_);
-    for (std::uint32_t p = 0; planes != nullptr && p < planes->count_planes; ++p) {
-        drmModePlane* plane = drmModeGetPlane(fd_, planes->planes[p]);
+    drmModePlaneRes* planeList = drmModeGetPlaneResources(fd_);
+    for (std::uint32_t p = 0; planeList != nullptr && p < planeList->count_planes; ++p) {
+        drmModePlane* plane = drmModeGetPlane(fd_, planeList->planes[p]);
         if (plane == nullptr) continue;
         if ((plane->possible_crtcs & (1U << crtcIndex)) != 0) {
-            std::uint64_t type = 0;
-            propertyId(fd_, plane->plane_id, DRM_MODE_OBJECT_PLANE, "type", &type);
-            if (type == DRM_PLANE_TYPE_PRIMARY && planeId_ == 0 &&
-                supportsFormat(*plane, DRM_FORMAT_XRGB8888)) {
-                planeId_ = plane->plane_id;
-            } else if (type == DRM_PLANE_TYPE_OVERLAY) {
-                ++overlayPlanes_;
+            Plane info;
+            info.id = plane->plane_id;
+            propertyId(fd_, plane->plane_id, DRM_MODE_OBJECT_PLANE, "type", &info.type);
+            info.formats.assign(plane->formats, plane->formats + plane->count_formats);
+            std::uint64_t zpos = 0;
+            if (propertyId(fd_, plane->plane_id, DRM_MODE_OBJECT_PLANE, "zpos", &zpos) != 0) {
+                info.zpos = zpos;
+            }
+            info.properties = planePropertiesOf(fd_, info.id);
+            if (info.type == DRM_PLANE_TYPE_PRIMARY && planeId_ == 0 &&
+                info.supports(DRM_FORMAT_XRGB8888)) {
+                planeId_ = info.id;
+                planes_.insert(planes_.begin(), std::move(info));
+            } else if (info.type != DRM_PLANE_TYPE_PRIMARY && complete(info.properties)) {
+                if (info.type == DRM_PLANE_TYPE_OVERLAY) ++overlayPlanes_;
+                planes_.push_back(std::move(info));
             }
         }
         drmModeFreePlane(plane);
     }
-    if (planes != nullptr) drmModeFreePlaneResources(planes);
+    if (planeList != nullptr) drmModeFreePlaneResources(planeList);
     if (planeId_ == 0) {
         whyNot = "no primary plane with XRGB8888 for CRTC " + std::to_string(crtcId_);
         return false;
@@ -166,19 +197,72 @@ bool KmsDevice::choosePipe(std::string& whyNot) {
     connectorCrtcProperty_ = propertyId(fd_, connectorId_, DRM_MODE_OBJECT_CONNECTOR, "CRTC_ID");
     crtcModeProperty_ = propertyId(fd_, crtcId_, DRM_MODE_OBJECT_CRTC, "MODE_ID");
     crtcActiveProperty_ = propertyId(fd_, crtcId_, DRM_MODE_OBJECT_CRTC, "ACTIVE");
-    PlaneProperties& pp = planeProperties_;
-    const auto plane = [&](const char* name) {
-        return propertyId(fd_, planeId_, DRM_MODE_OBJECT_PLANE, name);
-    };
-    pp = {plane("FB_ID"), plane("CRTC_ID"), plane("SRC_X"),  plane("SRC_Y"),  plane("SRC_W"),
-          plane("SRC_H"), plane("CRTC_X"),  plane("CRTC_Y"), plane("CRTC_W"), plane("CRTC_H")};
+    planeProperties_ = planes_.front().properties;
+    const PlaneProperties& pp = planeProperties_;
     if (connectorCrtcProperty_ == 0 || crtcModeProperty_ == 0 || crtcActiveProperty_ == 0 ||
         pp.fbId == 0 || pp.crtcId == 0 || pp.srcW == 0 || pp.crtcW == 0) {
         whyNot =
             "the driver lacks an atomic property (CRTC_ID, MODE_ID, ACTIVE, FB_ID, SRC_*, CRTC_*)";
         return false;
     }
+    findWriteback(crtcIndex);
     return true;
+}
+
+void KmsDevice::findWriteback(int crtcIndex) {
+    drmModeRes* resources = drmModeGetResources(fd_);
+    if (resources == nullptr) return;
+    for (int c = 0; c < resources->count_connectors && !writeback_; ++c) {
+        drmModeConnector* connector = drmModeGetConnector(fd_, resources->connectors[c]);
+        if (connector == nullptr) continue;
+        bool usable = false;
+        if (connector->connector_type == DRM_MODE_CONNECTOR_WRITEBACK) {
+            for (int e = 0; e < connector->count_encoders && !usable; ++e) {
+                drmModeEncoder* encoder = drmModeGetEncoder(fd_, connector->encoders[e]);
+                if (encoder == nullptr) continue;
+                usable = (encoder->possible_crtcs & (1U << crtcIndex)) != 0;
+                drmModeFreeEncoder(encoder);
+            }
+        }
+        if (usable) {
+            const std::uint32_t id = connector->connector_id;
+            const auto property = [&](const char* name) {
+                return propertyId(fd_, id, DRM_MODE_OBJECT_CONNECTOR, name);
+            };
+            Writeback wb{id, property("CRTC_ID"), property("WRITEBACK_FB_ID"),
+                         property("WRITEBACK_OUT_FENCE_PTR")};
+            if (wb.crtcIdProperty != 0 && wb.fbIdProperty != 0 && wb.outFencePtrProperty != 0) {
+                writeback_ = wb;
+            }
+        }
+        drmModeFreeConnector(connector);
+    }
+    drmModeFreeResources(resources);
+}
+
+void addPlane(drmModeAtomicReq* request, const Plane& plane, std::uint32_t crtcId,
+              std::uint32_t framebuffer, int x, int y, int width, int height) {
+    const PlaneProperties& p = plane.properties;
+    const auto add = [&](std::uint32_t property, std::uint64_t value) {
+        drmModeAtomicAddProperty(request, plane.id, property, value);
+    };
+    add(p.fbId, framebuffer);
+    add(p.crtcId, crtcId);
+    add(p.srcX, 0);
+    add(p.srcY, 0);
+    add(p.srcW, static_cast<std::uint64_t>(width) << 16);
+    add(p.srcH, static_cast<std::uint64_t>(height) << 16);
+    add(p.crtcX, static_cast<std::uint64_t>(x));
+    add(p.crtcY, static_cast<std::uint64_t>(y));
+    add(p.crtcW, static_cast<std::uint64_t>(width));
+    add(p.crtcH, static_cast<std::uint64_t>(height));
+}
+
+void addModeset(drmModeAtomicReq* request, const KmsDevice& device, std::uint32_t modeBlob) {
+    drmModeAtomicAddProperty(request, device.connectorId(), device.connectorCrtcProperty(),
+                             device.crtcId());
+    drmModeAtomicAddProperty(request, device.crtcId(), device.crtcModeProperty(), modeBlob);
+    drmModeAtomicAddProperty(request, device.crtcId(), device.crtcActiveProperty(), 1);
 }
 
 }  // namespace marq::gfx::kms

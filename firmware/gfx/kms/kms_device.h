@@ -1,19 +1,41 @@
 #pragma once
 /// \file
 /// One DRM device opened for atomic modesetting: the first connected
-/// connector, its preferred mode, a CRTC that can drive it and that CRTC's
-/// primary plane, with every property id resolved once (as kmscube does).
+/// connector, its preferred mode, a CRTC that can drive it, that CRTC's
+/// primary plane and every other plane it can use (with their formats and
+/// zpos), a writeback connector where the driver has one, with every
+/// property id resolved once (as kmscube does).
 
 #include <xf86drmMode.h>
 
 #include <cstdint>
+#include <optional>
 #include <string>
+#include <vector>
 
 namespace marq::gfx::kms {
 
 struct PlaneProperties {
     std::uint32_t fbId = 0, crtcId = 0, srcX = 0, srcY = 0, srcW = 0, srcH = 0, crtcX = 0,
                   crtcY = 0, crtcW = 0, crtcH = 0;
+};
+
+/// A plane the chosen CRTC can use.
+struct Plane {
+    std::uint32_t id = 0;
+    std::uint64_t type = 0;  ///< DRM_PLANE_TYPE_PRIMARY, _OVERLAY, _CURSOR
+    std::vector<std::uint32_t> formats;
+    PlaneProperties properties;
+    std::optional<std::uint64_t> zpos;  ///< absent: the driver has no zpos property
+
+    bool supports(std::uint32_t format) const;
+};
+
+/// A writeback connector (the CRTC's composed picture written into a
+/// framebuffer, e.g. vkms with enable_writeback=1).
+struct Writeback {
+    std::uint32_t connectorId = 0;
+    std::uint32_t crtcIdProperty = 0, fbIdProperty = 0, outFencePtrProperty = 0;
 };
 
 class KmsDevice {
@@ -43,10 +65,15 @@ public:
     const PlaneProperties& planeProperties() const { return planeProperties_; }
     /// Overlay planes this CRTC could use (vkms: with enable_overlay=1).
     int overlayPlaneCount() const { return overlayPlanes_; }
+    /// Every plane the CRTC can use, the primary first.
+    const std::vector<Plane>& planes() const { return planes_; }
+    /// The CRTC's writeback connector, if the driver offers one.
+    const std::optional<Writeback>& writeback() const { return writeback_; }
 
 private:
     bool open(const std::string& path, std::string& whyNot);
     bool choosePipe(std::string& whyNot);
+    void findWriteback(int crtcIndex);
 
     int fd_ = -1;
     std::string path_, driver_, connectorName_;
@@ -55,6 +82,16 @@ private:
     std::uint32_t connectorCrtcProperty_ = 0, crtcModeProperty_ = 0, crtcActiveProperty_ = 0;
     PlaneProperties planeProperties_;
     int overlayPlanes_ = 0;
+    std::vector<Plane> planes_;
+    std::optional<Writeback> writeback_;
 };
+
+/// Adds to an atomic request: `plane` scans out `framebuffer` 1:1 at (x, y)
+/// of the CRTC, width x height.
+void addPlane(drmModeAtomicReq* request, const Plane& plane, std::uint32_t crtcId,
+              std::uint32_t framebuffer, int x, int y, int width, int height);
+/// Adds the modeset of a first commit: the connector on the CRTC, the mode
+/// (a property blob of device.mode()), active. Needs ALLOW_MODESET.
+void addModeset(drmModeAtomicReq* request, const KmsDevice& device, std::uint32_t modeBlob);
 
 }  // namespace marq::gfx::kms

@@ -1,13 +1,17 @@
 #pragma once
 /// \file
 /// What a Gltf node loads from a glTF 2.0 file: meshes and textures in the
-/// DrawList's form, the node hierarchy of the default scene, and the
-/// animations as keyframe tracks on node translation, rotation and scale.
+/// DrawList's form, the node hierarchy of the default scene, the morph
+/// targets of meshes, and the animations as keyframe tracks on node
+/// translation, rotation, scale and morph weights. Morphed meshes are
+/// evaluated on the CPU into a vertex buffer per node made at load, so every
+/// backend draws the same vertices and nothing is allocated per frame.
 /// Built without tinygltf (MARQ_WITH_GLTF off), load() says so.
 
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -18,9 +22,18 @@ namespace marq::gfx::scene {
 
 class GltfContent {
 public:
+    /// One morph target of a primitive: per-vertex displacements, either
+    /// list empty when the target does not move that attribute.
+    struct MorphTarget {
+        std::vector<Vec3f> positions;
+        std::vector<Vec3f> normals;
+    };
     struct Primitive {
-        std::size_t mesh;  ///< into meshes()
+        std::size_t mesh;  ///< into meshes() (the rest shape)
         int material;      ///< into materials(), -1: the scene's material
+        std::vector<MorphTarget> targets;
+        /// The file had no normals: a morph recomputes them from the faces.
+        bool computedNormals = false;
     };
     struct GltfMaterial {
         Vec4f baseColor{1, 1, 1, 1};
@@ -36,12 +49,19 @@ public:
         std::optional<Mat4f> matrix;
         int mesh = -1;  ///< into primitives()
         std::vector<int> children;
+        /// Morphed meshes only: the node's weights at weights()[firstWeight..]
+        /// (one per target) and its meshes at morphedMeshes()[firstMorphed..]
+        /// (one per primitive).
+        std::size_t targetCount = 0;
+        std::size_t firstWeight = 0;
+        std::size_t firstMorphed = 0;
     };
-    enum class Path { Translation, Rotation, Scale };
+    enum class Path { Translation, Rotation, Scale, Weights };
     struct Channel {
         int node;
         Path path;
-        KeyframeTrack track;
+        KeyframeTrack track;        ///< translation, rotation, scale
+        WeightsTrack weightsTrack;  ///< weights
     };
     struct Animation {
         std::string name;
@@ -58,6 +78,10 @@ public:
     const std::vector<std::vector<Primitive>>& primitives() const { return primitives_; }
     const std::vector<GltfNodeData>& nodes() const { return nodes_; }
     const std::vector<Animation>& animations() const { return animations_; }
+    /// The current morph weights of every morphed node, by firstWeight.
+    std::span<const float> weights() const { return weights_; }
+    /// The morphed nodes' meshes as last evaluated, by firstMorphed.
+    const std::vector<Mesh>& morphedMeshes() const { return morphed_; }
     std::size_t triangleCount() const;
 
     /// An animation by name or decimal index; -1 for "none" or when the
@@ -65,9 +89,14 @@ public:
     /// or index the file does not have.
     int selectAnimation(const std::string& selector) const;
 
-    /// Poses the nodes at `timeS` of animation `index` (-1: the rest pose).
-    /// Does not allocate.
-    void animate(int index, float timeS);
+    /// Poses the nodes at `timeS` of animation `index` (-1: the rest pose),
+    /// then applyWeights(weightOverride). Does not allocate.
+    void animate(int index, float timeS, std::span<const float> weightOverride = {});
+    /// The animation's weights with the first ones of every morphed node
+    /// replaced by `weightOverride` (when not empty); evaluates the morphed
+    /// meshes whose weights changed (bumping their stamps' revisions). Does
+    /// not allocate.
+    void applyWeights(std::span<const float> weightOverride);
     /// The current local transform of node `index`.
     Mat4f localMatrix(int index) const;
 
@@ -76,6 +105,7 @@ public:
 
 private:
     void renderNode(RenderState& state, int index, const Mat4f& parent) const;
+    void morph(const GltfNodeData& node);
 
     std::vector<Mesh> meshes_;
     std::vector<Texture> textures_;
@@ -86,6 +116,11 @@ private:
     std::vector<Trs> pose_;
     std::vector<int> roots_;
     std::vector<Animation> animations_;
+    std::vector<float> restWeights_;
+    std::vector<float> animatedWeights_;  ///< restWeights_ with the animation applied
+    std::vector<float> weights_;
+    std::vector<float> appliedWeights_;  ///< what morphed_ shows; NaN before the first morph
+    std::vector<Mesh> morphed_;
 };
 
 }  // namespace marq::gfx::scene

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstring>
 #include <functional>
+#include <limits>
 #include <string>
 
 #include "marq/base/error.h"
@@ -162,6 +163,44 @@ Texture textureFrom(const tinygltf::Image& image, const Reader& reader) {
     return texture;
 }
 
+/// `mesh 2 "name"`, for messages (names are optional in glTF).
+std::string meshLabel(std::size_t index, const std::string& name) {
+    return "mesh " + std::to_string(index) + (name.empty() ? "" : " \"" + name + "\"");
+}
+
+/// A primitive's morph targets (POSITION and NORMAL displacements; other
+/// attributes are skipped with a warning, as marq does not draw them).
+std::vector<GltfContent::MorphTarget> morphTargets(const tinygltf::Primitive& p,
+                                                   std::size_t vertexCount,
+                                                   const std::string& label, const Reader& reader,
+                                                   const std::filesystem::path& file) {
+    std::vector<GltfContent::MorphTarget> targets;
+    for (std::size_t t = 0; t < p.targets.size(); ++t) {
+        GltfContent::MorphTarget target;
+        for (const auto& [attribute, index] : p.targets[t]) {
+            const std::string what =
+                label + ": morph target " + std::to_string(t) + " " + attribute;
+            if (attribute != "POSITION" && attribute != "NORMAL") {
+                MARQ_LOG(Warning) << file.string() << ": " << what << " is not used";
+                continue;
+            }
+            const tinygltf::Accessor& a = reader.accessor(index, what.c_str());
+            if (a.count != vertexCount) {
+                reader.fail(what + ": " + std::to_string(a.count) +
+                            " elements, the primitive has " + std::to_string(vertexCount) +
+                            " vertices");
+            }
+            const auto deltas = reader.floats(a, 3, what.c_str());
+            auto& out = attribute == "POSITION" ? target.positions : target.normals;
+            out.resize(vertexCount);
+            for (std::size_t v = 0; v < vertexCount; ++v)
+                out[v] = Vec3f(deltas[3 * v], deltas[3 * v + 1], deltas[3 * v + 2]);
+        }
+        targets.push_back(std::move(target));
+    }
+    return targets;
+}
+
 /// Per-vertex normals from the faces around each vertex, for meshes that
 /// come without them.
 void computeNormals(Mesh& mesh) {
@@ -214,7 +253,10 @@ std::unique_ptr<GltfContent> GltfContent::load(const std::filesystem::path& file
         content->materials_.push_back(material);
     }
 
+    // Per glTF mesh: its morph target count and default weights.
+    std::vector<std::vector<float>> meshWeights;
     for (const tinygltf::Mesh& m : model.meshes) {
+        const std::string label = meshLabel(content->primitives_.size(), m.name);
         std::vector<Primitive> primitives;
         for (const tinygltf::Primitive& p : m.primitives) {
             if (p.mode != TINYGLTF_MODE_TRIANGLES && p.mode != -1) {
@@ -270,9 +312,26 @@ std::unique_ptr<GltfContent> GltfContent::load(const std::filesystem::path& file
             if (normal == p.attributes.end()) computeNormals(mesh);
             int material = p.material;
             if (material >= static_cast<int>(content->materials_.size())) material = -1;
+            auto targets = morphTargets(p, count, label, reader, file);
+            if (!primitives.empty() && targets.size() != primitives.front().targets.size()) {
+                reader.fail(label + ": primitive " + std::to_string(primitives.size()) + " has " +
+                            std::to_string(targets.size()) + " morph targets but primitive 0 has " +
+                            std::to_string(primitives.front().targets.size()) +
+                            " (glTF wants the same number in every primitive)");
+            }
             content->meshes_.push_back(std::move(mesh));
-            primitives.push_back({content->meshes_.size() - 1, material});
+            primitives.push_back({content->meshes_.size() - 1, material, std::move(targets),
+                                  normal == p.attributes.end()});
         }
+        const std::size_t targetCount = primitives.empty() ? 0 : primitives.front().targets.size();
+        if (!m.weights.empty() && m.weights.size() != targetCount) {
+            reader.fail(label + ": " + std::to_string(m.weights.size()) + " weights for " +
+                        std::to_string(targetCount) + " morph targets");
+        }
+        std::vector<float> weights(targetCount, 0.0F);
+        for (std::size_t i = 0; i < m.weights.size(); ++i)
+            weights[i] = static_cast<float>(m.weights[i]);
+        meshWeights.push_back(std::move(weights));
         content->primitives_.push_back(std::move(primitives));
     }
 
@@ -304,6 +363,29 @@ std::unique_ptr<GltfContent> GltfContent::load(const std::filesystem::path& file
         node.mesh = n.mesh >= 0 && static_cast<std::size_t>(n.mesh) < content->primitives_.size()
                         ? n.mesh
                         : -1;
+        if (node.mesh >= 0 && !meshWeights[static_cast<std::size_t>(node.mesh)].empty()) {
+            // A morphed mesh: this node's own weights and vertex buffers, so
+            // two nodes sharing the mesh can show different shapes.
+            const auto& defaults = meshWeights[static_cast<std::size_t>(node.mesh)];
+            node.targetCount = defaults.size();
+            node.firstWeight = content->restWeights_.size();
+            node.firstMorphed = content->morphed_.size();
+            if (!n.weights.empty() && n.weights.size() != defaults.size()) {
+                reader.fail("node \"" + n.name + "\": " + std::to_string(n.weights.size()) +
+                            " weights for the " + std::to_string(defaults.size()) +
+                            " morph targets of its " +
+                            meshLabel(static_cast<std::size_t>(node.mesh),
+                                      model.meshes[static_cast<std::size_t>(node.mesh)].name));
+            }
+            for (std::size_t i = 0; i < defaults.size(); ++i) {
+                content->restWeights_.push_back(
+                    n.weights.empty() ? defaults[i] : static_cast<float>(n.weights[i]));
+            }
+            for (const Primitive& p : content->primitives_[static_cast<std::size_t>(node.mesh)])
+                content->morphed_.push_back(content->meshes_[p.mesh]);
+        } else if (!n.weights.empty()) {
+            reader.fail("node \"" + n.name + "\": has weights but no mesh with morph targets");
+        }
         for (const int child : n.children) {
             if (child < 0 || child >= nodeCount)
                 reader.fail("node \"" + n.name + "\": child " + std::to_string(child) +
@@ -318,6 +400,10 @@ std::unique_ptr<GltfContent> GltfContent::load(const std::filesystem::path& file
         content->restPose_.push_back(trs);
     }
     content->pose_ = content->restPose_;
+    content->weights_ = content->restWeights_;
+    content->animatedWeights_ = content->restWeights_;
+    content->appliedWeights_.assign(content->restWeights_.size(),
+                                    std::numeric_limits<float>::quiet_NaN());
 
     const int sceneIndex = model.defaultScene >= 0 ? model.defaultScene : 0;
     if (static_cast<std::size_t>(sceneIndex) < model.scenes.size()) {
@@ -353,11 +439,6 @@ std::unique_ptr<GltfContent> GltfContent::load(const std::filesystem::path& file
         Animation animation;
         animation.name = a.name;
         for (const tinygltf::AnimationChannel& c : a.channels) {
-            if (c.target_path == "weights") {
-                MARQ_LOG(Warning) << file.string() << ": animation \"" << a.name
-                                  << "\": morph target weights are not supported";
-                continue;
-            }
             if (c.target_node < 0 || c.target_node >= nodeCount)
                 reader.fail("animation \"" + a.name + "\": channel targets a missing node");
             if (c.sampler < 0 || static_cast<std::size_t>(c.sampler) >= a.samplers.size()) {
@@ -374,47 +455,90 @@ std::unique_ptr<GltfContent> GltfContent::load(const std::filesystem::path& file
                 components = 4;
             } else if (c.target_path == "scale") {
                 channel.path = Path::Scale;
+            } else if (c.target_path == "weights") {
+                channel.path = Path::Weights;
+                components = 1;
+                if (content->nodes_[static_cast<std::size_t>(c.target_node)].targetCount == 0) {
+                    reader.fail("animation \"" + a.name + "\": a weights channel targets node " +
+                                std::to_string(c.target_node) +
+                                ", which has no mesh with morph targets");
+                }
             } else {
                 reader.fail("animation \"" + a.name + "\": unknown target path \"" + c.target_path +
                             "\"");
             }
             const bool cubic = s.interpolation == "CUBICSPLINE";
+            Interpolation interpolation = Interpolation::Linear;
             if (s.interpolation == "STEP") {
-                channel.track.interpolation = Interpolation::Step;
-            } else if (s.interpolation != "LINEAR" && !cubic) {
+                interpolation = Interpolation::Step;
+            } else if (cubic) {
+                interpolation = Interpolation::CubicSpline;
+            } else if (s.interpolation != "LINEAR") {
                 reader.fail("animation \"" + a.name + "\": unknown interpolation \"" +
                             s.interpolation + "\"");
             }
-            channel.track.times =
+            auto times =
                 reader.floats(reader.accessor(s.input, "animation input"), 1, "animation input");
             const auto values = reader.floats(reader.accessor(s.output, "animation output"),
                                               components, "animation output");
-            // A cubic spline stores in-tangent, value, out-tangent per key;
-            // marq samples the values linearly.
+            // A cubic spline stores in-tangent, value, out-tangent per key.
             const std::size_t perKey = cubic ? 3 : 1;
-            const std::size_t keys = channel.track.times.size();
-            if (values.size() != keys * perKey * static_cast<std::size_t>(components)) {
-                reader.fail("animation \"" + a.name + "\": " + std::to_string(keys) +
-                            " key times but " +
-                            std::to_string(values.size() / components / perKey) + " values");
-            }
-            for (std::size_t k = 0; k < keys; ++k) {
-                const float* v = &values[(k * perKey + (cubic ? 1 : 0)) * components];
-                channel.track.values.emplace_back(v[0], v[1], v[2], components == 4 ? v[3] : 0.0F);
+            const std::size_t keys = times.size();
+            if (channel.path == Path::Weights) {
+                const std::size_t targets =
+                    content->nodes_[static_cast<std::size_t>(c.target_node)].targetCount;
+                if (values.size() != keys * perKey * targets) {
+                    reader.fail("animation \"" + a.name + "\": weights of node " +
+                                std::to_string(c.target_node) + ": " + std::to_string(keys) +
+                                " key times of " + std::to_string(targets) + " morph targets" +
+                                (cubic ? " (3 numbers each, cubic spline)" : "") + " need " +
+                                std::to_string(keys * perKey * targets) +
+                                " numbers, the output has " + std::to_string(values.size()));
+                }
+                channel.weightsTrack.times = std::move(times);
+                channel.weightsTrack.values = values;
+                channel.weightsTrack.width = targets;
+                channel.weightsTrack.interpolation = interpolation;
+            } else {
+                if (values.size() != keys * perKey * static_cast<std::size_t>(components)) {
+                    reader.fail("animation \"" + a.name + "\": " + std::to_string(keys) +
+                                " key times but " +
+                                std::to_string(values.size() / components / perKey) + " values");
+                }
+                channel.track.times = std::move(times);
+                channel.track.interpolation = interpolation;
+                const auto vec4 = [&](std::size_t element) {
+                    const float* v = &values[element * components];
+                    return Vec4f(v[0], v[1], v[2], components == 4 ? v[3] : 0.0F);
+                };
+                for (std::size_t k = 0; k < keys; ++k) {
+                    channel.track.values.push_back(vec4(k * perKey + (cubic ? 1 : 0)));
+                    if (cubic) {
+                        channel.track.inTangents.push_back(vec4(k * perKey));
+                        channel.track.outTangents.push_back(vec4(k * perKey + 2));
+                    }
+                }
             }
             try {
-                checkTrack(channel.track, "animation");
+                if (channel.path == Path::Weights) {
+                    checkTrack(channel.weightsTrack, "animation");
+                } else {
+                    checkTrack(channel.track, "animation");
+                }
             } catch (const Error& e) {
                 reader.fail("animation \"" + a.name + "\": " + e.what());
             }
-            animation.duration = std::max(animation.duration, channel.track.duration());
+            animation.duration = std::max(animation.duration, channel.path == Path::Weights
+                                                                  ? channel.weightsTrack.duration()
+                                                                  : channel.track.duration());
             animation.channels.push_back(std::move(channel));
         }
         content->animations_.push_back(std::move(animation));
     }
     MARQ_LOG(Info) << file.string() << ": " << content->meshes_.size() << " primitives, "
                    << content->triangleCount() << " triangles, " << content->textures_.size()
-                   << " textures, " << content->animations_.size() << " animations";
+                   << " textures, " << content->animations_.size() << " animations, "
+                   << content->morphed_.size() << " morphed meshes";
     return content;
 }
 

@@ -38,6 +38,7 @@ Registry& registry() {
         add<TextNode>(*r, "Text");
         add<MarkerNode>(*r, "Marker");
         add<PoseAnimator>(*r, "PoseAnimator");
+        add<MorphAnimator>(*r, "MorphAnimator");
         add<GltfNode>(*r, "Gltf");
         return r;
     }();

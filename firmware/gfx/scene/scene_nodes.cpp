@@ -247,7 +247,8 @@ void PoseAnimator::prepare(const PrepareContext& /*context*/) {
         }
         checkTrack(rotationKeys_, "PoseAnimator");
     }
-    checkTrack({times.get(), std::vector<Vec4f>(keys), interp}, "PoseAnimator");
+    checkTrack({.times = times.get(), .values = std::vector<Vec4f>(keys), .interpolation = interp},
+               "PoseAnimator");
 }
 
 void PoseAnimator::update(const FrameInput& frame) {

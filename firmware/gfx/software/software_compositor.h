@@ -24,6 +24,7 @@ public:
     void drawOverlay(std::span<const track::Detection> detections) override {
         renderer_.drawOverlay(view_, detections);
     }
+    void drawLayer(const LayerView& layer) override { renderer_.drawLayer(view_, layer); }
     FramebufferView finish() override { return view_; }
 
 private:

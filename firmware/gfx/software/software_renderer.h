@@ -21,6 +21,9 @@ public:
     void drawScene(const FramebufferView& target, std::span<const track::Detection> detections);
     void drawMeshes(const FramebufferView& target, const DrawList& list);
     void drawOverlay(const FramebufferView& target, std::span<const track::Detection> detections);
+    void drawLayer(const FramebufferView& target, const LayerView& layer) {
+        blendLayer(target, layer);
+    }
 
 private:
     std::optional<Mat4f> projection_;  ///< none without a calibration

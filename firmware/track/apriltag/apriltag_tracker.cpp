@@ -37,6 +37,7 @@ AprilTagTracker::AprilTagTracker(const TrackerConfig& config) : config_(config) 
             case MarkerFamily::ArtkSimple:
             case MarkerFamily::ArtkSimpleThin:
             case MarkerFamily::ArtkBch:
+            case MarkerFamily::Template:
                 throw Error("the apriltag backend cannot read " + std::string(familyName(family)) +
                             " markers (the marq backend can)");
         }

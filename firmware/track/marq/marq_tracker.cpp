@@ -1,6 +1,7 @@
 #include "marq_tracker.h"
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 
 #include "marq/base/error.h"
@@ -18,19 +19,57 @@ QuadDetectorConfig detectorConfigOf(const TrackerConfig& config) {
     }
     out.fixedThreshold = config.fixedThreshold;
     out.maxBitErrors = config.maxBitErrors;
+    if (config.fullFrameInterval < 1 || config.fullFrameInterval > 1000)
+        throw Error("tracker full frame interval must be 1..1000, got " +
+                    std::to_string(config.fullFrameInterval));
+    if (config.roiMarginPx < 0 || config.roiMarginPx > 4096)
+        throw Error("tracker roi margin must be 0..4096 px, got " +
+                    std::to_string(config.roiMarginPx));
+    out.fullFrameInterval = config.fullFrameInterval;
+    out.roiMarginPx = config.roiMarginPx;
     return out;
 }
 
 std::vector<CodeTable> tablesOf(const TrackerConfig& config) {
     std::vector<CodeTable> tables;
-    for (MarkerFamily family : config.families) tables.push_back(codeTableFor(family));
+    for (MarkerFamily family : config.families) {
+        if (family != MarkerFamily::Template) tables.push_back(codeTableFor(family));
+    }
     return tables;
+}
+
+/// The family of each detector table, template markers last.
+std::vector<MarkerFamily> tableFamiliesOf(const TrackerConfig& config) {
+    std::vector<MarkerFamily> families;
+    for (MarkerFamily family : config.families) {
+        if (family != MarkerFamily::Template) families.push_back(family);
+    }
+    families.push_back(MarkerFamily::Template);
+    return families;
+}
+
+TemplateMatcher templatesOf(const TrackerConfig& config) {
+    const bool wanted = std::find(config.families.begin(), config.families.end(),
+                                  MarkerFamily::Template) != config.families.end();
+    if (wanted != !config.templateFiles.empty())
+        throw Error(wanted ? "the template family needs template files (tracker templates)"
+                           : "template files given but the template family is not configured");
+    if (!(config.templateMinConfidence > 0 && config.templateMinConfidence <= 1))
+        throw Error("template minimum confidence must be in (0, 1], got " +
+                    std::to_string(config.templateMinConfidence));
+    std::vector<TemplatePattern> patterns;
+    for (const std::string& file : config.templateFiles)
+        patterns.push_back(loadTemplatePattern(file));
+    return TemplateMatcher(patterns,
+                           static_cast<int>(std::lround(config.templateMinConfidence * 65536)));
 }
 
 }  // namespace
 
 MarqTracker::MarqTracker(const TrackerConfig& config)
-    : config_(config), detector_(detectorConfigOf(config), tablesOf(config)) {
+    : config_(config),
+      tableFamilies_(tableFamiliesOf(config)),
+      detector_(detectorConfigOf(config), tablesOf(config), templatesOf(config)) {
     detections_.reserve(256);
 }
 
@@ -46,12 +85,14 @@ std::span<const Detection> MarqTracker::detect(const LumaView& view) {
     detections_.clear();
     for (const QuadDetection& q : found) {
         Detection d;
-        d.family = config_.families[static_cast<std::size_t>(q.table)];
+        d.family = tableFamilies_[static_cast<std::size_t>(q.table)];
         d.id = q.id;
         for (int c = 0; c < 4; ++c)
             d.corners[c] = Vec2{q.corners[c].x / 256.0, q.corners[c].y / 256.0};
         d.bitErrors = q.bitErrors;
         d.decisionMargin = q.decisionMargin;
+        // A template marker's confidence is its correlation, 0..1.
+        if (d.family == MarkerFamily::Template) d.decisionMargin = q.confidenceQ16 / 65536.0;
         if (config_.camera && config_.markerSizeM) {
             const PoseEstimate pose = estimateSquarePose(d.corners, *config_.markerSizeM,
                                                          *config_.camera, config_.poseArithmetic);

@@ -19,6 +19,7 @@ public:
 
 private:
     TrackerConfig config_;
+    std::vector<MarkerFamily> tableFamilies_;  // per detector table
     QuadDetector detector_;
     std::vector<Detection> detections_;
 };

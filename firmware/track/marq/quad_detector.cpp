@@ -4,6 +4,7 @@
 #include "quad_detector.h"
 
 #include <algorithm>
+#include <climits>
 #include <cstring>
 #include <utility>
 
@@ -127,8 +128,11 @@ void expandQuad(std::array<PointQ8, 4>& corners) {
 
 }  // namespace
 
-QuadDetector::QuadDetector(QuadDetectorConfig config, std::vector<CodeTable> tables)
-    : config_(config), tables_(std::move(tables)) {
+QuadDetector::QuadDetector(QuadDetectorConfig config, std::vector<CodeTable> tables,
+                           TemplateMatcher templates)
+    : config_(config), tables_(std::move(tables)), templates_(std::move(templates)) {
+    // Row scans keep a tile's dark pixels in a 32-bit mask.
+    config_.tileShift = std::clamp(config_.tileShift, 2, 5);
     globalThreshold_ = config_.fixedThreshold;
     random_ = config_.randomSeed | 1U;
     std::size_t maxCells = 0;
@@ -139,6 +143,8 @@ QuadDetector::QuadDetector(QuadDetectorConfig config, std::vector<CodeTable> tab
     }
     sampleLevels_.resize(maxCells);
     detections_.reserve(kMaxDetections);
+    seen_.reserve(kMaxDetections);
+    windows_.reserve(kMaxDetections);
     chunkIndex_.resize(tables_.size());
     for (std::size_t i = 0; i < tables_.size(); ++i) buildChunkIndex(tables_[i], chunkIndex_[i]);
 }
@@ -170,6 +176,7 @@ void QuadDetector::prepare(int width, int height) {
     if (width == width_ && height == height_) return;
     width_ = width;
     height_ = height;
+    seen_.clear();  // windows of another size mean nothing here
     const int tile = 1 << config_.tileShift;
     tilesX_ = (width + tile - 1) / tile;
     tilesY_ = (height + tile - 1) / tile;
@@ -178,54 +185,82 @@ void QuadDetector::prepare(int width, int height) {
     tileMax_.assign(tiles, 0);
     threshold_.assign(tiles, 0);
     visited_.assign(static_cast<std::size_t>(width) * height, 0);
+    columnMin_.assign(static_cast<std::size_t>(width), 0);
+    columnMax_.assign(static_cast<std::size_t>(width), 0);
     visitMark_ = 0;
     const std::size_t longest = 4 * static_cast<std::size_t>(width + height) + 16;
     contourX_.resize(longest);
     contourY_.resize(longest);
 }
 
-void QuadDetector::computeTileThresholds(const LumaView& view) {
-    if (config_.threshold != ThresholdMode::Adaptive) {
-        std::fill(threshold_.begin(), threshold_.end(),
-                  static_cast<std::uint8_t>(globalThreshold_));
-        std::fill(tileMin_.begin(), tileMin_.end(), std::uint8_t{0});
-        return;
-    }
+void QuadDetector::computeTileThresholds(const LumaView& view, const Window& window) {
     const int shift = config_.tileShift;
     const int tile = 1 << shift;
-    for (int ty = 0; ty < tilesY_; ++ty) {
-        std::uint8_t* mins = &tileMin_[static_cast<std::size_t>(ty) * tilesX_];
-        std::uint8_t* maxs = &tileMax_[static_cast<std::size_t>(ty) * tilesX_];
-        std::fill(mins, mins + tilesX_, std::uint8_t{255});
-        std::fill(maxs, maxs + tilesX_, std::uint8_t{0});
-        const int yEnd = std::min(height_, (ty + 1) * tile);
-        for (int y = ty * tile; y < yEnd; ++y) {
-            const std::uint8_t* row = view.pixels + static_cast<std::ptrdiff_t>(y) * view.stride;
-            for (int tx = 0; tx < tilesX_; ++tx) {
-                const int xBegin = tx * tile;
-                const int xEnd = std::min(width_, xBegin + tile);
-                std::uint8_t lo = mins[tx], hi = maxs[tx];
-                if (view.pixelStep == 1) {
-                    for (int x = xBegin; x < xEnd; ++x) {
-                        lo = std::min(lo, row[x]);
-                        hi = std::max(hi, row[x]);
-                    }
-                } else {
-                    for (int x = xBegin; x < xEnd; ++x) {
-                        const std::uint8_t v = row[static_cast<std::ptrdiff_t>(x) * view.pixelStep];
-                        lo = std::min(lo, v);
-                        hi = std::max(hi, v);
+    const int tx0 = window.x0 >> shift, ty0 = window.y0 >> shift;
+    const int tx1 = (window.x1 + tile - 1) >> shift, ty1 = (window.y1 + tile - 1) >> shift;
+    if (config_.threshold != ThresholdMode::Adaptive) {
+        for (int ty = ty0; ty < ty1; ++ty) {
+            const std::size_t row = static_cast<std::size_t>(ty) * tilesX_;
+            std::fill(&threshold_[row + tx0], &threshold_[row + tx1],
+                      static_cast<std::uint8_t>(globalThreshold_));
+            std::fill(&tileMin_[row + tx0], &tileMin_[row + tx1], std::uint8_t{0});
+        }
+        return;
+    }
+    // Minimum and maximum of every tile of the window grown by one tile.
+    const int gx0 = std::max(0, tx0 - 1), gx1 = std::min(tilesX_, tx1 + 1);
+    const int gy0 = std::max(0, ty0 - 1), gy1 = std::min(tilesY_, ty1 + 1);
+    const int px0 = gx0 * tile, px1 = std::min(width_, gx1 * tile);
+    std::uint8_t* __restrict columnMin = columnMin_.data();
+    std::uint8_t* __restrict columnMax = columnMax_.data();
+    for (int ty = gy0; ty < gy1; ++ty) {
+        // Down the tile's rows per column first (long loops, in blocks the
+        // compiler turns into vector code where there is a vector unit),
+        // then across each tile's columns.
+        const int yBegin = ty * tile, yEnd = std::min(height_, yBegin + tile);
+        for (int y = yBegin; y < yEnd; ++y) {
+            const std::uint8_t* __restrict row =
+                view.pixels + static_cast<std::ptrdiff_t>(y) * view.stride;
+            if (y == yBegin) {
+                for (int x = px0; x < px1; ++x) {
+                    columnMin[x] = columnMax[x] =
+                        row[static_cast<std::ptrdiff_t>(x) * view.pixelStep];
+                }
+                continue;
+            }
+            int x = px0;
+            if (view.pixelStep == 1) {
+                constexpr int kBlock = 16;
+                for (; x + kBlock <= px1; x += kBlock) {
+                    for (int k = 0; k < kBlock; ++k) {
+                        columnMin[x + k] = std::min(columnMin[x + k], row[x + k]);
+                        columnMax[x + k] = std::max(columnMax[x + k], row[x + k]);
                     }
                 }
-                mins[tx] = lo;
-                maxs[tx] = hi;
             }
+            for (; x < px1; ++x) {
+                const std::uint8_t v = row[static_cast<std::ptrdiff_t>(x) * view.pixelStep];
+                columnMin[x] = std::min(columnMin[x], v);
+                columnMax[x] = std::max(columnMax[x], v);
+            }
+        }
+        std::uint8_t* mins = &tileMin_[static_cast<std::size_t>(ty) * tilesX_];
+        std::uint8_t* maxs = &tileMax_[static_cast<std::size_t>(ty) * tilesX_];
+        for (int tx = gx0; tx < gx1; ++tx) {
+            const int xBegin = tx * tile, xEnd = std::min(width_, xBegin + tile);
+            std::uint8_t lo = 255, hi = 0;
+            for (int x = xBegin; x < xEnd; ++x) {
+                lo = std::min(lo, columnMin[x]);
+                hi = std::max(hi, columnMax[x]);
+            }
+            mins[tx] = lo;
+            maxs[tx] = hi;
         }
     }
     // The threshold of a tile comes from its 3x3 neighbourhood, so an edge on
     // a tile boundary sees both of its sides.
-    for (int ty = 0; ty < tilesY_; ++ty) {
-        for (int tx = 0; tx < tilesX_; ++tx) {
+    for (int ty = ty0; ty < ty1; ++ty) {
+        for (int tx = tx0; tx < tx1; ++tx) {
             int lo = 255, hi = 0;
             for (int ny = std::max(0, ty - 1); ny <= std::min(tilesY_ - 1, ty + 1); ++ny) {
                 for (int nx = std::max(0, tx - 1); nx <= std::min(tilesX_ - 1, tx + 1); ++nx) {
@@ -243,18 +278,100 @@ void QuadDetector::computeTileThresholds(const LumaView& view) {
     }
 }
 
-std::span<const QuadDetection> QuadDetector::detect(const LumaView& view) {
-    prepare(view.width, view.height);
+void QuadDetector::startPass() {
     detections_.clear();
-    counters_ = {};
     if (++visitMark_ == 0) {
         std::fill(visited_.begin(), visited_.end(), std::uint8_t{0});
         visitMark_ = 1;
     }
-    computeTileThresholds(view);
-    scanRows(view);
+}
+
+std::span<const QuadDetection> QuadDetector::detect(const LumaView& view) {
+    prepare(view.width, view.height);
+    counters_ = {};
+    const bool windowsFirst = config_.fullFrameInterval > 1 && !seen_.empty() &&
+                              framesSinceFullPass_ + 1 < config_.fullFrameInterval;
+    if (windowsFirst && searchWindows(view)) {
+        ++framesSinceFullPass_;
+    } else {
+        startPass();
+        const Window whole{0, 0, width_, height_};
+        clip_ = whole;
+        computeTileThresholds(view, whole);
+        scanWindow(view, whole);
+        removeDuplicates();
+        counters_.fullPass = true;
+        framesSinceFullPass_ = 0;
+    }
+    remember();
     updateGlobalThreshold();
     return detections_;
+}
+
+bool QuadDetector::searchWindows(const LumaView& view) {
+    const int tileMask = (1 << config_.tileShift) - 1;
+    windows_.clear();
+    for (const Seen& s : seen_) {
+        const int size = std::max(s.box.x1 - s.box.x0, s.box.y1 - s.box.y0);
+        const int margin = std::max(config_.roiMarginPx, size / 2);
+        Window w;
+        w.x0 = std::max(0, s.box.x0 - margin) & ~tileMask;
+        w.y0 = std::max(0, s.box.y0 - margin) & ~tileMask;
+        w.x1 = std::min(width_, ((s.box.x1 + margin) | tileMask) + 1);
+        w.y1 = std::min(height_, ((s.box.y1 + margin) | tileMask) + 1);
+        windows_.push_back(w);
+    }
+    // Overlapping windows are merged, so every pixel is searched once and a
+    // marker spanning two windows is not cut by either.
+    for (bool merged = true; merged;) {
+        merged = false;
+        for (std::size_t i = 0; i < windows_.size() && !merged; ++i) {
+            for (std::size_t j = i + 1; j < windows_.size(); ++j) {
+                Window& a = windows_[i];
+                const Window& b = windows_[j];
+                if (a.x0 > b.x1 || b.x0 > a.x1 || a.y0 > b.y1 || b.y0 > a.y1) continue;
+                a = {std::min(a.x0, b.x0), std::min(a.y0, b.y0), std::max(a.x1, b.x1),
+                     std::max(a.y1, b.y1)};
+                windows_.erase(windows_.begin() + static_cast<std::ptrdiff_t>(j));
+                merged = true;
+                break;
+            }
+        }
+    }
+    startPass();
+    counters_.windows = static_cast<int>(windows_.size());
+    for (const Window& w : windows_) {
+        clip_ = w;
+        computeTileThresholds(view, w);
+        scanWindow(view, w);
+    }
+    removeDuplicates();
+    // Every marker of the last frame must be found again, else the full pass
+    // looks for it (it may have moved farther than the margin).
+    for (const Seen& s : seen_) {
+        bool found = false;
+        for (const QuadDetection& d : detections_)
+            found = found || (d.table == s.table && d.id == s.id);
+        if (!found) return false;
+    }
+    return true;
+}
+
+void QuadDetector::remember() {
+    seen_.clear();
+    for (const QuadDetection& d : detections_) {
+        Seen s;
+        s.table = d.table;
+        s.id = d.id;
+        s.box = {INT32_MAX, INT32_MAX, INT32_MIN, INT32_MIN};
+        for (const PointQ8& c : d.corners) {
+            s.box.x0 = std::min(s.box.x0, c.x >> 8);
+            s.box.y0 = std::min(s.box.y0, c.y >> 8);
+            s.box.x1 = std::max(s.box.x1, (c.x >> 8) + 1);
+            s.box.y1 = std::max(s.box.y1, (c.y >> 8) + 1);
+        }
+        seen_.push_back(s);
+    }
 }
 
 void QuadDetector::updateGlobalThreshold() {
@@ -274,50 +391,69 @@ void QuadDetector::updateGlobalThreshold() {
     }
 }
 
-void QuadDetector::scanRows(const LumaView& view) {
+void QuadDetector::scanWindow(const LumaView& view, const Window& window) {
     const int shift = config_.tileShift;
     const int tile = 1 << shift;
-    for (int y = 1; y < height_ - 1; ++y) {
+    const int tx0 = window.x0 >> shift, tx1 = (window.x1 + tile - 1) >> shift;
+    const int yBegin = std::max(1, window.y0), yEnd = std::min(height_ - 1, window.y1);
+    const int xLimit = std::min(width_ - 1, window.x1);
+    for (int y = yBegin; y < yEnd; ++y) {
         const std::uint8_t* row = view.pixels + static_cast<std::ptrdiff_t>(y) * view.stride;
         const std::uint8_t* thresholds =
             &threshold_[static_cast<std::size_t>(y >> shift) * tilesX_];
         const std::uint8_t* mins = &tileMin_[static_cast<std::size_t>(y >> shift) * tilesX_];
         const std::uint8_t* visited = &visited_[static_cast<std::size_t>(y) * width_];
-        bool previousDark = row[0] < thresholds[0];
-        for (int tx = 0; tx < tilesX_; ++tx) {
+        // Left of the window counts as light (a contour reaching it is dropped).
+        bool previousDark = window.x0 == 0 && row[0] < thresholds[0];
+        for (int tx = tx0; tx < tx1; ++tx) {
             const int t = thresholds[tx];
             const int xBegin = std::max(1, tx * tile);
-            const int xEnd = std::min(width_ - 1, (tx + 1) * tile);
+            const int xEnd = std::min(xLimit, (tx + 1) * tile);
             // A tile whose darkest pixel is above its threshold has no dark
             // pixel to start a contour at (adaptive mode knows the minimum).
             if (config_.threshold == ThresholdMode::Adaptive && mins[tx] >= t) {
                 previousDark = false;
                 continue;
             }
-            for (int x = xBegin; x < xEnd; ++x) {
-                const bool dark = row[static_cast<std::ptrdiff_t>(x) * view.pixelStep] < t;
-                if (dark && !previousDark && visited[x] != visitMark_) {
-                    const int length = traceContour(view, x, y);
-                    if (length > 0) {
-                        std::array<PointQ8, 4> corners;
-                        if (fitQuad(length, corners)) {
-                            ++counters_.quads;
-                            // The contour runs through the outermost dark
-                            // pixels; the edge is about half a pixel further
-                            // out. Start there and refine once; a marker the
-                            // decoder reads is refined again, centred on this
-                            // fit and at its own grey levels (decodeQuad), so
-                            // the many quads of clutter pay one pass.
-                            expandQuad(corners);
-                            refineCorners(view, corners);
-                            decodeQuad(view, corners);
-                        }
-                    }
-                }
-                previousDark = dark;
+            // The tile's dark pixels as a bit mask; contours start where a
+            // dark pixel follows a light one (one branch per tile when none does).
+            const int count = xEnd - xBegin;
+            if (count <= 0) continue;
+            std::uint32_t dark = 0;
+            if (view.pixelStep == 1) {
+                for (int k = 0; k < count; ++k)
+                    dark |= static_cast<std::uint32_t>(row[xBegin + k] < t) << k;
+            } else {
+                for (int k = 0; k < count; ++k)
+                    dark |= static_cast<std::uint32_t>(
+                                row[static_cast<std::ptrdiff_t>(xBegin + k) * view.pixelStep] < t)
+                            << k;
+            }
+            std::uint32_t starts = dark & ~((dark << 1) | (previousDark ? 1U : 0U));
+            previousDark = ((dark >> (count - 1)) & 1U) != 0;
+            while (starts != 0) {
+                const int x = xBegin + __builtin_ctz(starts);
+                starts &= starts - 1;
+                if (visited[x] == visitMark_) continue;
+                const int length = traceContour(view, x, y);
+                if (length <= 0) continue;
+                std::array<PointQ8, 4> corners;
+                if (!fitQuad(length, corners)) continue;
+                ++counters_.quads;
+                // The contour runs through the outermost dark pixels; the
+                // edge is about half a pixel further out. Start there and
+                // refine once; a marker the decoder reads is refined again,
+                // centred on this fit and at its own grey levels
+                // (decodeQuad), so the many quads of clutter pay one pass.
+                expandQuad(corners);
+                refineCorners(view, corners);
+                if (!decodeQuad(view, corners) && !templates_.empty()) matchTemplate(view, corners);
             }
         }
     }
+}
+
+void QuadDetector::removeDuplicates() {
     // The same marker can be reached twice (e.g. through its outer edge and a
     // cut in it); keep the more confident reading.
     for (std::size_t i = 0; i < detections_.size(); ++i) {
@@ -341,8 +477,13 @@ void QuadDetector::scanRows(const LumaView& view) {
 int QuadDetector::traceContour(const LumaView& view, int startX, int startY) {
     ++counters_.contours;
     const int shift = config_.tileShift;
+    clipped_ = false;
     auto isDark = [&](int x, int y) {
-        if (x < 0 || y < 0 || x >= width_ || y >= height_) return false;
+        if (x < clip_.x0 || y < clip_.y0 || x >= clip_.x1 || y >= clip_.y1) {
+            // Outside a region-of-interest window but inside the picture.
+            clipped_ = clipped_ || (x >= 0 && y >= 0 && x < width_ && y < height_);
+            return false;
+        }
         return lumaAt(view, x, y) <
                threshold_[static_cast<std::size_t>(y >> shift) * tilesX_ + (x >> shift)];
     };
@@ -358,11 +499,24 @@ int QuadDetector::traceContour(const LumaView& view, int startX, int startY) {
     ++length;
     while (length < capacity) {
         int move = -1;
-        for (int i = 1; i < 8; ++i) {
-            const int d = (back + i) & 7;
-            if (isDark(x + kDirX[d], y + kDirY[d])) {
-                move = d;
-                break;
+        if (x > clip_.x0 && y > clip_.y0 && x + 1 < clip_.x1 && y + 1 < clip_.y1) {
+            // Away from the clip rectangle's edge: no bounds to check.
+            for (int i = 1; i < 8; ++i) {
+                const int d = (back + i) & 7;
+                const int nx = x + kDirX[d], ny = y + kDirY[d];
+                if (lumaAt(view, nx, ny) <
+                    threshold_[static_cast<std::size_t>(ny >> shift) * tilesX_ + (nx >> shift)]) {
+                    move = d;
+                    break;
+                }
+            }
+        } else {
+            for (int i = 1; i < 8; ++i) {
+                const int d = (back + i) & 7;
+                if (isDark(x + kDirX[d], y + kDirY[d])) {
+                    move = d;
+                    break;
+                }
             }
         }
         if (move < 0) break;  // a lone pixel
@@ -387,7 +541,7 @@ int QuadDetector::traceContour(const LumaView& view, int startX, int startY) {
     }
     for (int i = 0; i < length; ++i)
         visited_[static_cast<std::size_t>(contourY_[i]) * width_ + contourX_[i]] = visitMark_;
-    if (!closed || length < config_.minPerimeterPx) return 0;
+    if (!closed || clipped_ || length < config_.minPerimeterPx) return 0;
     // Outer boundaries run clockwise on screen (positive area), holes the other way.
     if (twiceArea > 0) return length;
     if (!anyReversedBorder_) return 0;
@@ -666,9 +820,9 @@ bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& c
     return true;
 }
 
-void QuadDetector::decodeQuad(const LumaView& view, std::array<PointQ8, 4>& corners) {
+bool QuadDetector::decodeQuad(const LumaView& view, std::array<PointQ8, 4>& corners) {
     HomographyQ H{};
-    if (!squareToQuad(corners, H)) return;
+    if (!squareToQuad(corners, H)) return false;
     for (int tableIndex = 0; tableIndex < static_cast<int>(tables_.size()); ++tableIndex) {
         const CodeTable& table = tables_[tableIndex];
         const int cells = table.widthAtBorder;
@@ -712,10 +866,10 @@ void QuadDetector::decodeQuad(const LumaView& view, std::array<PointQ8, 4>& corn
         int thresholdAt[4];
         int black = 0, white = 0;
         for (int q = 0; q < 4; ++q) {
-            if (darkCount[q] == 0 || lightCount[q] == 0) return;
+            if (darkCount[q] == 0 || lightCount[q] == 0) return false;
             const int darkMean = static_cast<int>(darkSum[q] / darkCount[q]);
             const int lightMean = static_cast<int>(lightSum[q] / lightCount[q]);
-            if (lightMean - darkMean < config_.minContrast * kOne / 2) return;
+            if (lightMean - darkMean < config_.minContrast * kOne / 2) return false;
             thresholdAt[q] = (darkMean + lightMean) / 2;
             black += darkMean / 4;
             white += lightMean / 4;
@@ -800,7 +954,7 @@ void QuadDetector::decodeQuad(const LumaView& view, std::array<PointQ8, 4>& corn
             }
         }
         if (bestId < 0 || bestErrors > allowed) continue;
-        if (static_cast<int>(detections_.size()) >= kMaxDetections) return;
+        if (static_cast<int>(detections_.size()) >= kMaxDetections) return false;
         QuadDetection found;
         found.table = tableIndex;
         found.id = bestId;
@@ -810,19 +964,13 @@ void QuadDetector::decodeQuad(const LumaView& view, std::array<PointQ8, 4>& corn
                                                 kOne);
         found.blackLevel = black / kOne;
         found.whiteLevel = white / kOne;
-        // Once the marker's black and white are known, its edges are where
-        // the grey is halfway between them: exact for a blurred edge too,
-        // whose ramp may be wider than any profile's plateaus.
-        // (Per corner of the quad, so a gradient across the marker is followed.)
         const int cornerLevel[4] = {thresholdAt[0], thresholdAt[1], thresholdAt[3], thresholdAt[2]};
-        std::array<PointQ8, 4> refined = corners;
-        for (int pass = 0; pass < 2 && refineCorners(view, refined, cornerLevel); ++pass)
-            corners = refined;
         // Marker corner (u, v) of the decoded marker sits at the quad's
         // corner R^k(u, v), R(u, v) = (1 - v, u); quad corners are (0,0),
         // (1,0), (1,1), (0,1). marq's order is (0,1) (1,1) (1,0) (0,0).
         constexpr int kMarqCornerU[4] = {0, 1, 1, 0};
         constexpr int kMarqCornerV[4] = {1, 1, 0, 0};
+        int quadCornerOf[4];
         for (int c = 0; c < 4; ++c) {
             int u = kMarqCornerU[c], v = kMarqCornerV[c];
             for (int k = 0; k < bestRotation; ++k) {
@@ -830,12 +978,117 @@ void QuadDetector::decodeQuad(const LumaView& view, std::array<PointQ8, 4>& corn
                 v = u;
                 u = turned;
             }
-            const int quadCorner = v == 0 ? u : 3 - u;
-            found.corners[c] = corners[quadCorner];
+            quadCornerOf[c] = v == 0 ? u : 3 - u;
         }
-        detections_.push_back(found);
-        return;
+        addDetection(view, found, corners, cornerLevel, quadCornerOf);
+        return true;
     }
+    return false;
+}
+
+void QuadDetector::addDetection(const LumaView& view, QuadDetection& found,
+                                std::array<PointQ8, 4>& corners, const int* cornerLevelQ8,
+                                const int* quadCornerOf) {
+    // Once the marker's black and white are known, its edges are where
+    // the grey is halfway between them: exact for a blurred edge too,
+    // whose ramp may be wider than any profile's plateaus.
+    // (Per corner of the quad, so a gradient across the marker is followed.)
+    std::array<PointQ8, 4> refined = corners;
+    for (int pass = 0; pass < 2 && refineCorners(view, refined, cornerLevelQ8); ++pass)
+        corners = refined;
+    for (int c = 0; c < 4; ++c) found.corners[c] = corners[quadCornerOf[c]];
+    detections_.push_back(found);
+}
+
+bool QuadDetector::matchTemplate(const LumaView& view, std::array<PointQ8, 4>& corners) {
+    if (static_cast<int>(detections_.size()) >= kMaxDetections) return false;
+    HomographyQ H{};
+    if (!squareToQuad(corners, H)) return false;
+    auto sampleAt = [&](std::int32_t uQ8, std::int32_t vQ8) {
+        std::int32_t xQ4 = 0, yQ4 = 0;
+        if (!H.project(uQ8, vQ8, xQ4, yQ4)) return -1;
+        return bilinearQ8(view, xQ4 * 16, yQ4 * 16);
+    };
+    // Classic template markers: a black border a quarter of the marker wide
+    // on each side, white paper around it. Its middle (1/8 in) must read dark
+    // and the paper just outside (1/16 out) light, per side, against the
+    // mid level of the two (a quarter of the samples may be wrong).
+    constexpr int kRingSamples = 8;
+    int dark[4][kRingSamples], light[4][kRingSamples];
+    std::int64_t darkSum[4] = {}, lightSum[4] = {};
+    for (int side = 0; side < 4; ++side) {
+        for (int j = 0; j < kRingSamples; ++j) {
+            const std::int32_t t = (2 * j + 1) * kOne / (2 * kRingSamples);
+            const std::int32_t in = kOne / 8, out = -kOne / 16;
+            // Sides in quad order: v = 0, u = 1, v = 1, u = 0.
+            const std::int32_t du[4] = {t, kOne - in, kOne - t, in};
+            const std::int32_t dv[4] = {in, t, kOne - in, kOne - t};
+            const std::int32_t lu[4] = {t, kOne - out, kOne - t, out};
+            const std::int32_t lv[4] = {out, t, kOne - out, kOne - t};
+            dark[side][j] = sampleAt(du[side], dv[side]);
+            light[side][j] = sampleAt(lu[side], lv[side]);
+            if (dark[side][j] < 0 || light[side][j] < 0) return false;
+            darkSum[side] += dark[side][j];
+            lightSum[side] += light[side][j];
+        }
+    }
+    int sideLevel[4];
+    int black = 0, white = 0, wrong = 0;
+    for (int side = 0; side < 4; ++side) {
+        const int darkMean = static_cast<int>(darkSum[side] / kRingSamples);
+        const int lightMean = static_cast<int>(lightSum[side] / kRingSamples);
+        if (lightMean - darkMean < config_.minContrast * kOne / 2) return false;
+        sideLevel[side] = (darkMean + lightMean) / 2;
+        black += darkMean / 4;
+        white += lightMean / 4;
+        for (int j = 0; j < kRingSamples; ++j) {
+            wrong += dark[side][j] >= sideLevel[side] ? 1 : 0;
+            wrong += light[side][j] <= sideLevel[side] ? 1 : 0;
+        }
+    }
+    if (wrong * 4 > 8 * kRingSamples) return false;
+    // The pattern fills the inner half: 16 x 16 cell centres from 1/4 to 3/4.
+    std::int32_t sample[kTemplateCells];
+    for (int y = 0; y < kTemplateSide; ++y) {
+        for (int x = 0; x < kTemplateSide; ++x) {
+            const int level = sampleAt(kOne / 4 + (2 * x + 1) * kOne / (4 * kTemplateSide),
+                                       kOne / 4 + (2 * y + 1) * kOne / (4 * kTemplateSide));
+            if (level < 0) return false;
+            sample[y * kTemplateSide + x] = (level + kOne / 2) >> 8;
+        }
+    }
+    ++counters_.decoded;
+    const TemplateMatcher::Match m = templates_.match(sample);
+    if (m.pattern < 0) return false;
+    QuadDetection found;
+    found.table = static_cast<int>(tables_.size());
+    found.id = m.pattern;
+    found.confidenceQ16 = m.confidenceQ16;
+    found.decisionMargin = (white - black) / (2 * kOne);
+    found.blackLevel = black / kOne;
+    found.whiteLevel = white / kOne;
+    // Each quad corner's level: the mean of its two sides' levels.
+    const int cornerLevel[4] = {
+        (sideLevel[3] + sideLevel[0]) / 2, (sideLevel[0] + sideLevel[1]) / 2,
+        (sideLevel[1] + sideLevel[2]) / 2, (sideLevel[2] + sideLevel[3]) / 2};
+    // Rotation block r shows the marker turned r quarter turns
+    // counter-clockwise: the pattern point (x, y) lies at (y, 1 - x) of the
+    // sampled square after each turn. marq's order is the pattern's
+    // bottom-left (0,1), bottom-right (1,1), top-right (1,0), top-left (0,0).
+    constexpr int kMarqCornerX[4] = {0, 1, 1, 0};
+    constexpr int kMarqCornerY[4] = {1, 1, 0, 0};
+    int quadCornerOf[4];
+    for (int c = 0; c < 4; ++c) {
+        int u = kMarqCornerX[c], v = kMarqCornerY[c];
+        for (int k = 0; k < m.rotation; ++k) {
+            const int turned = v;
+            v = 1 - u;
+            u = turned;
+        }
+        quadCornerOf[c] = v == 0 ? u : 3 - u;
+    }
+    addDetection(view, found, corners, cornerLevel, quadCornerOf);
+    return true;
 }
 
 }  // namespace marq::track

@@ -13,6 +13,7 @@
 #include "code_table.h"
 #include "fixed_point.h"
 #include "marq/track/luma_view.h"
+#include "template_matcher.h"
 
 namespace marq::track {
 
@@ -34,23 +35,33 @@ struct QuadDetectorConfig {
     int minPerimeterPx = 24;  ///< contour length of the smallest marker searched
     int maxBitErrors = 2;
     std::uint32_t randomSeed = 0x6d617271;  ///< threshold search while lost (Automatic)
+    /// Region-of-interest tracking: a frame after one with markers searches
+    /// only windows around them (grown by roiMarginPx, at least, and half the
+    /// marker), and the whole frame at least every fullFrameInterval frames
+    /// and whenever a window lost its marker. 1 = every frame is a full pass.
+    int fullFrameInterval = 1;
+    int roiMarginPx = 16;
 };
 
 /// One decoded marker. Corners in marq's order (bottom-left, bottom-right,
 /// top-right, top-left of the marker) and pixel convention (geometry.h).
 struct QuadDetection {
-    int table = 0;  ///< index into the code tables given to the detector
+    /// Index into the code tables given to the detector; the number of
+    /// tables for a template marker (id = pattern index).
+    int table = 0;
     int id = -1;
     int bitErrors = 0;
-    int decisionMargin = 0;  ///< grey levels between the bits and their threshold
-    int blackLevel = 0;      ///< mean grey of the border and the quiet zone
+    int decisionMargin = 0;     ///< grey levels between the bits and their threshold
+    int confidenceQ16 = 65536;  ///< template correlation (id markers: 1)
+    int blackLevel = 0;         ///< mean grey of the border and the quiet zone
     int whiteLevel = 0;
     std::array<fixed::PointQ8, 4> corners{};
 };
 
 class QuadDetector {
 public:
-    QuadDetector(QuadDetectorConfig config, std::vector<CodeTable> tables);
+    QuadDetector(QuadDetectorConfig config, std::vector<CodeTable> tables,
+                 TemplateMatcher templates = {});
 
     /// Sizes the scratch memory for frames of this size; detect() calls it
     /// when the size changes, so only the first frame (of a size) allocates.
@@ -65,15 +76,31 @@ public:
         int contours = 0;
         int quads = 0;
         int decoded = 0;
+        int windows = 0;        ///< region-of-interest windows searched (0: none)
+        bool fullPass = false;  ///< the whole frame was searched
     };
     const Counters& counters() const { return counters_; }
     /// The grey level the next frame thresholds at (Fixed and Automatic).
     int globalThreshold() const { return globalThreshold_; }
 
 private:
-    struct Contour;
-    void computeTileThresholds(const LumaView& view);
-    void scanRows(const LumaView& view);
+    /// Pixels [x0, x1) x [y0, y1), on tile boundaries.
+    struct Window {
+        int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    };
+    /// A marker of the last frame, for the region-of-interest pass.
+    struct Seen {
+        int table = 0, id = 0;
+        Window box;  ///< bounding box of its corners, pixels
+    };
+    void startPass();
+    /// Thresholds of the window's tiles, from the tiles' min and max over it
+    /// grown by a tile (so they equal a full pass's).
+    void computeTileThresholds(const LumaView& view, const Window& window);
+    void scanWindow(const LumaView& view, const Window& window);
+    void removeDuplicates();
+    bool searchWindows(const LumaView& view);
+    void remember();
     int traceContour(const LumaView& view, int startX, int startY);
     bool fitQuad(int length, std::array<fixed::PointQ8, 4>& corners) const;
     /// Edge fit at the grey level interpolated between the quad corners'
@@ -81,7 +108,15 @@ private:
     /// profile's extremes.
     bool refineCorners(const LumaView& view, std::array<fixed::PointQ8, 4>& corners,
                        const int* cornerLevelQ8 = nullptr) const;
-    void decodeQuad(const LumaView& view, std::array<fixed::PointQ8, 4>& corners);
+    /// True when the quad read as one of the code tables' markers.
+    bool decodeQuad(const LumaView& view, std::array<fixed::PointQ8, 4>& corners);
+    /// True when the quad's interior matched a template pattern.
+    bool matchTemplate(const LumaView& view, std::array<fixed::PointQ8, 4>& corners);
+    /// Refines the corners at the marker's own grey levels and stores the
+    /// detection; quadCornerOf[c] is the quad corner of marq corner c.
+    void addDetection(const LumaView& view, QuadDetection& found,
+                      std::array<fixed::PointQ8, 4>& corners, const int* cornerLevelQ8,
+                      const int* quadCornerOf);
     void updateGlobalThreshold();
 
     /// Nearest-code search for up to `allowed` bit errors: the code is cut
@@ -100,20 +135,26 @@ private:
 
     QuadDetectorConfig config_;
     std::vector<CodeTable> tables_;
+    TemplateMatcher templates_;
     std::vector<ChunkIndex> chunkIndex_;  // per table
     int width_ = 0, height_ = 0;
     int tilesX_ = 0, tilesY_ = 0;
-    std::vector<std::uint8_t> tileMin_, tileMax_;  // per tile
-    std::vector<std::uint8_t> threshold_;          // per tile, after the 3x3 window
-    std::vector<std::uint8_t> visited_;            // per pixel: frame mark of traced contours
+    std::vector<std::uint8_t> tileMin_, tileMax_;      // per tile
+    std::vector<std::uint8_t> threshold_;              // per tile, after the 3x3 window
+    std::vector<std::uint8_t> columnMin_, columnMax_;  // per column, one tile row
+    std::vector<std::uint8_t> visited_;                // per pixel: frame mark of traced contours
     std::uint8_t visitMark_ = 0;
     std::vector<std::int16_t> contourX_, contourY_;
     std::vector<std::int32_t> sampleLevels_;  // decoder: grey of every sampled cell
     std::vector<QuadDetection> detections_;
+    std::vector<Seen> seen_;       // markers of the last frame
+    std::vector<Window> windows_;  // this frame's search windows
+    Window clip_;                  // contours leaving it are dropped
+    bool clipped_ = false;         // the last trace touched the clip rectangle
+    int framesSinceFullPass_ = 0;
     Counters counters_;
     int globalThreshold_ = 100;
     std::uint32_t random_ = 1;
-    bool anyWithBitsOutsideBorder_ = false;
     bool anyReversedBorder_ = false;
 };
 

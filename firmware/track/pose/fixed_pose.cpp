@@ -58,30 +58,43 @@ bool orthonormalize(std::int64_t R[3][3]) {
     return true;
 }
 
-constexpr int kCornerX[4] = {-1, 1, 1, -1};
-constexpr int kCornerY[4] = {-1, -1, 1, 1};
+// The square's corners in half-edge units, marq's order.
+constexpr std::int64_t kSquareModelQ30[4][3] = {
+    {-kOneQ30, -kOneQ30, 0}, {kOneQ30, -kOneQ30, 0}, {kOneQ30, kOneQ30, 0}, {-kOneQ30, kOneQ30, 0}};
 
+/// Model points (Q30, in the caller's unit) and their ideal pixels (Q16).
 struct Problem {
-    std::int64_t cornerQ16[4][2];
+    const std::int64_t (*modelQ30)[3] = nullptr;
+    const std::int64_t (*pixelQ16)[2] = nullptr;
+    int count = 0;
     IntrinsicsQ16 camera;
 };
 
-/// Reprojection residuals (Q16 px); false if a corner is behind the camera.
-bool residuals(const Problem& problem, const PoseQ30& pose, std::int64_t r[8], Wide& cost,
-               std::int64_t rotated[4][3], std::int64_t point[4][3]) {
+/// One model point's rotated position and camera-frame position (Q30), and
+/// its reprojection residual (Q16 px); false if it is behind the camera.
+bool project(const Problem& problem, const PoseQ30& pose, int i, std::int64_t rotated[3],
+             std::int64_t point[3], std::int64_t residual[2]) {
+    const std::int64_t* m = problem.modelQ30[i];
+    for (int k = 0; k < 3; ++k) {
+        rotated[k] =
+            mulQ30(m[0], pose.R[k][0]) + mulQ30(m[1], pose.R[k][1]) + mulQ30(m[2], pose.R[k][2]);
+        point[k] = rotated[k] + pose.t[k];
+    }
+    if (point[2] < kOneQ30 / 1024) return false;
+    const std::int64_t xz = divQ30(point[0], point[2]);
+    const std::int64_t yz = divQ30(point[1], point[2]);
+    residual[0] = mulQ30(problem.camera.fx, xz) + problem.camera.cx - problem.pixelQ16[i][0];
+    residual[1] = mulQ30(problem.camera.fy, yz) + problem.camera.cy - problem.pixelQ16[i][1];
+    return true;
+}
+
+/// Squared reprojection error (Q32 px^2); false if a point is behind the camera.
+bool squaredError(const Problem& problem, const PoseQ30& pose, Wide& cost) {
     cost = 0;
-    for (int i = 0; i < 4; ++i) {
-        for (int k = 0; k < 3; ++k) {
-            rotated[i][k] = kCornerX[i] * pose.R[k][0] + kCornerY[i] * pose.R[k][1];
-            point[i][k] = rotated[i][k] + pose.t[k];
-        }
-        if (point[i][2] < kOneQ30 / 1024) return false;
-        const std::int64_t xz = divQ30(point[i][0], point[i][2]);
-        const std::int64_t yz = divQ30(point[i][1], point[i][2]);
-        r[2 * i] = mulQ30(problem.camera.fx, xz) + problem.camera.cx - problem.cornerQ16[i][0];
-        r[2 * i + 1] = mulQ30(problem.camera.fy, yz) + problem.camera.cy - problem.cornerQ16[i][1];
-        cost +=
-            static_cast<Wide>(r[2 * i]) * r[2 * i] + static_cast<Wide>(r[2 * i + 1]) * r[2 * i + 1];
+    for (int i = 0; i < problem.count; ++i) {
+        std::int64_t rotated[3], point[3], r[2];
+        if (!project(problem, pose, i, rotated, point, r)) return false;
+        cost += static_cast<Wide>(r[0]) * r[0] + static_cast<Wide>(r[1]) * r[1];
     }
     return true;
 }
@@ -144,16 +157,16 @@ bool applyStep(const PoseQ30& pose, const std::int64_t d[6], int halvings, PoseQ
 
 /// Gauss-Newton from `pose`; returns the final squared error (Q32 px^2) or -1.
 Wide refine(const Problem& problem, PoseQ30& pose) {
-    std::int64_t r[8], rotated[4][3], point[4][3];
     Wide cost = 0;
-    if (!residuals(problem, pose, r, cost, rotated, point)) return -1;
+    if (!squaredError(problem, pose, cost)) return -1;
     for (int iteration = 0; iteration < kMaxIterations; ++iteration) {
-        // Jacobian rows (Q16 px per rad / per half-edge unit) for the
-        // left-multiplied rotation increment and the translation.
-        std::int64_t J[8][6];
-        for (int i = 0; i < 4; ++i) {
-            const std::int64_t* p = point[i];
-            const std::int64_t* q = rotated[i];
+        // Normal equations accumulated point by point (integer sums are exact,
+        // so the order does not matter). Jacobian rows in Q16 px per rad / per
+        // unit, for the left-multiplied rotation increment and the translation.
+        Wide A[6][6] = {}, g[6] = {};
+        for (int i = 0; i < problem.count; ++i) {
+            std::int64_t q[3], p[3], r[2];
+            if (!project(problem, pose, i, q, p, r)) return -1;
             const std::int64_t fxz = divQ30(problem.camera.fx, p[2]);  // Q16 px per unit
             const std::int64_t fyz = divQ30(problem.camera.fy, p[2]);
             const std::int64_t xz = divQ30(p[0], p[2]), yz = divQ30(p[1], p[2]);  // Q30
@@ -161,20 +174,20 @@ Wide refine(const Problem& problem, PoseQ30& pose) {
             const std::int64_t dv[3] = {0, fyz, -mulQ30(fyz, yz)};
             // dP/dw = -[q]x
             const std::int64_t dPdw[3][3] = {{0, q[2], -q[1]}, {-q[2], 0, q[0]}, {q[1], -q[0], 0}};
+            std::int64_t J[2][6];
             for (int k = 0; k < 3; ++k) {
-                J[2 * i][k] = mulQ30(du[0], dPdw[0][k]) + mulQ30(du[1], dPdw[1][k]) +
-                              mulQ30(du[2], dPdw[2][k]);
-                J[2 * i + 1][k] = mulQ30(dv[0], dPdw[0][k]) + mulQ30(dv[1], dPdw[1][k]) +
-                                  mulQ30(dv[2], dPdw[2][k]);
-                J[2 * i][k + 3] = du[k];
-                J[2 * i + 1][k + 3] = dv[k];
+                J[0][k] = mulQ30(du[0], dPdw[0][k]) + mulQ30(du[1], dPdw[1][k]) +
+                          mulQ30(du[2], dPdw[2][k]);
+                J[1][k] = mulQ30(dv[0], dPdw[0][k]) + mulQ30(dv[1], dPdw[1][k]) +
+                          mulQ30(dv[2], dPdw[2][k]);
+                J[0][k + 3] = du[k];
+                J[1][k + 3] = dv[k];
             }
-        }
-        Wide A[6][6] = {}, g[6] = {};
-        for (int row = 0; row < 8; ++row) {
-            for (int k = 0; k < 6; ++k) {
-                g[k] += static_cast<Wide>(J[row][k]) * r[row];
-                for (int l = k; l < 6; ++l) A[k][l] += static_cast<Wide>(J[row][k]) * J[row][l];
+            for (int row = 0; row < 2; ++row) {
+                for (int k = 0; k < 6; ++k) {
+                    g[k] += static_cast<Wide>(J[row][k]) * r[row];
+                    for (int l = k; l < 6; ++l) A[k][l] += static_cast<Wide>(J[row][k]) * J[row][l];
+                }
             }
         }
         // Jacobi scaling: unit diagonal, so Q30 holds the whole matrix.
@@ -202,32 +215,30 @@ Wide refine(const Problem& problem, PoseQ30& pose) {
         bool improved = false;
         for (int halvings = 0; halvings < 5 && !improved; ++halvings) {
             PoseQ30 candidate;
-            std::int64_t rc[8], rotatedC[4][3], pointC[4][3];
             Wide costC = 0;
             if (applyStep(pose, d, halvings, candidate) &&
-                residuals(problem, candidate, rc, costC, rotatedC, pointC) && costC <= cost) {
+                squaredError(problem, candidate, costC) && costC <= cost) {
                 pose = candidate;
                 cost = costC;
-                std::copy(rc, rc + 8, r);
-                std::copy(&rotatedC[0][0], &rotatedC[0][0] + 12, &rotated[0][0]);
-                std::copy(&pointC[0][0], &pointC[0][0] + 12, &point[0][0]);
                 improved = true;
             }
         }
-        // Converged: the step is below 1e-7 rad / half-edge units.
+        // Converged: the step is below 1e-7 rad / units.
         if (!improved || largest < 108) break;
     }
     return cost;
 }
 
-std::int64_t rmsQ16(Wide cost) { return static_cast<std::int64_t>(isqrtWide(cost / 4)); }
+std::int64_t rmsQ16(Wide cost, int count) {
+    return static_cast<std::int64_t>(isqrtWide(cost / count));
+}
 
 /// Pose from the homography of the unit square to the normalized corners.
 bool initialPose(const Problem& problem, PoseQ30& pose) {
     Wide x[4], y[4];
     for (int i = 0; i < 4; ++i) {
-        x[i] = divQ30(problem.cornerQ16[i][0] - problem.camera.cx, problem.camera.fx);
-        y[i] = divQ30(problem.cornerQ16[i][1] - problem.camera.cy, problem.camera.fy);
+        x[i] = divQ30(problem.pixelQ16[i][0] - problem.camera.cx, problem.camera.fx);
+        y[i] = divQ30(problem.pixelQ16[i][1] - problem.camera.cy, problem.camera.fy);
     }
     // Heckbert's square-to-quad: (0,0) (1,0) (1,1) (0,1) -> corners 0..3.
     const Wide sx = x[0] - x[1] + x[2] - x[3], sy = y[0] - y[1] + y[2] - y[3];
@@ -308,12 +319,12 @@ SquarePoseQ estimateSquarePoseQ(const std::array<PointQ8, 4>& corners,
                                 const IntrinsicsQ16& camera) {
     SquarePoseQ result;
     if (camera.fx <= 0 || camera.fy <= 0) return result;
-    Problem problem;
-    problem.camera = camera;
+    std::int64_t pixelQ16[4][2];
     for (int i = 0; i < 4; ++i) {
-        problem.cornerQ16[i][0] = static_cast<std::int64_t>(corners[i].x) << 8;
-        problem.cornerQ16[i][1] = static_cast<std::int64_t>(corners[i].y) << 8;
+        pixelQ16[i][0] = static_cast<std::int64_t>(corners[i].x) << 8;
+        pixelQ16[i][1] = static_cast<std::int64_t>(corners[i].y) << 8;
     }
+    const Problem problem{kSquareModelQ30, pixelQ16, 4, camera};
     PoseQ30 first;
     if (!initialPose(problem, first)) return result;
     PoseQ30 second;
@@ -324,13 +335,26 @@ SquarePoseQ estimateSquarePoseQ(const std::array<PointQ8, 4>& corners,
     const bool secondWins = secondCost >= 0 && (firstCost < 0 || secondCost < firstCost);
     result.valid = true;
     result.pose = secondWins ? second : first;
-    result.rmsErrorQ16 = rmsQ16(secondWins ? secondCost : firstCost);
+    result.rmsErrorQ16 = rmsQ16(secondWins ? secondCost : firstCost, 4);
     const Wide otherCost = secondWins ? firstCost : secondCost;
     if (otherCost >= 0) {
         result.alternativeValid = true;
         result.alternative = secondWins ? first : second;
-        result.alternativeRmsErrorQ16 = rmsQ16(otherCost);
+        result.alternativeRmsErrorQ16 = rmsQ16(otherCost, 4);
     }
+    return result;
+}
+
+PointPoseQ refinePointPoseQ(const std::int64_t (*modelQ30)[3], const std::int64_t (*pixelQ16)[2],
+                            int count, const IntrinsicsQ16& camera, const PoseQ30& initial) {
+    PointPoseQ result;
+    if (count < 4 || camera.fx <= 0 || camera.fy <= 0) return result;
+    const Problem problem{modelQ30, pixelQ16, count, camera};
+    result.pose = initial;
+    const Wide cost = refine(problem, result.pose);
+    if (cost < 0) return result;
+    result.valid = true;
+    result.rmsErrorQ16 = rmsQ16(cost, count);
     return result;
 }
 

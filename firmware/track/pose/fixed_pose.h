@@ -41,4 +41,17 @@ struct SquarePoseQ {
 /// (-1,-1) (1,-1) (1,1) (-1,1) in half-edge units, marker y up.
 SquarePoseQ estimateSquarePoseQ(const std::array<PointQ8, 4>& corners, const IntrinsicsQ16& camera);
 
+struct PointPoseQ {
+    bool valid = false;
+    PoseQ30 pose;
+    std::int64_t rmsErrorQ16 = 0;  ///< pixels, over the points
+};
+
+/// Gauss-Newton from `initial` (the square's estimator, over any number of
+/// points): `count` (>= 4) model points in Q30 of the caller's unit (keep
+/// them within a few units: t is in the same unit) and their ideal pixels in
+/// Q16. Used for multi-marker boards.
+PointPoseQ refinePointPoseQ(const std::int64_t (*modelQ30)[3], const std::int64_t (*pixelQ16)[2],
+                            int count, const IntrinsicsQ16& camera, const PoseQ30& initial);
+
 }  // namespace marq::track::fixed

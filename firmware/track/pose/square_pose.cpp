@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "marq/track/pose.h"
+#include "marq/track/undistortion_map.h"
 #include "pose/fixed_pose.h"
 
 namespace marq::track {
@@ -166,19 +167,9 @@ Solutions solveFixed(const Pinhole& k, const Quad& corners) {
     return s;
 }
 
-}  // namespace
-
-PoseEstimate estimateSquarePose(const Quad& corners, double markerSizeM, const CameraModel& camera,
-                                PoseArithmetic arithmetic, PoseEstimate* alternative) {
-    // Distortion is removed from the four corners only; the estimator then
-    // works on an ideal pinhole.
-    Quad ideal = corners;
-    if (camera.hasDistortion()) {
-        for (Vec2& c : ideal) {
-            const Vec2 n = camera.pixelToNormalized(c);
-            c = {camera.fx * n.x() + camera.cx, camera.fy * n.y() + camera.cy};
-        }
-    }
+/// The estimator on corners already free of distortion.
+PoseEstimate poseFromIdealCorners(const Quad& ideal, double markerSizeM, const CameraModel& camera,
+                                  PoseArithmetic arithmetic, PoseEstimate* alternative) {
     const Pinhole k{camera.fx, camera.fy, camera.cx, camera.cy};
     const Solutions s =
         arithmetic == PoseArithmetic::FixedPoint ? solveFixed(k, ideal) : solveDouble(k, ideal);
@@ -197,6 +188,30 @@ PoseEstimate estimateSquarePose(const Quad& corners, double markerSizeM, const C
     const int best = arithmetic == PoseArithmetic::Double && secondBetter ? 1 : 0;
     if (alternative != nullptr) *alternative = estimate(1 - best);
     return estimate(best);
+}
+
+}  // namespace
+
+PoseEstimate estimateSquarePose(const Quad& corners, double markerSizeM, const CameraModel& camera,
+                                PoseArithmetic arithmetic, PoseEstimate* alternative) {
+    // Distortion is removed from the four corners only; the estimator then
+    // works on an ideal pinhole.
+    Quad ideal = corners;
+    if (camera.hasDistortion()) {
+        for (Vec2& c : ideal) {
+            const Vec2 n = camera.pixelToNormalized(c);
+            c = {camera.fx * n.x() + camera.cx, camera.fy * n.y() + camera.cy};
+        }
+    }
+    return poseFromIdealCorners(ideal, markerSizeM, camera, arithmetic, alternative);
+}
+
+PoseEstimate estimateSquarePose(const Quad& corners, double markerSizeM, const CameraModel& camera,
+                                PoseArithmetic arithmetic, const UndistortionMap& undistortion,
+                                PoseEstimate* alternative) {
+    Quad ideal;
+    for (int i = 0; i < 4; ++i) ideal[i] = undistortion.ideal(corners[i]);
+    return poseFromIdealCorners(ideal, markerSizeM, camera, arithmetic, alternative);
 }
 
 }  // namespace marq::track

@@ -60,14 +60,21 @@ struct PipelineConfig {
     track::TrackerConfig tracker;  ///< camera is filled in from `calibration`
     std::string compositorBackend = "software";
     std::string compositorDevice;  ///< kms: /dev/dri/cardN; empty = first connected display
-    bool compose = true;           ///< false: tracking only
-    std::optional<std::filesystem::path> output;          ///< .y4m file or PNG directory
+    std::string compositorPlanes = "auto";        ///< kms: auto (overlay plane when offered) or one
+    bool compose = true;                          ///< false: tracking only
+    std::optional<std::filesystem::path> output;  ///< .y4m file or PNG directory
     std::optional<std::filesystem::path> statsFile;       ///< JSON written at the end
     std::optional<std::filesystem::path> detectionsFile;  ///< JSON lines, one per frame
     long maxFrames = -1;  ///< stop after this many frames; -1 = no limit
     std::optional<LogLevel> logLevel;
     /// XML scene file drawn instead of the marker cubes (docs/scene.md).
     std::optional<std::filesystem::path> scene;
+    /// XML UI file for the 2D widget layer (docs/widgets.md).
+    std::optional<std::filesystem::path> ui;
+    /// display.profiling: fps and per-stage milliseconds drawn on the picture.
+    bool profiling = false;
+    /// display.font: the widget layer's font; empty: the UI file's or DejaVu Sans.
+    std::optional<std::filesystem::path> font;
     StateConfig state;
     /// debug.stall_after_frames, a test aid: marqd's loop stops making
     /// progress after this many frames (no frames, no watchdog pings) so a

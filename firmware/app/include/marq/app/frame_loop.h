@@ -13,6 +13,7 @@
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/frame_sink.h"
 #include "marq/gfx/scene_graph.h"
+#include "marq/gfx/ui.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
@@ -51,6 +52,10 @@ public:
     /// Borrowed; drawn instead of the marker cubes, animated by the frames'
     /// timestamps. Null: the cubes.
     void setScene(gfx::scene::Scene* scene) { scene_ = scene; }
+    /// Borrowed; the 2D widget layer drawn after the overlay (its marker
+    /// frames follow the detections, the scene's Text nodes are drawn on it,
+    /// the profiling overlay gets the stage timings). Null: none.
+    void setUi(gfx::ui::Screen* ui) { ui_ = ui; }
 
     /// Runs one frame; false at the end of the stream.
     bool runFrame();
@@ -65,6 +70,11 @@ private:
     FrameNetwork* network_ = nullptr;
     gfx::scene::Scene* scene_ = nullptr;
     gfx::DrawList sceneList_;  ///< reused: grows to the scene's size once
+    gfx::ui::Screen* ui_ = nullptr;
+    std::vector<gfx::scene::SceneText> sceneTexts_;  ///< reserved once
+    /// The previous frame's overlay, present, network and whole-frame
+    /// times: what the profiling overlay shows for the stages after it.
+    std::int64_t lastOverlayNs_ = 0, lastPresentNs_ = 0, lastNetworkNs_ = 0, lastFrameNs_ = 0;
     capture::FrameRef frame_;
 };
 

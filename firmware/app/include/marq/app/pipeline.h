@@ -11,6 +11,7 @@
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/frame_sink.h"
 #include "marq/gfx/scene_graph.h"
+#include "marq/gfx/ui.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
@@ -22,6 +23,8 @@ struct Pipeline {
     std::unique_ptr<gfx::Compositor> compositor;  ///< null when compose is off
     std::unique_ptr<gfx::FrameSink> sink;         ///< null without an output
     std::unique_ptr<gfx::scene::Scene> scene;     ///< null: a cube on every marker
+    /// The 2D widget layer; null without `ui:` and display.profiling.
+    std::unique_ptr<gfx::ui::Screen> ui;
 };
 
 /// Throws marq::Error naming what is wrong (file, key, option).

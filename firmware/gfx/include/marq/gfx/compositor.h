@@ -9,6 +9,8 @@
 ///   atomic modesetting and page flips (MARQ_WITH_KMS);
 /// - "egl": OpenGL ES 2 through headless EGL (surfaceless or pbuffer) into
 ///   memory (MARQ_WITH_EGL).
+/// - "egl-kms": the same GLES2 renderer on the display through GBM and
+///   EGL's GBM platform, atomic page flips (MARQ_WITH_EGL and MARQ_WITH_KMS).
 
 #include <memory>
 #include <optional>
@@ -18,6 +20,7 @@
 
 #include "marq/base/camera_model.h"
 #include "marq/capture/frame.h"
+#include "marq/gfx/canvas.h"
 #include "marq/gfx/draw_list.h"
 #include "marq/gfx/framebuffer.h"
 #include "marq/track/detection.h"
@@ -35,6 +38,10 @@ struct CompositorConfig {
     /// "kms": the DRM device (/dev/dri/cardN); empty = the first one with a
     /// connected display.
     std::string device;
+    /// "kms": "auto" puts the video and the scene on two planes when the
+    /// CRTC offers an overlay plane that can blend, "one" draws everything
+    /// into the primary plane.
+    std::string planes = "auto";
 };
 
 class Compositor {
@@ -50,6 +57,10 @@ public:
     virtual void drawMeshes(const DrawList& list) = 0;
     /// Marker outlines, corner dots and ids.
     virtual void drawOverlay(std::span<const track::Detection> detections) = 0;
+    /// The widget layer (marq/gfx/ui.h, docs/widgets.md) blended over
+    /// everything drawn so far: premultiplied source-over, only the rows'
+    /// ink spans; GL re-uploads only `layer.changed`.
+    virtual void drawLayer(const LayerView& layer) = 0;
     /// The finished picture, valid until the next drawVideo().
     virtual FramebufferView finish() = 0;
 };

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <atomic>
 #include <cstdint>
 #include <optional>
 #include <vector>
@@ -30,9 +31,51 @@ struct Vertex {
     Vec2f uv = Vec2f::Zero();  ///< [0,1]^2, v down the image (glTF)
 };
 
+/// Who a Mesh or Texture is, for backends that keep GPU copies: a
+/// process-unique id (a new one for every construction, copy and assignment,
+/// so two objects never share one even at the same address) and a revision
+/// the owner bumps after changing the content in place (animated vertices).
+class ContentStamp {
+public:
+    ContentStamp() noexcept : id_(nextId()) {}
+    ContentStamp(const ContentStamp& /*other*/) noexcept : id_(nextId()) {}
+    ContentStamp(ContentStamp&& other) noexcept : id_(nextId()) { other.renew(); }
+    ContentStamp& operator=(const ContentStamp& other) noexcept {
+        if (this != &other) renew();
+        return *this;
+    }
+    ContentStamp& operator=(ContentStamp&& other) noexcept {
+        if (this != &other) {
+            renew();
+            other.renew();
+        }
+        return *this;
+    }
+    ~ContentStamp() = default;
+
+    std::uint64_t id() const { return id_; }
+    std::uint64_t revision() const { return revision_; }
+    /// Call after changing the content in place.
+    void bump() { ++revision_; }
+
+private:
+    static std::uint64_t nextId() noexcept {
+        static std::atomic<std::uint64_t> next{1};
+        return next.fetch_add(1, std::memory_order_relaxed);
+    }
+    void renew() noexcept {
+        id_ = nextId();
+        revision_ = 0;
+    }
+
+    std::uint64_t id_;
+    std::uint64_t revision_ = 0;
+};
+
 struct Mesh {
     std::vector<Vertex> vertices;
     std::vector<std::uint32_t> indices;  ///< triangles, three per face
+    ContentStamp stamp;                  ///< bump() after editing vertices or indices
 };
 
 /// Straight (not premultiplied) RGBA, 8 bits per channel, 0xAARRGGBB.
@@ -42,6 +85,7 @@ struct Texture {
     int width = 0;
     int height = 0;
     std::vector<Argb> texels;  ///< row-major, top row first
+    ContentStamp stamp;        ///< bump() after editing the texels or the size
 };
 
 struct Material {

@@ -213,12 +213,35 @@ private:
     KeyframeTrack rotationKeys_;
 };
 
+/// Keyframed morph target weights (vertex animation in a scene file): keys
+/// at `times`, `keyWeights` the same number of weights per key (for `cubic`,
+/// glTF's in-tangents, values and out-tangents per key). The output
+/// `weights` is meant to be connected into a Gltf node's `weights`.
+class MorphAnimator : public Node {
+public:
+    std::string_view typeName() const override { return "MorphAnimator"; }
+    void prepare(const PrepareContext& context) override;
+    bool wantsUpdate() const override { return true; }
+    void update(const FrameInput& frame) override;
+
+    FloatListField times{*this, "times", {}};
+    FloatListField keyWeights{*this, "keyWeights", {}};
+    EnumField interpolation{*this, "interpolation", {"linear", "step", "cubic"}};
+    BoolField loop{*this, "loop", true};
+    FloatField speed{*this, "speed", 1.0F};
+    FloatListField weights{*this, "weights", {}};
+
+private:
+    WeightsTrack track_;
+    std::vector<float> sampled_;
+};
+
 class GltfContent;
 
 /// A glTF 2.0 file (.gltf or .glb): its default scene's meshes (positions,
 /// normals, UVs, indices; base colour factor and texture) under its node
 /// hierarchy, and one of its animations (translation, rotation, scale
-/// keyframes; linear, step, and cubic spline sampled at its values) played
+/// keyframes, morph target weights; linear, step and cubic spline) played
 /// by the frame time. glTF is y-up; put it under a Transform to stand it on
 /// a marker (docs/scene.md).
 class GltfNode : public Node {
@@ -240,10 +263,16 @@ public:
     BoolField play{*this, "play", true};
     BoolField loop{*this, "loop", true};
     FloatField speed{*this, "speed", 1.0F};
+    /// Morph target weights that replace the animation's (the first ones of
+    /// every morphed mesh); empty: the file's and the animation's weights.
+    FloatListField weights{*this, "weights", {}};
 
 private:
     std::unique_ptr<GltfContent> content_;
     int animationIndex_ = -1;
+    /// The weights field's version the morph was last evaluated with: a
+    /// connection sets the field after update(), so render() catches up.
+    mutable std::uint64_t weightsVersion_ = 0;
 };
 
 }  // namespace marq::gfx::scene

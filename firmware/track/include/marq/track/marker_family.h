@@ -17,7 +17,10 @@ enum class MarkerFamily {
     Tag16h5,
     ArtkSimple,
     ArtkSimpleThin,
-    ArtkBch
+    ArtkBch,
+    /// Classic ARToolKit template (.patt) markers, matched by correlation;
+    /// the id is the pattern's index in TrackerConfig::templateFiles.
+    Template
 };
 
 std::string_view familyName(MarkerFamily family);

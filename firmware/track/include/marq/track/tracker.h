@@ -12,9 +12,11 @@
 #include <vector>
 
 #include "marq/base/camera_model.h"
+#include "marq/track/board.h"
 #include "marq/track/detection.h"
 #include "marq/track/luma_view.h"
 #include "marq/track/pose.h"
+#include "marq/track/pose_filter.h"
 
 namespace marq::track {
 
@@ -36,8 +38,31 @@ struct TrackerConfig {
     };
     Threshold threshold = Threshold::Adaptive;
     int fixedThreshold = 100;  ///< grey level, 1..254
+    /// marq backend, region-of-interest tracking: frames after one with
+    /// markers search windows around them first; the whole frame is searched
+    /// at least every fullFrameInterval frames (new markers show up within
+    /// that many frames) and whenever a window lost its marker. 1 = off.
+    int fullFrameInterval = 1;
+    int roiMarginPx = 16;  ///< least motion allowed between frames, pixels
+    /// marq backend: classic ARToolKit template markers (.patt files; family
+    /// MarkerFamily::Template, id = index in this list), matched by
+    /// correlation in all four rotations, accepted from this confidence on.
+    std::vector<std::string> templateFiles;
+    double templateMinConfidence = 0.75;
     /// Arithmetic of the marq backend's pose estimator (estimateSquarePose).
     PoseArithmetic poseArithmetic = PoseArithmetic::FixedPoint;
+    /// Multi-marker boards (board.h), each posed per frame from all its
+    /// visible corners; needs `camera`. Results: Tracker::boardPoses().
+    std::vector<Board> boards;
+    /// One Euro smoothing of marker and board poses (pose_filter.h).
+    OneEuroConfig poseFilter;
+    /// The filter's time step (the interface carries no frame times).
+    double frameRateHz = 30;
+    /// marq backend: undistort the refined corners through a lookup table
+    /// (undistortion_map.h) cached in undistortionCacheDirectory (empty:
+    /// UndistortionMap::defaultCacheDirectory()) instead of iteratively.
+    bool undistortionLut = false;
+    std::string undistortionCacheDirectory;
 };
 
 class Tracker {
@@ -47,6 +72,9 @@ public:
     /// Detections for this view, valid until the next call. Throws marq::Error
     /// if the view is one the backend cannot read.
     virtual std::span<const Detection> detect(const LumaView& view) = 0;
+    /// One entry per TrackerConfig::boards, in order, for the last detect()
+    /// (invalid where the board was not seen); valid until the next call.
+    virtual std::span<const BoardPose> boardPoses() const { return {}; }
 };
 
 /// Throws marq::Error for an unknown backend or invalid configuration.

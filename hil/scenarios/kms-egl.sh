@@ -1,0 +1,141 @@
+# kms-egl: the "egl-kms" backend on vkms: GLES2 through GBM and EGL's GBM
+# platform on the display, Mesa's kms_swrast (llvmpipe rendering into dumb
+# buffers, vkms has no GPU). The quick board carries no Mesa: prepare() puts
+# libEGL_mesa, kms_swrast_dri.so and their library closure (from the arm64
+# multiarch packages libegl-mesa0 and libgl1-mesa-dri) into the share, and
+# the guest points glvnd and the DRI loader there.
+# `marq replay` on a 320x240 clip: the log must name the GBM platform and
+# the modeset, every frame after the first (the modeset) a page flip on the
+# 60 Hz vblank grid, and the pictures marq read back from the scanout
+# buffers must match the host's "egl" backend (the same GLES2 renderer,
+# headless llvmpipe) on the same clip.
+# shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
+description="egl-kms backend on vkms: GLES2 via GBM + kms_swrast, page flips on the vblank grid, scanout read back and compared with the host's egl backend"
+timeout=420
+
+frames=20
+
+# copy_closure FILE DEST: FILE and the libraries it needs (NEEDED, from the
+# arm64 multiarch directories) into DEST, skipping glibc's own.
+copy_closure() {
+    local soname dir found
+    for soname in $(aarch64-linux-gnu-readelf -d "$1" | sed -n 's/.*(NEEDED).*\[\(.*\)\]$/\1/p'); do
+        case $soname in libc.so.*|libm.so.*|libdl.so.*|libpthread.so.*|ld-linux-*|librt.so.*) continue ;; esac
+        [ -e "$2/$soname" ] && continue
+        found=
+        for dir in /usr/lib/aarch64-linux-gnu /lib/aarch64-linux-gnu; do
+            if [ -e "$dir/$soname" ]; then found=$dir/$soname; break; fi
+        done
+        [ -n "$found" ] || die "$1 needs $soname, which is not installed for arm64"
+        cp -L "$found" "$2/$soname"
+        copy_closure "$found" "$2"
+    done
+}
+
+prepare() {
+    local clip mesa=$1/mesa lib=/usr/lib/aarch64-linux-gnu
+    [ -f "$lib/libEGL_mesa.so.0" ] || die "libEGL_mesa.so.0 (arm64) is missing: apt-get install libegl-mesa0:arm64"
+    [ -f "$lib/dri/kms_swrast_dri.so" ] || die "kms_swrast_dri.so (arm64) is missing: apt-get install libgl1-mesa-dri:arm64"
+    mkdir -p "$mesa/lib/dri" "$mesa/egl"
+    cp -L "$lib/libEGL_mesa.so.0" "$mesa/lib/"
+    cp -L "$lib/dri/kms_swrast_dri.so" "$mesa/lib/dri/"
+    copy_closure "$lib/libEGL_mesa.so.0" "$mesa/lib"
+    copy_closure "$lib/dri/kms_swrast_dri.so" "$mesa/lib"
+    printf '{"file_format_version": "1.0.0", "ICD": {"library_path": "libEGL_mesa.so.0"}}\n' \
+        >"$mesa/egl/50_mesa.json"
+    du -sh "$mesa"
+    clip=$(test_clip 320 240 "$frames")
+    share_file "$clip" "$1/clip.y4m"
+    share_file "${clip%.y4m}.calib.yaml" "$1/clip.calib.yaml"
+}
+
+guest() {
+    echo "frames=$frames"
+    cat <<'EOF2'
+f() { echo "$*" >>"$HIL_OUT/facts.txt"; }
+card=''
+for c in /sys/class/drm/card*; do
+    n=${c##*/}
+    case $n in *-*) continue ;; esac
+    case $(readlink -f "$c/device") in */vkms) card=/dev/dri/$n ;; esac
+done
+f card "${card:-none}"
+cat >/tmp/egl.yaml <<CONF
+source:
+  path: /share/clip.y4m
+camera:
+  calibration: /share/clip.calib.yaml
+tracker:
+  marker_size: 0.08
+compositor:
+  backend: egl-kms
+  device: $card
+output: /share/out/readback.y4m
+stats: /share/out/stats.json
+max_frames: $frames
+log_level: info
+CONF
+export LD_LIBRARY_PATH=/share/mesa/lib LIBGL_DRIVERS_PATH=/share/mesa/lib/dri \
+    __EGL_VENDOR_LIBRARY_DIRS=/share/mesa/egl
+marq replay --config /tmp/egl.yaml >"$HIL_OUT/replay.txt" 2>"$HIL_OUT/replay.err"
+f replay-status $?
+EOF2
+}
+
+check() {
+    local err=$out/replay.err line flips grid total period
+    expect vkms-card "no DRM card on the vkms device" [ "$(fact card)" != none ]
+    expect replay "marq replay exited with $(fact replay-status): $(tail -c 600 "$err" 2>/dev/null)" \
+        [ "$(fact replay-status)" = 0 ]
+    line=$(grep -m1 'egl compositor: .*(gbm /dev/dri/card[0-9]* (vkms))' "$err" || true)
+    if [ -n "$line" ]; then
+        pass gbm-platform
+        echo "    ${line#*egl compositor: }"
+    else
+        fail gbm-platform "no 'egl compositor: ... (gbm /dev/dri/cardN (vkms))' line in replay.err"
+    fi
+    line=$(grep -m1 'egl-kms: /dev/dri/card[0-9]* (vkms) .* set, picture 320x240' "$err" || true)
+    if [ -n "$line" ]; then
+        pass modeset
+        echo "    ${line#*egl-kms: }"
+    else
+        fail modeset "no 'egl-kms: ... (vkms) ... set, picture 320x240' line in replay.err"
+    fi
+    line=$(grep -m1 'egl-kms: [0-9]* page flips' "$err" || true)
+    flips=$(sed -n 's/.*egl-kms: \([0-9]*\) page flips.*/\1/p' <<<"$line")
+    grid=$(sed -n 's/.*; \([0-9]*\) of \([0-9]*\) on the vblank grid.*/\1/p' <<<"$line")
+    total=$(sed -n 's/.*; \([0-9]*\) of \([0-9]*\) on the vblank grid.*/\2/p' <<<"$line")
+    period=$(sed -n 's/.*period \([0-9.]*\) ms.*/\1/p' <<<"$line")
+    # The first frame is the modeset; every later one a page flip.
+    expect page-flips "expected $((frames - 1)) page flips, got '${line:-no egl-kms flip line}'" \
+        [ "$flips" = "$((frames - 1))" ]
+    if [ -n "$total" ] && [ "$total" -gt 0 ] && [ "$grid" = "$total" ] &&
+        awk -v p="${period:-0}" 'BEGIN { exit !(p > 16.5 && p < 16.8) }'; then
+        pass flip-rate
+    else
+        fail flip-rate "every flip must land on a 60 Hz vblank (period 16.67 ms), got '${line:-none}'"
+    fi
+    [ -n "$line" ] && echo "    ${line#*egl-kms: }"
+    # The host's headless egl backend on the same clip.
+    local ref=$out/../reference.y4m verdict
+    cat >"$out/../reference.yaml" <<CONF
+source:
+  path: $out/../clip.y4m
+camera:
+  calibration: $out/../clip.calib.yaml
+tracker:
+  marker_size: 0.08
+compositor:
+  backend: egl
+output: $ref
+max_frames: $frames
+CONF
+    if "$build_host/firmware/app/marq" replay --config "$out/../reference.yaml" >/dev/null \
+        2>"$out/../reference.err"; then
+        verdict=$(python3 "$hil_dir/tools/compare_y4m.py" "$out/readback.y4m" "$ref" 2>&1 || true)
+        expect readback "$verdict" grep -q '^match' <<<"$verdict"
+        echo "    $verdict"
+    else
+        fail readback "the host reference render (egl) failed: $(tail -c 300 "$out/../reference.err")"
+    fi
+}

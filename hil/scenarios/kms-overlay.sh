@@ -1,0 +1,104 @@
+# kms-overlay: the KMS backend's two-plane path on vkms (loaded with
+# enable_overlay=1; writeback is on by default in 6.1): the video on the
+# primary plane, the scene and overlay on an ARGB8888 overlay plane blended
+# by the display.
+# 1. `marq replay` with compositor.backend kms (planes: auto) on a 320x240
+#    clip: the log must name the two-plane path, one page flip per frame on
+#    the 60 Hz vblank grid, and the pictures marq returns (the blend of the
+#    two planes' buffers) must match the host's software render.
+# 2. The cross-built test_kms_board (tests/gfx/test_kms_board.cpp) draws 12
+#    frames with each layout (auto = two planes, one), compares every
+#    finished picture with the software backend, then commits the writeback
+#    connector and compares the display's own composition pixel by pixel.
+# shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
+description="kms backend on vkms with an overlay plane: two planes blended by the display, page flips on the vblank grid, writeback read back and compared"
+timeout=300
+
+frames=20
+
+prepare() {
+    local clip bin=$build_aarch64/tests/gfx/test_kms_board
+    [ -x "$bin" ] || die "$bin is missing: build the aarch64 tree"
+    share_file "$bin" "$1/test_kms_board"
+    clip=$(test_clip 320 240 "$frames")
+    share_file "$clip" "$1/clip.y4m"
+    share_file "${clip%.y4m}.calib.yaml" "$1/clip.calib.yaml"
+}
+
+guest() {
+    echo "frames=$frames"
+    cat <<'EOF2'
+f() { echo "$*" >>"$HIL_OUT/facts.txt"; }
+card=''
+for c in /sys/class/drm/card*; do
+    n=${c##*/}
+    case $n in *-*) continue ;; esac
+    case $(readlink -f "$c/device") in */vkms) card=/dev/dri/$n ;; esac
+done
+f card "${card:-none}"
+f overlay-param "$(cat /sys/module/vkms/parameters/enable_overlay 2>/dev/null)"
+f writeback-param "$(cat /sys/module/vkms/parameters/enable_writeback 2>/dev/null)"
+cat >/tmp/kms.yaml <<CONF
+source:
+  path: /share/clip.y4m
+camera:
+  calibration: /share/clip.calib.yaml
+tracker:
+  marker_size: 0.08
+compositor:
+  backend: kms
+  device: $card
+  planes: auto
+output: /share/out/readback.y4m
+stats: /share/out/stats.json
+max_frames: $frames
+log_level: info
+CONF
+marq replay --config /tmp/kms.yaml >"$HIL_OUT/replay.txt" 2>"$HIL_OUT/replay.err"
+f replay-status $?
+MARQ_TEST_DRM_DEVICE=$card MARQ_TEST_KMS_OVERLAY=1 /share/test_kms_board >"$HIL_OUT/board-test.log" 2>&1
+f board-test-status $?
+EOF2
+}
+
+check() {
+    local err=$out/replay.err line flips grid total period
+    expect vkms-card "no DRM card on the vkms device" [ "$(fact card)" != none ]
+    expect vkms-overlay "vkms enable_overlay is '$(fact overlay-param)', want Y (hil/board/modules)" \
+        [ "$(fact overlay-param)" = Y ]
+    expect replay "marq replay exited with $(fact replay-status): $(tail -c 400 "$err" 2>/dev/null)" \
+        [ "$(fact replay-status)" = 0 ]
+    line=$(grep -m1 'kms: two planes: video on primary plane' "$err" || true)
+    if [ -n "$line" ]; then
+        pass two-planes
+        echo "    ${line#*kms: }"
+    else
+        fail two-planes "no 'kms: two planes' line in replay.err: $(grep -m1 'kms: one plane' "$err" || true)"
+    fi
+    line=$(grep -m1 'kms: [0-9]* page flips' "$err" || true)
+    flips=$(sed -n 's/.*kms: \([0-9]*\) page flips.*/\1/p' <<<"$line")
+    grid=$(sed -n 's/.*; \([0-9]*\) of \([0-9]*\) on the vblank grid.*/\1/p' <<<"$line")
+    total=$(sed -n 's/.*; \([0-9]*\) of \([0-9]*\) on the vblank grid.*/\2/p' <<<"$line")
+    period=$(sed -n 's/.*period \([0-9.]*\) ms.*/\1/p' <<<"$line")
+    expect page-flips "expected $frames page flips, got '${line:-no kms flip line}'" [ "$flips" = "$frames" ]
+    if [ -n "$total" ] && [ "$total" -gt 0 ] && [ "$grid" = "$total" ] &&
+        awk -v p="${period:-0}" 'BEGIN { exit !(p > 16.5 && p < 16.8) }'; then
+        pass flip-rate
+    else
+        fail flip-rate "every flip must land on a 60 Hz vblank (period 16.67 ms), got '${line:-none}'"
+    fi
+    [ -n "$line" ] && echo "    ${line#*kms: }"
+    local ref=$out/../reference.y4m verdict
+    if "$build_host/firmware/app/marq" replay "$out/../clip.y4m" --calib "$out/../clip.calib.yaml" \
+        --size 0.08 --max-frames "$frames" --out "$ref" >/dev/null 2>"$out/../reference.err"; then
+        verdict=$(python3 "$hil_dir/tools/compare_y4m.py" "$out/readback.y4m" "$ref" 2>&1 || true)
+        expect readback "$verdict" grep -q '^match' <<<"$verdict"
+        echo "    $verdict"
+    else
+        fail readback "the host reference render failed: $(tail -c 300 "$out/../reference.err")"
+    fi
+    local log=$out/board-test.log
+    expect writeback "test_kms_board exited with $(fact board-test-status): $(grep -m3 -E 'Failure|error|Expected|Which is' "$log" 2>/dev/null | tr '\n' ' ')" \
+        [ "$(fact board-test-status)" = 0 ]
+    grep -E '^(layout|writeback):' "$log" 2>/dev/null | sed 's/^/    /'
+}
