@@ -19,10 +19,13 @@ import hashlib
 import json
 import os
 import re
+import shutil
 import subprocess
 import sys
+import tempfile
 
 CHECKED = re.compile(r"/(firmware|services)/.*\.cpp$")
+GCC_ONLY = re.compile(r"^-fvect-cost-model=")
 
 
 def ninja_deps(build_dir):
@@ -59,6 +62,18 @@ def main():
 
     with open(os.path.join(build_dir, "compile_commands.json")) as f:
         entries = [e for e in json.load(f) if CHECKED.search(e["file"])]
+    # clang-tidy parses GCC's command lines with clang's driver, which stops
+    # at GCC-only options (a per-file vectorizer cost model, for one): the
+    # checks run on a copy of the database without them.
+    for entry in entries:
+        if "arguments" in entry:
+            entry["arguments"] = [a for a in entry["arguments"] if not GCC_ONLY.match(a)]
+        else:
+            entry["command"] = " ".join(a for a in entry["command"].split(" ")
+                                        if not GCC_ONLY.match(a))
+    tidy_db = tempfile.mkdtemp(prefix="marq-tidy-db.")
+    with open(os.path.join(tidy_db, "compile_commands.json"), "w") as f:
+        json.dump(entries, f)
     version = subprocess.run([args.clang_tidy, "--version"], check=True, capture_output=True,
                              text=True).stdout
     with open(os.path.join(source_dir, ".clang-tidy"), "rb") as f:
@@ -108,7 +123,7 @@ def main():
 
     def check(item):
         file, key = item
-        run = subprocess.run([args.clang_tidy, "--quiet", "-p", build_dir, file],
+        run = subprocess.run([args.clang_tidy, "--quiet", "-p", tidy_db, file],
                              capture_output=True, text=True)
         findings = re.search(r"(warning|error):", run.stdout + run.stderr) is not None
         ok = run.returncode == 0 and not findings
@@ -131,6 +146,7 @@ def main():
           f"{len(todo)} checked, {len(failed)} with findings")
     for file in failed:
         print(f"lint_tidy: findings in {os.path.relpath(file, source_dir)}")
+    shutil.rmtree(tidy_db, ignore_errors=True)
     return 1 if failed or not entries else 0
 
 

@@ -10,8 +10,10 @@
 #    frames with each layout (auto = two planes, one), compares every
 #    finished picture with the software backend, then commits the writeback
 #    connector and compares the display's own composition pixel by pixel.
+#    vkms on 6.1 refuses that commit (EINVAL in its atomic check): the test
+#    reports it as a skip, printed below the results; docs/gfx.md.
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
-description="kms backend on vkms with an overlay plane: two planes blended by the display, page flips on the vblank grid, writeback read back and compared"
+description="kms backend on vkms with an overlay plane: two planes blended by the display, page flips on the vblank grid, pictures checked (writeback where the driver takes it)"
 timeout=300
 
 frames=20
@@ -98,7 +100,7 @@ check() {
         fail readback "the host reference render failed: $(tail -c 300 "$out/../reference.err")"
     fi
     local log=$out/board-test.log
-    expect writeback "test_kms_board exited with $(fact board-test-status): $(grep -m3 -E 'Failure|error|Expected|Which is' "$log" 2>/dev/null | tr '\n' ' ')" \
+    expect board-test "test_kms_board exited with $(fact board-test-status): $(grep -m3 -E 'Failure|error|Expected|Which is' "$log" 2>/dev/null | tr '\n' ' ')" \
         [ "$(fact board-test-status)" = 0 ]
-    grep -E '^(layout|writeback):' "$log" 2>/dev/null | sed 's/^/    /'
+    grep -E '^(layout|writeback):|refused the writeback' "$log" 2>/dev/null | sed 's/^ *//; s/^/    /'
 }
