@@ -51,15 +51,8 @@ prepare() {
 
 guest() {
     echo "frames=$frames"
+    guest_vkms_card
     cat <<'EOF2'
-f() { echo "$*" >>"$HIL_OUT/facts.txt"; }
-card=''
-for c in /sys/class/drm/card*; do
-    n=${c##*/}
-    case $n in *-*) continue ;; esac
-    case $(readlink -f "$c/device") in */vkms) card=/dev/dri/$n ;; esac
-done
-f card "${card:-none}"
 cat >/tmp/egl.yaml <<CONF
 source:
   path: /share/clip.y4m
@@ -83,7 +76,7 @@ EOF2
 }
 
 check() {
-    local err=$out/replay.err line flips grid total period
+    local err=$out/replay.err line
     expect vkms-card "no DRM card on the vkms device" [ "$(fact card)" != none ]
     expect replay "marq replay exited with $(fact replay-status): $(tail -c 600 "$err" 2>/dev/null)" \
         [ "$(fact replay-status)" = 0 ]
@@ -101,41 +94,8 @@ check() {
     else
         fail modeset "no 'egl-kms: ... (vkms) ... set, picture 320x240' line in replay.err"
     fi
-    line=$(grep -m1 'egl-kms: [0-9]* page flips' "$err" || true)
-    flips=$(sed -n 's/.*egl-kms: \([0-9]*\) page flips.*/\1/p' <<<"$line")
-    grid=$(sed -n 's/.*; \([0-9]*\) of \([0-9]*\) on the vblank grid.*/\1/p' <<<"$line")
-    total=$(sed -n 's/.*; \([0-9]*\) of \([0-9]*\) on the vblank grid.*/\2/p' <<<"$line")
-    period=$(sed -n 's/.*period \([0-9.]*\) ms.*/\1/p' <<<"$line")
     # The first frame is the modeset; every later one a page flip.
-    expect page-flips "expected $((frames - 1)) page flips, got '${line:-no egl-kms flip line}'" \
-        [ "$flips" = "$((frames - 1))" ]
-    if [ -n "$total" ] && [ "$total" -gt 0 ] && [ "$grid" = "$total" ] &&
-        awk -v p="${period:-0}" 'BEGIN { exit !(p > 16.5 && p < 16.8) }'; then
-        pass flip-rate
-    else
-        fail flip-rate "every flip must land on a 60 Hz vblank (period 16.67 ms), got '${line:-none}'"
-    fi
-    [ -n "$line" ] && echo "    ${line#*egl-kms: }"
+    check_page_flips egl-kms: "$((frames - 1))" "$err"
     # The host's headless egl backend on the same clip.
-    local ref=$out/../reference.y4m verdict
-    cat >"$out/../reference.yaml" <<CONF
-source:
-  path: $out/../clip.y4m
-camera:
-  calibration: $out/../clip.calib.yaml
-tracker:
-  marker_size: 0.08
-compositor:
-  backend: egl
-output: $ref
-max_frames: $frames
-CONF
-    if "$build_host/firmware/app/marq" replay --config "$out/../reference.yaml" >/dev/null \
-        2>"$out/../reference.err"; then
-        verdict=$(python3 "$hil_dir/tools/compare_y4m.py" "$out/readback.y4m" "$ref" 2>&1 || true)
-        expect readback "$verdict" grep -q '^match' <<<"$verdict"
-        echo "    $verdict"
-    else
-        fail readback "the host reference render (egl) failed: $(tail -c 300 "$out/../reference.err")"
-    fi
+    check_readback egl
 }

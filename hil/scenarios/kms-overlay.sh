@@ -29,15 +29,8 @@ prepare() {
 
 guest() {
     echo "frames=$frames"
+    guest_vkms_card
     cat <<'EOF2'
-f() { echo "$*" >>"$HIL_OUT/facts.txt"; }
-card=''
-for c in /sys/class/drm/card*; do
-    n=${c##*/}
-    case $n in *-*) continue ;; esac
-    case $(readlink -f "$c/device") in */vkms) card=/dev/dri/$n ;; esac
-done
-f card "${card:-none}"
 f overlay-param "$(cat /sys/module/vkms/parameters/enable_overlay 2>/dev/null)"
 f writeback-param "$(cat /sys/module/vkms/parameters/enable_writeback 2>/dev/null)"
 cat >/tmp/kms.yaml <<CONF
@@ -64,7 +57,7 @@ EOF2
 }
 
 check() {
-    local err=$out/replay.err line flips grid total period
+    local err=$out/replay.err line
     expect vkms-card "no DRM card on the vkms device" [ "$(fact card)" != none ]
     expect vkms-overlay "vkms enable_overlay is '$(fact overlay-param)', want Y (hil/board/modules)" \
         [ "$(fact overlay-param)" = Y ]
@@ -77,28 +70,8 @@ check() {
     else
         fail two-planes "no 'kms: two planes' line in replay.err: $(grep -m1 'kms: one plane' "$err" || true)"
     fi
-    line=$(grep -m1 'kms: [0-9]* page flips' "$err" || true)
-    flips=$(sed -n 's/.*kms: \([0-9]*\) page flips.*/\1/p' <<<"$line")
-    grid=$(sed -n 's/.*; \([0-9]*\) of \([0-9]*\) on the vblank grid.*/\1/p' <<<"$line")
-    total=$(sed -n 's/.*; \([0-9]*\) of \([0-9]*\) on the vblank grid.*/\2/p' <<<"$line")
-    period=$(sed -n 's/.*period \([0-9.]*\) ms.*/\1/p' <<<"$line")
-    expect page-flips "expected $frames page flips, got '${line:-no kms flip line}'" [ "$flips" = "$frames" ]
-    if [ -n "$total" ] && [ "$total" -gt 0 ] && [ "$grid" = "$total" ] &&
-        awk -v p="${period:-0}" 'BEGIN { exit !(p > 16.5 && p < 16.8) }'; then
-        pass flip-rate
-    else
-        fail flip-rate "every flip must land on a 60 Hz vblank (period 16.67 ms), got '${line:-none}'"
-    fi
-    [ -n "$line" ] && echo "    ${line#*kms: }"
-    local ref=$out/../reference.y4m verdict
-    if "$build_host/firmware/app/marq" replay "$out/../clip.y4m" --calib "$out/../clip.calib.yaml" \
-        --size 0.08 --max-frames "$frames" --out "$ref" >/dev/null 2>"$out/../reference.err"; then
-        verdict=$(python3 "$hil_dir/tools/compare_y4m.py" "$out/readback.y4m" "$ref" 2>&1 || true)
-        expect readback "$verdict" grep -q '^match' <<<"$verdict"
-        echo "    $verdict"
-    else
-        fail readback "the host reference render failed: $(tail -c 300 "$out/../reference.err")"
-    fi
+    check_page_flips kms: "$frames" "$err"
+    check_readback software
     local log=$out/board-test.log
     expect board-test "test_kms_board exited with $(fact board-test-status): $(grep -m3 -E 'Failure|error|Expected|Which is' "$log" 2>/dev/null | tr '\n' ' ')" \
         [ "$(fact board-test-status)" = 0 ]

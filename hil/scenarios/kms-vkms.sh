@@ -14,15 +14,8 @@ prepare() {
 
 guest() {
     echo "frames=$frames"
+    guest_vkms_card
     cat <<'EOF'
-f() { echo "$*" >>"$HIL_OUT/facts.txt"; }
-card=''
-for c in /sys/class/drm/card*; do
-    n=${c##*/}
-    case $n in *-*) continue ;; esac
-    case $(readlink -f "$c/device") in */vkms) card=/dev/dri/$n ;; esac
-done
-f card "${card:-none}"
 for s in /sys/class/drm/card*-Virtual-*/status; do [ -e "$s" ] && f connector "$s" "$(cat "$s")"; done
 cat >/tmp/kms.yaml <<CONF
 source:
@@ -46,7 +39,7 @@ EOF
 }
 
 check() {
-    local err=$out/replay.err modeset line flips grid total period
+    local err=$out/replay.err modeset line
     expect vkms-card "no DRM card on the vkms device" [ "$(fact card)" != none ]
     expect replay "marq replay exited with $(fact replay-status): $(tail -c 400 "$err" 2>/dev/null)" \
         [ "$(fact replay-status)" = 0 ]
@@ -58,28 +51,8 @@ check() {
         fail modeset "no 'kms: ... (vkms) ... set, picture 320x240' line in replay.err"
     fi
     # "kms: N page flips, period P ms; intervals mean A min B max C ms; K of M on the vblank grid"
-    line=$(grep -m1 'kms: [0-9]* page flips' "$err" || true)
-    flips=$(sed -n 's/.*kms: \([0-9]*\) page flips.*/\1/p' <<<"$line")
-    grid=$(sed -n 's/.*; \([0-9]*\) of \([0-9]*\) on the vblank grid.*/\1/p' <<<"$line")
-    total=$(sed -n 's/.*; \([0-9]*\) of \([0-9]*\) on the vblank grid.*/\2/p' <<<"$line")
-    period=$(sed -n 's/.*period \([0-9.]*\) ms.*/\1/p' <<<"$line")
-    expect page-flips "expected $frames page flips, got '${line:-no kms flip line}'" [ "$flips" = "$frames" ]
-    if [ -n "$total" ] && [ "$total" -gt 0 ] && [ "$grid" = "$total" ] &&
-        awk -v p="${period:-0}" 'BEGIN { exit !(p > 16.5 && p < 16.8) }'; then
-        pass flip-rate
-    else
-        fail flip-rate "every flip must land on a 60 Hz vblank (period 16.67 ms), got '${line:-none}'"
-    fi
-    [ -n "$line" ] && echo "    ${line#*kms: }"
+    check_page_flips kms: "$frames" "$err"
     # The scanout buffers as marq read them back, against the software
     # backend of the host build on the same clip.
-    local ref=$out/../reference.y4m verdict
-    if "$build_host/firmware/app/marq" replay "$out/../clip.y4m" --calib "$out/../clip.calib.yaml" \
-        --size 0.08 --max-frames "$frames" --out "$ref" >/dev/null 2>"$out/../reference.err"; then
-        verdict=$(python3 "$hil_dir/tools/compare_y4m.py" "$out/readback.y4m" "$ref" 2>&1 || true)
-        expect readback "$verdict" grep -q '^match' <<<"$verdict"
-        echo "    $verdict"
-    else
-        fail readback "the host reference render failed: $(tail -c 300 "$out/../reference.err")"
-    fi
+    check_readback software
 }
