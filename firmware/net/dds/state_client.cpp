@@ -526,18 +526,26 @@ void StateClient::Impl::resendAll(bool serverRestarted) {
 }
 
 void StateClient::Impl::retryOverdue(Clock::time_point now) {
+    // Reliable DDS delivers what a matched server reads: a resend is for
+    // a reply the server could not write, or a server that went quiet.
+    // While the connection still gets replies, its requests are in a
+    // busy server's queue, in order, and every resend would lengthen
+    // that queue; and each resend waits twice as long as the one before.
+    std::uint64_t newestOverdue = 0;
+    for (const auto& [id, p] : pending) {
+        if (!p.sent) continue;
+        const auto quiet = now - std::max(p.sentAt, connection->impl_->lastReplyAt);
+        if (quiet >= options.retry * (1 << std::min(p.resends, 4))) newestOverdue = id;
+    }
+    // The server applies a session's requests in the order it reads them
+    // and takes an id at or below the highest it applied for a duplicate:
+    // a resend must never overtake an older unanswered request (one lost
+    // with a killed server would then be answered as applied, and lost).
+    // So every older sent request goes again first, in id order.
     for (auto& [id, p] : pending) {
         if (!p.sent) {
             transmit(p);
-            continue;
-        }
-        // Reliable DDS delivers what a matched server reads: a resend is for
-        // a reply the server could not write, or a server that went quiet.
-        // While the connection still gets replies, its requests are in a
-        // busy server's queue, in order, and every resend would lengthen
-        // that queue; and each resend waits twice as long as the one before.
-        const auto quiet = now - std::max(p.sentAt, connection->impl_->lastReplyAt);
-        if (quiet >= options.retry * (1 << std::min(p.resends, 4))) {
+        } else if (id <= newestOverdue) {
             transmit(p);
             ++p.resends;
         }
