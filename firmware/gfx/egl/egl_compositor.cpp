@@ -156,17 +156,7 @@ public:
         glDisable(GL_DEPTH_TEST);
         glDisable(GL_BLEND);
         glDisable(GL_CULL_FACE);
-        glUseProgram(videoProgram_.id());
-        glActiveTexture(GL_TEXTURE0);
-        glBindTexture(GL_TEXTURE_2D, videoTexture_);
-        glUniform1i(videoProgram_.uniform("luma"), 0);
-        const auto position = static_cast<GLuint>(videoProgram_.attribute("position"));
-        glBindBuffer(GL_ARRAY_BUFFER, quad_);
-        glEnableVertexAttribArray(position);
-        glVertexAttribPointer(position, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
-        glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
-        glDisableVertexAttribArray(position);
-        glBindBuffer(GL_ARRAY_BUFFER, 0);
+        drawTexturedQuad(videoProgram_, "luma", videoTexture_);
     }
 
     void drawScene(std::span<const track::Detection> detections) override {
@@ -282,11 +272,17 @@ private:
         glDisable(GL_DEPTH_TEST);
         glDisable(GL_BLEND);
         glDisable(GL_CULL_FACE);
-        glUseProgram(presentProgram_.id());
+        drawTexturedQuad(presentProgram_, "picture", colorTexture_);
+    }
+
+    /// The full-viewport quad with `texture` bound to `program`'s sampler:
+    /// the video background and the window's copy of the picture.
+    void drawTexturedQuad(const egl::GlProgram& program, const char* sampler, GLuint texture) {
+        glUseProgram(program.id());
         glActiveTexture(GL_TEXTURE0);
-        glBindTexture(GL_TEXTURE_2D, colorTexture_);
-        glUniform1i(presentProgram_.uniform("picture"), 0);
-        const auto position = static_cast<GLuint>(presentProgram_.attribute("position"));
+        glBindTexture(GL_TEXTURE_2D, texture);
+        glUniform1i(program.uniform(sampler), 0);
+        const auto position = static_cast<GLuint>(program.attribute("position"));
         glBindBuffer(GL_ARRAY_BUFFER, quad_);
         glEnableVertexAttribArray(position);
         glVertexAttribPointer(position, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
