@@ -19,7 +19,8 @@ constexpr const char* kJournalName = "state.journal";
 constexpr const char* kSessionsName = "state.sessions";
 constexpr const char* kScriptsName = "state.scripts";
 constexpr std::string_view kSessionsMagicV1 = "MARQSES1";
-constexpr std::string_view kSessionsMagic = "MARQSES2";
+constexpr std::string_view kSessionsMagicV2 = "MARQSES2";
+constexpr std::string_view kSessionsMagic = "MARQSES3";
 constexpr std::string_view kScriptsMagic = "MARQSCR1";
 
 /// Writes `data` plus its checksum as `file`, atomically (temp, fsync, rename).
@@ -104,14 +105,18 @@ void StateStore::recover() {
         std::string data;
         std::size_t at = 0, body = 0;
         const std::string_view magic =
-            readChecked(file, data, {kSessionsMagic, kSessionsMagicV1}, at, body);
-        if (!magic.empty()) {
-            const bool timed = magic == kSessionsMagic;
+            readChecked(file, data, {kSessionsMagic, kSessionsMagicV2, kSessionsMagicV1}, at, body);
+        if (magic == kSessionsMagic) {
+            readSessions(file, data, at, body);
+        } else if (!magic.empty()) {
+            const bool timed = magic == kSessionsMagicV2;
             forEachEntry(
                 file, data, at, body, timed ? 16 : 8, "session entry",
                 [&](std::string_view session, std::size_t fixed) {
                     SessionMark& mark = lastRequests_[std::string(session)];
-                    mark.request = detail::getLE(data, fixed, 8);
+                    const std::uint64_t request = detail::getLE(data, fixed, 8);
+                    mark.journaled.add(request);
+                    mark.journaled.raiseFloor(request);
                     // Without a time (an older file) a session counts as active now.
                     mark.unixMs =
                         timed ? static_cast<std::int64_t>(detail::getLE(data, fixed + 8, 8)) : now;
@@ -203,9 +208,47 @@ std::int64_t StateStore::nowMs() const {
     return static_cast<std::int64_t>(ts.tv_sec) * 1000 + ts.tv_nsec / 1000000;
 }
 
+void StateStore::readSessions(const std::filesystem::path& file, const std::string& data,
+                              std::size_t at, std::size_t body) {
+    const auto need = [&](std::size_t bytes) {
+        if (body - at < bytes) throw Error::atByte(file, at, "truncated session entry");
+    };
+    need(4);
+    const std::uint64_t count = detail::getLE(data, at, 4);
+    at += 4;
+    for (std::uint64_t i = 0; i < count; ++i) {
+        need(4);
+        const std::uint64_t length = detail::getLE(data, at, 4);
+        at += 4;
+        need(length + 20);
+        SessionMark& mark = lastRequests_[data.substr(at, length)];
+        at += length;
+        const std::uint64_t floor = detail::getLE(data, at, 8);
+        mark.unixMs = static_cast<std::int64_t>(detail::getLE(data, at + 8, 8));
+        const std::uint64_t ids = detail::getLE(data, at + 16, 4);
+        at += 20;
+        if (ids > RequestLedger::kMaxIds)
+            throw Error::atByte(file, at - 4,
+                                std::to_string(ids) + " request ids in one session, at most " +
+                                    std::to_string(RequestLedger::kMaxIds));
+        need(ids * 8 + 8);
+        for (std::uint64_t k = 0; k < ids; ++k, at += 8)
+            mark.journaled.add(detail::getLE(data, at, 8));
+        mark.journaled.add(detail::getLE(data, at, 8));  // the highest, maybe below the floor
+        at += 8;
+        mark.journaled.raiseFloor(floor);
+    }
+    if (at != body) throw Error::atByte(file, at, "unexpected bytes after the session entries");
+}
+
 void StateStore::remember(const RequestTag& tag) {
     SessionMark& mark = lastRequests_[tag.session];
-    mark.request = std::max(mark.request, tag.request);
+    mark.journaled.raiseFloor(std::min(tag.answeredBelow, tag.request));
+    if (!mark.journaled.add(tag.request)) {
+        MARQ_LOG(Warning) << "session " << tag.session << " has more than "
+                          << RequestLedger::kMaxIds
+                          << " unanswered requests; the oldest is taken for answered";
+    }
     mark.unixMs = std::max(mark.unixMs, tag.unixMs);
 }
 
@@ -328,9 +371,14 @@ std::vector<Notification> StateStore::takeNotifications() {
     return out;
 }
 
+bool StateStore::isSettled(std::string_view session, std::uint64_t request) const {
+    const auto it = lastRequests_.find(session);
+    return it != lastRequests_.end() && it->second.journaled.contains(request);
+}
+
 std::uint64_t StateStore::lastRequest(std::string_view session) const {
     const auto it = lastRequests_.find(session);
-    return it == lastRequests_.end() ? 0 : it->second.request;
+    return it == lastRequests_.end() ? 0 : it->second.journaled.highest();
 }
 
 void StateStore::deferSync(bool deferred) {
@@ -366,8 +414,11 @@ void StateStore::snapshot() {
     for (const auto& [session, mark] : lastRequests_) {
         detail::putU32(sessions, static_cast<std::uint32_t>(session.size()));
         sessions.append(session);
-        detail::putU64(sessions, mark.request);
+        detail::putU64(sessions, mark.journaled.floor());
         detail::putU64(sessions, static_cast<std::uint64_t>(mark.unixMs));
+        detail::putU32(sessions, static_cast<std::uint32_t>(mark.journaled.ids().size()));
+        for (const std::uint64_t id : mark.journaled.ids()) detail::putU64(sessions, id);
+        detail::putU64(sessions, mark.journaled.highest());
     }
     writeChecked(options_.directory / kSessionsName, std::move(sessions));
     const std::vector<const Script*> registered = scripts_.all();

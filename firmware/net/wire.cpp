@@ -15,6 +15,7 @@ constexpr std::uint8_t kTagResult = 'R';
 constexpr std::uint8_t kTagBatchResult = 'S';
 constexpr std::uint8_t kTagRequest = 'T';
 constexpr std::uint8_t kTagTimedRequest = 'U';
+constexpr std::uint8_t kTagFlooredRequest = 'V';
 constexpr std::uint8_t kTagScript = 'M';
 constexpr std::uint8_t kFlagOnlyFirst = 1;
 
@@ -236,21 +237,25 @@ BatchResult decodeBatchResult(std::string_view bytes) {
 }
 
 std::string encodeRequestTag(const RequestTag& tag) {
-    Writer w(kTagTimedRequest);
+    Writer w(kTagFlooredRequest);
     w.str(tag.session);
     w.u64(tag.request);
     w.u64(static_cast<std::uint64_t>(tag.unixMs));
+    w.u64(tag.answeredBelow);
     return w.take();
 }
 
 std::size_t decodeRequestTag(std::string_view bytes, RequestTag& tag) {
     if (bytes.empty()) return 0;
     const auto kind = static_cast<std::uint8_t>(bytes[0]);
-    if (kind != kTagRequest && kind != kTagTimedRequest) return 0;
+    if (kind != kTagRequest && kind != kTagTimedRequest && kind != kTagFlooredRequest) return 0;
     Reader r(bytes, kind, "request tag", kJournalLimits);
     tag.session = r.str();
     tag.request = r.u64();
-    tag.unixMs = kind == kTagTimedRequest ? static_cast<std::int64_t>(r.u64()) : 0;
+    tag.unixMs = kind == kTagRequest ? 0 : static_cast<std::int64_t>(r.u64());
+    // Older journals kept only the highest request id of a session, taking
+    // every id below it for applied: read them the same way.
+    tag.answeredBelow = kind == kTagFlooredRequest ? r.u64() : tag.request;
     return r.position();
 }
 

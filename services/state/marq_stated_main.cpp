@@ -138,11 +138,11 @@ int main(int argc, char** argv) {
                                 std::to_string(s.requests) + " requests");
                 MARQ_LOG(Info) << "unit " << server.store().sequence() << ", requests "
                                << s.requests << ", groups " << s.groups << ", duplicates "
-                               << s.duplicates << ", rejected " << s.rejected << ", notices "
-                               << s.notices << ", notes " << s.notes << ", dropped " << s.dropped
-                               << ", request samples " << s.samples << " (wait mean "
-                               << (s.samples ? s.waitSumUs / s.samples : 0) << " us, max "
-                               << s.waitMaxUs << " us), apply " << s.applyUs / 1000
+                               << s.duplicates << ", out of order " << s.outOfOrder << ", rejected "
+                               << s.rejected << ", notices " << s.notices << ", notes " << s.notes
+                               << ", dropped " << s.dropped << ", request samples " << s.samples
+                               << " (wait mean " << (s.samples ? s.waitSumUs / s.samples : 0)
+                               << " us, max " << s.waitMaxUs << " us), apply " << s.applyUs / 1000
                                << " ms, commit " << s.commitUs / 1000 << " ms, send "
                                << s.sendUs / 1000 << " ms, sessions " << s.sessions
                                << " (forgotten " << s.expired << ")";

@@ -40,6 +40,96 @@ ClientOptions inGroup(const std::string& group) {
     return o;
 }
 
+struct RawRequest {
+    std::uint64_t id = 0, answeredBelow = 0, after = 0;
+    std::string body;
+    std::string group = "default";
+};
+
+struct RawReply {
+    bool outOfOrder = false;
+    BatchResult result;
+};
+
+/// Speaks the wire protocol directly, for requests the client library would
+/// never send in that order or shape.
+class RawSession {
+public:
+    explicit RawSession(std::string session)
+        : session_(std::move(session)),
+          transport_(loopbackTransport()),
+          participant_(dds::Domain::acquire(transport_.domain, cycloneConfigXml(transport_)),
+                       dds::Qos()),
+          requestTopic_(dds::createTopic(participant_, marq_state_RequestBatch_desc,
+                                         protocol::requestTopic("marq"), protocol::requestQos())),
+          replyTopic_(dds::createTopic(participant_, marq_state_ReplyBatch_desc,
+                                       protocol::replyTopic("marq"), protocol::replyWriterQos())),
+          writer_(participant_.get(), requestTopic_, protocol::requestQos()),
+          subscriber_(dds::createSubscriber(participant_, dds::Qos().partitions({replyTo}))),
+          replies_(subscriber_.get(), replyTopic_, protocol::replyReaderQos()) {
+        EXPECT_TRUE(eventually([&] { return writer_.matchedReaders() > 0; }));
+    }
+
+    /// One sample holding `requests`, in order.
+    void send(const std::vector<RawRequest>& requests, const std::string& to) {
+        std::vector<marq_state_Request> raw(requests.size());
+        for (std::size_t i = 0; i < requests.size(); ++i) {
+            marq_state_Request& r = raw[i];
+            r.session = protocol::cstr(session_);
+            r.id = requests[i].id;
+            r.answered_below = requests[i].answeredBelow;
+            r.after = requests[i].after;
+            r.group = protocol::cstr(requests[i].group);
+            r.text = protocol::cstr(empty_);
+            r.body = protocol::octetsOf(requests[i].body);
+        }
+        marq_state_RequestBatch sample{};
+        sample.connection = protocol::cstr(connection_);
+        sample.reply_to = protocol::cstr(to);
+        sample.requests._length = sample.requests._maximum = static_cast<uint32_t>(raw.size());
+        sample.requests._buffer = raw.data();
+        sample.requests._release = false;
+        writer_.write(sample);
+    }
+    void send(const std::vector<RawRequest>& requests) { send(requests, replyTo); }
+
+    /// Waits for `count` replies, by request id.
+    std::map<std::uint64_t, RawReply> collect(std::size_t count) {
+        std::map<std::uint64_t, RawReply> got = tryCollect(count, milliseconds(5000));
+        EXPECT_GE(got.size(), count) << got.size() << " of " << count << " replies";
+        return got;
+    }
+    std::map<std::uint64_t, RawReply> tryCollect(std::size_t count, milliseconds timeout) {
+        std::map<std::uint64_t, RawReply> got;
+        eventually(
+            [&] {
+                replies_.take([&](const marq_state_ReplyBatch& b, const dds_sample_info_t&) {
+                    for (std::uint32_t i = 0; i < b.replies._length; ++i) {
+                        const marq_state_Reply& r = b.replies._buffer[i];
+                        RawReply& reply = got[r.id];
+                        reply.outOfOrder = r.out_of_order;
+                        if (!r.out_of_order)
+                            reply.result = decodeBatchResult(protocol::bytesOf(r.body));
+                    }
+                });
+                return got.size() >= count;
+            },
+            timeout);
+        return got;
+    }
+
+    const std::string replyTo = protocol::replyPartition("raw");
+
+private:
+    std::string session_, empty_, connection_ = "raw";
+    TransportConfig transport_;
+    dds::Participant participant_;
+    dds::Entity requestTopic_, replyTopic_;
+    dds::Writer<marq_state_RequestBatch> writer_;
+    dds::Entity subscriber_;
+    dds::Reader<marq_state_ReplyBatch> replies_;
+};
+
 class DdsState : public ::testing::Test {
 protected:
     void SetUp() override {
@@ -291,69 +381,92 @@ TEST_F(DdsState, BadInputGetsClearErrorsAndTheServerKeepsServing) {
         << hugeScript.message.substr(0, 200);
 
     // Raw requests no client library would send: oversized, garbage, a bad group.
-    const TransportConfig transport = loopbackTransport();
-    dds::Participant participant(
-        dds::Domain::acquire(transport.domain, cycloneConfigXml(transport)), dds::Qos());
-    const dds::Entity requestTopic =
-        dds::createTopic(participant, marq_state_RequestBatch_desc, protocol::requestTopic("marq"),
-                         protocol::requestQos());
-    const dds::Entity replyTopic =
-        dds::createTopic(participant, marq_state_ReplyBatch_desc, protocol::replyTopic("marq"),
-                         protocol::replyWriterQos());
-    const dds::Writer<marq_state_RequestBatch> writer(participant.get(), requestTopic,
-                                                      protocol::requestQos());
-    const dds::Entity sub = dds::createSubscriber(
-        participant, dds::Qos().partitions({protocol::replyPartition("raw")}));
-    const dds::Reader<marq_state_ReplyBatch> replies(sub.get(), replyTopic,
-                                                     protocol::replyReaderQos());
-    ASSERT_TRUE(eventually([&] { return writer.matchedReaders() > 0; }));
-    const std::string session = "raw-test", replyTo = protocol::replyPartition("raw");
+    RawSession raw("raw-test");
     const auto sendRaw = [&](std::uint64_t id, const std::string& body, const std::string& group,
                              const std::string& to) {
-        marq_state_Request r{};
-        r.session = protocol::cstr(session);
-        r.id = id;
-        r.group = protocol::cstr(group);
-        r.kind = 0;
-        r.text = protocol::cstr(std::string());
-        r.body = protocol::octetsOf(body);
-        marq_state_RequestBatch sample{};
-        sample.connection = protocol::cstr(std::string("raw"));
-        sample.reply_to = protocol::cstr(to);
-        sample.requests._length = sample.requests._maximum = 1;
-        sample.requests._buffer = &r;
-        sample.requests._release = false;
-        writer.write(sample);
+        raw.send({RawRequest{id, 0, 0, body, group}}, to);
     };
+    const std::string replyTo = raw.replyTo;
     // No valid reply partition: dropped without an answer (nowhere to send it).
     sendRaw(1, "garbage", "default", "not-a-partition");
     const std::string oversized(kMaxMessageBytes + 100, 'B');
     sendRaw(2, oversized, "default", replyTo);
     sendRaw(3, "garbage", "default", replyTo);
     sendRaw(4, encodeBatch(std::vector<Operation>{Operation{}}), "no*wildcards", replyTo);
-    std::map<std::uint64_t, BatchResult> got;
-    ASSERT_TRUE(eventually([&] {
-        replies.take([&](const marq_state_ReplyBatch& b, const dds_sample_info_t&) {
-            for (std::uint32_t i = 0; i < b.replies._length; ++i) {
-                const marq_state_Reply& r = b.replies._buffer[i];
-                got[r.id] = decodeBatchResult(protocol::bytesOf(r.body));
-            }
-        });
-        return got.size() == 3;
-    }));
+    std::map<std::uint64_t, RawReply> got = raw.collect(3);
     EXPECT_EQ(got.count(1), 0u) << "a request without a reply partition is not answered";
-    EXPECT_EQ(got[2].status, Status::InvalidArgument);
-    EXPECT_NE(got[2].results.at(0).message.find("at most 1048576"), std::string::npos)
-        << got[2].results.at(0).message;
-    EXPECT_EQ(got[3].status, Status::InvalidArgument);
-    EXPECT_NE(got[3].results.at(0).message.find("expected tag 'B'"), std::string::npos)
-        << got[3].results.at(0).message;
-    EXPECT_NE(got[4].results.at(0).message.find("interest group"), std::string::npos);
+    EXPECT_EQ(got[2].result.status, Status::InvalidArgument);
+    EXPECT_NE(got[2].result.results.at(0).message.find("at most 1048576"), std::string::npos)
+        << got[2].result.results.at(0).message;
+    EXPECT_EQ(got[3].result.status, Status::InvalidArgument);
+    EXPECT_NE(got[3].result.results.at(0).message.find("expected tag 'B'"), std::string::npos)
+        << got[3].result.results.at(0).message;
+    EXPECT_NE(got[4].result.results.at(0).message.find("interest group"), std::string::npos);
 
     // Still serving, and nothing of the above changed the document.
     EXPECT_EQ(client.getAttribute("/Game/Enemy[@name='Dragon']/@hp").values,
               std::vector<std::string>{"120"});
     EXPECT_TRUE(server_->running());
+}
+
+// What a kill -9 leaves behind, played out deterministically: request 1 of
+// a session was lost with the killed server, request 2 reaches the new one.
+// The server must neither apply 2 before 1 nor take 1, when it comes, for a
+// duplicate because a newer id was seen.
+TEST_F(DdsState, ARequestLostWithAKilledServerIsNeitherOvertakenNorTakenForADuplicate) {
+    auto connection = connect();
+    StateClient client(connection, inGroup("default"));
+    ASSERT_TRUE(client.addElement("/", "<Log/>").ok());
+    RawSession raw("lost-one");
+    const auto item = [](int i) {
+        Operation op;
+        op.kind = OpKind::AddElement;
+        op.xpath = "/Log";
+        op.value = "<e i='" + std::to_string(i) + "'/>";
+        return encodeBatch(std::vector<Operation>{op});
+    };
+    raw.send({RawRequest{2, 1, 1, item(2)}});
+    std::map<std::uint64_t, RawReply> got = raw.collect(1);
+    ASSERT_EQ(got.count(2), 1u);
+    EXPECT_TRUE(got[2].outOfOrder) << "request 2 names request 1, which the server never saw";
+    EXPECT_EQ(client.getAttribute("/Log/e/@i").status, Status::NoMatch) << "nothing applied";
+
+    raw.send({RawRequest{1, 1, 0, item(1)}, RawRequest{2, 1, 1, item(2)}});
+    got = raw.collect(2);
+    ASSERT_EQ(got.size(), 2u);
+    for (const std::uint64_t id : {1, 2}) {
+        EXPECT_FALSE(got[id].outOfOrder) << id;
+        EXPECT_TRUE(got[id].result.ok()) << id;
+    }
+    EXPECT_EQ(client.getAttribute("/Log/e/@i").values, (std::vector<std::string>{"1", "2"}))
+        << "applied once each, in order";
+
+    // Request 4 is answered; request 3, older, was lost and comes late (its
+    // client sends no `after`): it is applied, not answered as a duplicate.
+    raw.send({RawRequest{4, 3, 0, item(4)}});
+    ASSERT_TRUE(raw.collect(1)[4].result.ok());
+    raw.send({RawRequest{3, 3, 0, item(3)}});
+    ASSERT_TRUE(raw.collect(1)[3].result.ok());
+    EXPECT_EQ(client.getAttribute("/Log/e/@i").values,
+              (std::vector<std::string>{"1", "2", "4", "3"}));
+
+    // The same survives a kill -9: the store knows exactly which were applied.
+    server_->stop(SIGKILL);
+    server_->start();
+    // Until the raw writer has found the new server, what it sends is lost,
+    // so it sends again, as a client would: the answers must not change.
+    got.clear();
+    for (int attempt = 0; attempt < 40 && got.size() < 3; ++attempt) {
+        raw.send({RawRequest{3, 3, 0, item(3)}, RawRequest{4, 3, 0, item(4)},
+                  RawRequest{5, 3, 0, item(5)}});
+        got = raw.tryCollect(3, milliseconds(500));
+    }
+    ASSERT_EQ(got.size(), 3u);
+    for (const std::uint64_t id : {3, 4, 5}) EXPECT_TRUE(got[id].result.ok()) << id;
+    EXPECT_NE(got[3].result.results.at(0).message.find("handled before"), std::string::npos)
+        << got[3].result.results.at(0).message;
+    EXPECT_EQ(client.getAttribute("/Log/e/@i").values,
+              (std::vector<std::string>{"1", "2", "4", "3", "5"}));
 }
 
 TEST_F(DdsState, KilledServerLosesNoAcknowledgedOperationAndAppliesNoneTwice) {

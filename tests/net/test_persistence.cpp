@@ -338,7 +338,9 @@ TEST_F(PersistenceTest, IdleSessionsAreForgottenAndRestartsAgree) {
         StateStore fromJournal(o);
         EXPECT_EQ(fromJournal.sessionCount(), 1U);
         EXPECT_EQ(fromJournal.lastRequest("kiosk"), 41U);
+        EXPECT_TRUE(fromJournal.isSettled("kiosk", 41));
         EXPECT_EQ(fromJournal.lastRequest("once-3"), 0U);
+        EXPECT_FALSE(fromJournal.isSettled("once-3", 7)) << "forgotten with its session";
         fromJournal.snapshot();
     }
     {
@@ -357,6 +359,71 @@ TEST_F(PersistenceTest, IdleSessionsAreForgottenAndRestartsAgree) {
         EXPECT_EQ(store.sessionCount(), 0U);
     }
     EXPECT_EQ(items(StateStore(o)).size(), 102U) << "forgetting sessions changes no state";
+}
+
+// Which requests were applied is kept exactly, not as a high-water mark: a
+// request lost on its way (with a killed server) while a newer one of its
+// session was applied is not settled, from memory, from the journal and
+// from a snapshot. Ids below the client's answered-below floor are forgotten.
+TEST_F(PersistenceTest, AppliedRequestsAreKeptExactlyAcrossRestarts) {
+    const auto tagged = [](StateStore& store, std::uint64_t id, std::uint64_t answeredBelow,
+                           int item) {
+        const RequestTag tag{"kiosk", id, 0, answeredBelow};
+        const Operation op = addItem(item);
+        ASSERT_TRUE(store.applyBatch(std::span<const Operation>(&op, 1), {}, &tag).ok());
+    };
+    const auto settled = [](const StateStore& store) {
+        std::vector<std::uint64_t> ids;
+        for (std::uint64_t id = 1; id <= 12; ++id)
+            if (store.isSettled("kiosk", id)) ids.push_back(id);
+        return ids;
+    };
+    const std::vector<std::uint64_t> expected{1, 2, 3, 4, 5, 7, 9, 10};
+    {
+        StateStore store(options());
+        initGame(store);
+        tagged(store, 5, 5, 1);  // 1-4 answered (reads, say): below the floor
+        tagged(store, 7, 5, 2);  // 6 is lost on its way
+        tagged(store, 9, 5, 3);  // so is 8
+        tagged(store, 10, 5, 4);
+        EXPECT_EQ(settled(store), expected);
+        EXPECT_EQ(store.lastRequest("kiosk"), 10U);
+    }
+    {
+        StateStore fromJournal(options());
+        EXPECT_EQ(settled(fromJournal), expected);
+        fromJournal.snapshot();
+    }
+    {
+        StateStore fromSnapshot(options());
+        EXPECT_EQ(fromSnapshot.recovery().replayed, 0U);
+        EXPECT_EQ(settled(fromSnapshot), expected);
+        EXPECT_EQ(fromSnapshot.lastRequest("kiosk"), 10U);
+        tagged(fromSnapshot, 6, 6, 5);  // 6 arrives at last, and 5 was answered
+        EXPECT_EQ(settled(fromSnapshot), (std::vector<std::uint64_t>{1, 2, 3, 4, 5, 6, 7, 9, 10}));
+        fromSnapshot.snapshot();
+    }
+    StateStore again(options());
+    EXPECT_EQ(settled(again), (std::vector<std::uint64_t>{1, 2, 3, 4, 5, 6, 7, 9, 10}));
+    EXPECT_FALSE(again.isSettled("kiosk", 8));
+    EXPECT_EQ(items(again).size(), 5U);
+}
+
+// Journals and sessions files of earlier versions kept only the highest
+// request id; they are read as "everything up to it applied", as before.
+TEST(RequestTag, OlderTagsReadAsAHighWaterMark) {
+    const RequestTag now{"kiosk", 9, 1234, 4};
+    RequestTag back;
+    const std::string bytes = encodeRequestTag(now);
+    EXPECT_EQ(decodeRequestTag(bytes, back), bytes.size());
+    EXPECT_EQ(back, now);
+    // 'U' 1 session:str id:u64 unixMs:i64, as session 4 wrote them.
+    std::string older = bytes.substr(0, bytes.size() - 8);
+    older[0] = 'U';
+    EXPECT_EQ(decodeRequestTag(older, back), older.size());
+    EXPECT_EQ(back.request, 9U);
+    EXPECT_EQ(back.unixMs, 1234);
+    EXPECT_EQ(back.answeredBelow, 9U);
 }
 
 // A journal write that fails (here: the file size limit, as a full disk

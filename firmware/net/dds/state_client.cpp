@@ -71,7 +71,7 @@ struct ReplicaEntry {
 /// A request on its way out, owned until the connection writes it.
 struct Outbound {
     std::string session, group, text, body;
-    std::uint64_t id = 0, watch = 0;
+    std::uint64_t id = 0, answeredBelow = 0, after = 0, watch = 0;
     std::uint8_t kind = 0, mode = 0;
 };
 
@@ -150,11 +150,12 @@ struct StateConnection::Impl {
     }
 
     /// Queues one request; written at once unless a Batch holds the connection.
-    void write(const Pending& p, const std::string& session, const std::string& group) {
+    void write(const Pending& p, std::uint64_t answeredBelow, std::uint64_t after,
+               const std::string& session, const std::string& group) {
         const std::size_t bytes = session.size() + group.size() + p.text.size() + p.body.size();
         if (!outbox.empty() && outboxBytes + bytes > protocol::kMaxBatchBytes) flush();
-        outbox.push_back(Outbound{session, group, p.text, p.body, p.id, p.watch,
-                                  static_cast<std::uint8_t>(p.kind), p.mode});
+        outbox.push_back(Outbound{session, group, p.text, p.body, p.id, answeredBelow, after,
+                                  p.watch, static_cast<std::uint8_t>(p.kind), p.mode});
         outboxBytes += bytes;
         if (holds == 0 || outbox.size() >= protocol::kMaxBatchRequests) flush();
     }
@@ -168,6 +169,8 @@ struct StateConnection::Impl {
             marq_state_Request& r = raw[i];
             r.session = protocol::cstr(o.session);
             r.id = o.id;
+            r.answered_below = o.answeredBelow;
+            r.after = o.after;
             r.group = protocol::cstr(o.group);
             r.kind = o.kind;
             r.mode = o.mode;
@@ -493,7 +496,12 @@ void StateClient::Impl::dropFromJournalIfDone() {
 }
 
 void StateClient::Impl::transmit(Pending& p) {
-    connection->impl_->write(p, session, options.group);
+    // Every id below the oldest pending one has its answer (or was given up
+    // on): the server may forget them. And this one must follow the newest
+    // older request still unanswered.
+    const auto self = pending.find(p.id);
+    const std::uint64_t after = self == pending.begin() ? 0 : std::prev(self)->first;
+    connection->impl_->write(p, pending.begin()->first, after, session, options.group);
     p.sent = true;
     p.sentAt = Clock::now();
 }
@@ -537,11 +545,10 @@ void StateClient::Impl::retryOverdue(Clock::time_point now) {
         const auto quiet = now - std::max(p.sentAt, connection->impl_->lastReplyAt);
         if (quiet >= options.retry * (1 << std::min(p.resends, 4))) newestOverdue = id;
     }
-    // The server applies a session's requests in the order it reads them
-    // and takes an id at or below the highest it applied for a duplicate:
-    // a resend must never overtake an older unanswered request (one lost
-    // with a killed server would then be answered as applied, and lost).
-    // So every older sent request goes again first, in id order.
+    // The server applies a session's requests in the order it reads them,
+    // and one only after the older one it names (`after`): a resend that
+    // overtook an older unanswered request would come back unapplied. So
+    // every older sent request goes again first, in id order.
     for (auto& [id, p] : pending) {
         if (!p.sent) {
             transmit(p);
@@ -577,6 +584,15 @@ void StateClient::Impl::onReply(const marq_state_Reply& reply) {
     }
     const auto it = pending.find(reply.id);
     if (it == pending.end()) return;  // a reply to a request sent twice
+    if (reply.out_of_order) {
+        // An older request was lost with a server that went away: all the
+        // older ones go again, in order, and this one behind them.
+        for (auto& [older, q] : pending) {
+            if (older > reply.id) break;
+            transmit(q);
+        }
+        return;
+    }
     BatchResult result;
     try {
         result = decodeBatchResult(protocol::bytesOf(reply.body));

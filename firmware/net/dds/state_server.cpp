@@ -8,6 +8,7 @@
 
 #include "marq/base/error.h"
 #include "marq/base/log.h"
+#include "marq/net/request_ledger.h"
 #include "marq/net/wire.h"
 #include "state_protocol.h"
 #include "yaml_reader.h"
@@ -19,7 +20,7 @@ using protocol::RequestKind;
 
 struct Incoming {
     std::string session, replyTo, group, text, body;
-    std::uint64_t id = 0, watch = 0;
+    std::uint64_t id = 0, watch = 0, answeredBelow = 0, after = 0;
     std::uint8_t kind = 0, mode = 0;
 };
 
@@ -27,6 +28,7 @@ struct Outgoing {
     std::string session, replyTo;
     std::uint64_t id = 0, watch = 0;
     std::string body;  // encoded BatchResult
+    bool outOfOrder = false;
 };
 
 struct NoteData {
@@ -36,7 +38,9 @@ struct NoteData {
 };
 
 struct Session {
-    std::uint64_t highestSeen = 0;
+    /// Requests handled by this server instance (reads included; the store
+    /// knows the journaled ones across restarts).
+    RequestLedger handled;
     std::deque<Outgoing> cache;  // recent replies, oldest first
     std::vector<NoteData> notes;
     std::chrono::steady_clock::time_point lastSeen;
@@ -193,14 +197,14 @@ struct StateServer::Impl {
                     return invalid(e.what());
                 }
                 if (ops.empty()) return invalid("empty batch: send at least one operation");
-                const RequestTag tag{in.session, in.id};
+                const RequestTag tag{in.session, in.id, 0, in.answeredBelow};
                 return store.applyBatch(ops, in.group, &tag);
             }
             case RequestKind::RegisterScript: {
                 if (in.text.size() > kMaxMessageBytes)
                     return invalid("script of " + std::to_string(in.text.size()) +
                                    " bytes, at most " + std::to_string(kMaxMessageBytes));
-                const RequestTag tag{in.session, in.id};
+                const RequestTag tag{in.session, in.id, 0, in.answeredBelow};
                 return single(store.registerScript(in.text, &tag));
             }
             case RequestKind::AddWatch: {
@@ -310,6 +314,7 @@ struct StateServer::Impl {
             reply.id = out.id;
             reply.watch = out.watch;
             reply.seq = store.sequence();
+            reply.out_of_order = out.outOfOrder;
             reply.body = protocol::octetsOf(out.body);
             if (notesOf[r] != nullptr) {
                 for (const NoteData& n : *notesOf[r]) {
@@ -418,6 +423,8 @@ struct StateServer::Impl {
                         in.text = protocol::str(r.text);
                         in.body = std::string(protocol::bytesOf(r.body));
                         in.id = r.id;
+                        in.answeredBelow = r.answered_below;
+                        in.after = r.after;
                         in.watch = r.watch;
                         in.kind = r.kind;
                         in.mode = r.mode;
@@ -445,8 +452,9 @@ struct StateServer::Impl {
             Session& session = sessions[in.session];
             session.lastSeen = groupStart;
             Outgoing out{in.session, in.replyTo, in.id, 0, {}};
-            const std::uint64_t seen = std::max(session.highestSeen, store.lastRequest(in.session));
-            if (in.id <= seen) {
+            // A floor above the request itself is nonsense; it cannot settle the request.
+            session.handled.raiseFloor(std::min(in.answeredBelow, in.id));
+            if (session.handled.contains(in.id) || store.isSettled(in.session, in.id)) {
                 ++stats.duplicates;
                 const auto cached = std::find_if(session.cache.begin(), session.cache.end(),
                                                  [&](const Outgoing& o) { return o.id == in.id; });
@@ -456,13 +464,24 @@ struct StateServer::Impl {
                 } else {
                     Result r;
                     r.message = "request " + std::to_string(in.id) + " of session " + in.session +
-                                " was applied before; its results are no longer kept";
+                                " was handled before; its results are no longer kept";
                     out.body = encodeBatchResult(single(std::move(r)));
                 }
                 replies.push_back(std::move(out));
                 continue;
             }
-            session.highestSeen = in.id;
+            if (in.after != 0 && in.after < in.id && !session.handled.contains(in.after) &&
+                !store.isSettled(in.session, in.after)) {
+                ++stats.outOfOrder;
+                out.outOfOrder = true;
+                replies.push_back(std::move(out));
+                continue;
+            }
+            if (!session.handled.add(in.id)) {
+                MARQ_LOG(Warning) << "session " << in.session << " has more than "
+                                  << RequestLedger::kMaxIds
+                                  << " unanswered requests; the oldest is taken for answered";
+            }
             BatchResult result;
             if (in.id == 0) {
                 result = invalid("request id 0 is not valid (ids start at 1)");

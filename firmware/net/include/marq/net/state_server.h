@@ -56,6 +56,8 @@ struct StateServerStats {
     std::uint64_t requests = 0;    ///< taken from the network
     std::uint64_t groups = 0;      ///< group commits (fdatasyncs)
     std::uint64_t duplicates = 0;  ///< requests seen before, answered without applying
+    /// Requests that arrived before an older one of their session, sent back unapplied.
+    std::uint64_t outOfOrder = 0;
     std::uint64_t rejected = 0;    ///< undecodable or invalid requests
     std::uint64_t notices = 0;     ///< asynchronous notices published
     std::uint64_t notes = 0;       ///< synchronous notes queued

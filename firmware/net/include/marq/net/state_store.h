@@ -9,9 +9,12 @@
 /// over. Opening a store recovers: last snapshot, then the journal after it.
 ///
 /// Directory layout: `state.snapshot`, `state.journal` (snapshot.h, journal.h),
-/// `state.sessions` (each client session's last journaled request at the
-/// snapshot and when it was made: "MARQSES2" count:u32 (length:u32 session
-/// id:u64 unixMs:i64)* crc:u32; "MARQSES1" without the time is read too),
+/// `state.sessions` (each client session's journaled requests at the
+/// snapshot (request_ledger.h) and when the last was made: "MARQSES3"
+/// count:u32 (length:u32 session answeredBelow:u64 unixMs:i64 ids:u32
+/// id:u64*ids highest:u64)* crc:u32; the older "MARQSES2" (length:u32
+/// session id:u64 unixMs:i64)* and "MARQSES1" without the time are read as
+/// "everything up to id applied"),
 /// `state.scripts` (the registered scripts at the snapshot: "MARQSCR1"
 /// count:u32 (length:u32 xml)* crc:u32). Registering a script is a journaled
 /// unit, so scripts survive a restart like the document does.
@@ -42,6 +45,7 @@
 #include "marq/net/batch.h"
 #include "marq/net/journal.h"
 #include "marq/net/operation.h"
+#include "marq/net/request_ledger.h"
 #include "marq/net/script.h"
 #include "marq/net/state_document.h"
 #include "marq/net/watch.h"
@@ -89,10 +93,14 @@ public:
     BatchResult applyBatch(std::span<const Operation> ops, std::string_view group = {},
                            const RequestTag* tag = nullptr);
 
-    /// The highest request id of `session` whose change is journaled (0 if
-    /// none): a request at or below it was applied already and must not be
-    /// applied again. Kept in the journal and, at snapshots, in
-    /// `state.sessions`.
+    /// True when request `request` of `session` must not be applied again:
+    /// its unit is journaled, or the session's client declared every request
+    /// below a floor answered (RequestTag::answeredBelow) and this one is
+    /// below it. Exact, not a high-water mark: a request lost on its way
+    /// (with a killed server) is not settled although newer ones are.
+    /// Kept in the journal and, at snapshots, in `state.sessions`.
+    bool isSettled(std::string_view session, std::uint64_t request) const;
+    /// The highest request id of `session` whose change is journaled (0 if none).
     std::uint64_t lastRequest(std::string_view session) const;
     /// Forgets sessions idle for longer than StoreOptions::sessionIdle;
     /// returns how many. Also done on opening and before each snapshot.
@@ -129,13 +137,16 @@ public:
 
 private:
     struct SessionMark {
-        std::uint64_t request = 0;
+        RequestLedger journaled;  ///< requests whose unit is journaled
         std::int64_t unixMs = 0;  ///< when its last journaled unit was applied
     };
     void recover();
     void checkUsable() const;
     std::int64_t nowMs() const;
     void remember(const RequestTag& tag);
+    /// Reads the entries of a "MARQSES3" sessions file from `at` to `body`.
+    void readSessions(const std::filesystem::path& file, const std::string& data, std::size_t at,
+                      std::size_t body);
     /// Remembers who made the unit now, and returns the journal's tag for it.
     std::string tagUnit(const RequestTag* tag);
     /// Journals one unit (and snapshots when due); the caller has changed memory.

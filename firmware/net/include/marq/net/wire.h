@@ -52,15 +52,21 @@ BatchResult decodeBatchResult(std::string_view bytes);
 
 /// Who asked for a journaled unit: the client session and its request id, so
 /// a request sent again after a crash or an offline period is recognised and
-/// not applied twice, and when (wall clock), so sessions idle for long are
-/// forgotten the same way before and after a restart.
+/// not applied twice; when (wall clock), so sessions idle for long are
+/// forgotten the same way before and after a restart; and the client's
+/// `answeredBelow` floor, so the store can forget the ids of requests the
+/// client will never send again.
 /// Journal payload = [tag] (batch | script registration);
-/// tag = 'U' 1 session:str id:u64 unixMs:i64 (older journals: 'T' 1 session:str id:u64).
+/// tag = 'V' 1 session:str id:u64 unixMs:i64 answeredBelow:u64
+/// (older journals: 'U' without the floor, 'T' without the time either).
 struct RequestTag {
     std::string session;
     std::uint64_t request = 0;
     /// Milliseconds since 1970 when the unit was applied; 0: unknown (a 'T' tag).
     std::int64_t unixMs = 0;
+    /// Every request of the session below this id had its reply when this
+    /// one was sent; the client sends none of them again.
+    std::uint64_t answeredBelow = 0;
     bool operator==(const RequestTag&) const = default;
 };
 std::string encodeRequestTag(const RequestTag& tag);
