@@ -58,13 +58,13 @@ struct StateServerStats {
     std::uint64_t duplicates = 0;  ///< requests seen before, answered without applying
     /// Requests that arrived before an older one of their session, sent back unapplied.
     std::uint64_t outOfOrder = 0;
-    std::uint64_t rejected = 0;    ///< undecodable or invalid requests
-    std::uint64_t notices = 0;     ///< asynchronous notices published
-    std::uint64_t notes = 0;       ///< synchronous notes queued
-    std::uint64_t dropped = 0;     ///< replies/notices DDS refused (a reader not acknowledging)
-    std::uint64_t samples = 0;     ///< request samples (a connection's batch each)
-    std::uint64_t expired = 0;     ///< idle sessions forgotten (server table and store)
-    std::uint64_t sessions = 0;    ///< sessions in the server's table at the last sweep
+    std::uint64_t rejected = 0;  ///< undecodable or invalid requests
+    std::uint64_t notices = 0;   ///< asynchronous notices published
+    std::uint64_t notes = 0;     ///< synchronous notes queued
+    std::uint64_t dropped = 0;   ///< replies/notices DDS refused (a reader not acknowledging)
+    std::uint64_t samples = 0;   ///< request samples (a connection's batch each)
+    std::uint64_t expired = 0;   ///< idle sessions forgotten (server table and store)
+    std::uint64_t sessions = 0;  ///< sessions in the server's table at the last sweep
     /// From a request sample's write to the server taking it (transport and
     /// queue), summed over samples and the largest: where a backlog builds.
     std::uint64_t waitSumUs = 0, waitMaxUs = 0;
