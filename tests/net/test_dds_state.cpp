@@ -519,16 +519,21 @@ TEST_F(DdsState, KilledServerLosesNoAcknowledgedOperationAndAppliesNoneTwice) {
         EXPECT_EQ(all.status, Status::InvalidArgument);
         EXPECT_NE(all.message.find("does not fit in one reply"), std::string::npos) << all.message;
     }
-    std::multiset<int> present;
+    std::vector<int> inDocumentOrder;
     for (int from = 0; from < next + 2000; from += 2000) {
         const Result part =
             client.getAttribute("/Log/e[position() > " + std::to_string(from) +
                                 " and position() <= " + std::to_string(from + 2000) + "]/@i");
         ASSERT_TRUE(part.ok() || part.status == Status::NoMatch) << part.message;
-        for (const auto& v : part.values) present.insert(std::stoi(v));
+        for (const auto& v : part.values) inDocumentOrder.push_back(std::stoi(v));
     }
+    const std::multiset<int> present(inDocumentOrder.begin(), inDocumentOrder.end());
     for (const int i : acked) EXPECT_EQ(present.count(i), 1u) << "acknowledged item " << i;
     EXPECT_EQ(present.size(), static_cast<std::size_t>(next)) << "every request applied once";
+    // The items were sent in order by one session: they were applied in order.
+    const auto misplaced = std::is_sorted_until(inDocumentOrder.begin(), inDocumentOrder.end());
+    EXPECT_EQ(misplaced, inDocumentOrder.end())
+        << "item " << *misplaced << " applied after a newer one";
 }
 
 // Scripts are server state like the document: registered once, invocable
