@@ -1,8 +1,8 @@
 # The main loop and the programs built on it.
 marq_add_room(app
   SOURCES src/config.cpp src/frame_loop.cpp src/stats.cpp src/pipeline.cpp src/cli.cpp
-          src/json_output.cpp src/run.cpp
-  PUBLIC_DEPS marq::capture marq::track marq::gfx marq::net
+          src/json_output.cpp src/run.cpp src/ui_input.cpp
+  PUBLIC_DEPS marq::capture marq::track marq::gfx marq::net marq::hal
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
 if(MARQ_WITH_DDS)
   # marqd in the shared game state (state: in the configuration).

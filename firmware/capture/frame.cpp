@@ -12,17 +12,20 @@ std::string_view pixelFormatName(PixelFormat format) {
         case PixelFormat::Yuv420: return "yuv420";
         case PixelFormat::Nv12: return "nv12";
         case PixelFormat::Yuyv: return "yuyv";
+        case PixelFormat::Rgb24: return "rgb24";
+        case PixelFormat::Bgr24: return "bgr24";
+        case PixelFormat::Rgb565: return "rgb565";
     }
     return "unknown";
 }
 
 PixelFormat parsePixelFormat(std::string_view name) {
-    for (PixelFormat f :
-         {PixelFormat::Grey, PixelFormat::Yuv420, PixelFormat::Nv12, PixelFormat::Yuyv}) {
+    std::string known;
+    for (PixelFormat f : kAllPixelFormats) {
         if (name == pixelFormatName(f)) return f;
+        known += (known.empty() ? "" : ", ") + std::string(pixelFormatName(f));
     }
-    throw Error("unknown pixel format '" + std::string(name) +
-                "' (known: grey, yuv420, nv12, yuyv)");
+    throw Error("unknown pixel format '" + std::string(name) + "' (known: " + known + ")");
 }
 
 }  // namespace marq::capture

@@ -6,7 +6,7 @@ set(_gfx_sources
   scene/scene_file.cpp scene/gltf_content.cpp scene/morph_animator.cpp
   software/software_renderer.cpp software/raster.cpp software/font.cpp
   sinks/frame_sink.cpp sinks/y4m_sink.cpp sinks/png_sink.cpp
-  widgets/layer.cpp widgets/layout_choice.cpp)
+  widgets/layer.cpp widgets/layout_choice.cpp widgets/ui_keys.cpp)
 set(_gfx_private_deps PNG::PNG)
 # Scene files (scene/scene_file.cpp); libpugixml-dev, as firmware/net.
 find_package(pugixml 1.11 REQUIRED)
@@ -32,7 +32,7 @@ if(MARQ_WITH_KMS)
 endif()
 if(MARQ_WITH_EGL)
   list(APPEND _gfx_sources egl/egl_context.cpp egl/headless_egl.cpp egl/gl_program.cpp
-                           egl/egl_compositor.cpp)
+                           egl/egl_compositor.cpp egl/dmabuf_import.cpp)
   # "egl-kms": the GLES2 renderer on the display through GBM.
   if(MARQ_WITH_KMS)
     list(APPEND _gfx_sources egl/gbm_egl.cpp)

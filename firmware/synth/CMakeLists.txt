@@ -2,4 +2,4 @@ marq_add_room(synth
   SOURCES src/board_renderer.cpp src/camera_path.cpp src/recorder.cpp src/frame_stamp.cpp
           src/bench_scenes.cpp
   PUBLIC_DEPS marq::base marq::capture
-  PRIVATE_DEPS Apriltag::apriltag nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS marq::track Apriltag::apriltag nlohmann_json::nlohmann_json)

@@ -1,12 +1,12 @@
 marq_add_room(track
   SOURCES tracker.cpp apriltag/apriltag_tracker.cpp pose/marker_pose.cpp
-          pose/square_pose.cpp pose/fixed_pose.cpp
-          marq/marq_tracker.cpp marq/quad_detector.cpp marq/code_table.cpp
+          pose/square_pose.cpp pose/point_pose.cpp pose/fixed_pose.cpp
+          marq/marq_tracker.cpp marq/quad_detector.cpp marq/edge_refine.cpp marq/code_table.cpp
           marq/template_matcher.cpp marq/template_pattern.cpp
-          board/board.cpp filter/one_euro.cpp filter/pose_layer.cpp luma/luma_convert.cpp
+          board/board.cpp board/board_yaml.cpp filter/one_euro.cpp filter/pose_layer.cpp luma/luma_convert.cpp
           pose/undistortion_map.cpp pose/undistortion_lookup.cpp
   PUBLIC_DEPS marq::base
-  PRIVATE_DEPS Apriltag::apriltag)
+  PRIVATE_DEPS Apriltag::apriltag yaml-cpp)
 # The detector's per-pixel loops (tile minimum / maximum) are written for the
 # vectorizer, which -O2's cost model leaves off.
 set_source_files_properties(marq/quad_detector.cpp PROPERTIES COMPILE_OPTIONS

@@ -10,10 +10,12 @@
 #    frames with each layout (auto = two planes, one), compares every
 #    finished picture with the software backend, then commits the writeback
 #    connector and compares the display's own composition pixel by pixel.
-#    vkms on 6.1 refuses that commit (EINVAL in its atomic check): the test
-#    reports it as a skip, printed below the results; docs/gfx.md.
+#    vkms lets no two encoders share its CRTC (their possible_clones name
+#    only themselves; Linux 6.1.194 drm_atomic_check_valid_clones refuses
+#    the pair with EINVAL), so the backend takes the Virtual connector off
+#    the CRTC for the writeback commit and puts it back after; docs/gfx.md.
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
-description="kms backend on vkms with an overlay plane: two planes blended by the display, page flips on the vblank grid, pictures checked (writeback where the driver takes it)"
+description="kms backend on vkms with an overlay plane: two planes blended by the display, page flips on the vblank grid, pictures and the writeback connector's capture checked"
 timeout=300
 
 frames=20
@@ -75,5 +77,11 @@ check() {
     local log=$out/board-test.log
     expect board-test "test_kms_board exited with $(fact board-test-status): $(grep -m3 -E 'Failure|error|Expected|Which is' "$log" 2>/dev/null | tr '\n' ' ')" \
         [ "$(fact board-test-status)" = 0 ]
-    grep -E '^(layout|writeback):|refused the writeback' "$log" 2>/dev/null | sed 's/^ *//; s/^/    /'
+    # One writeback capture per layout, every pixel as the software backend drew it.
+    local captures exact
+    captures=$(grep -c '^writeback: ' "$log" 2>/dev/null || true)
+    exact=$(awk '/^writeback: / && $2 == $4 { n++ } END { print n + 0 }' "$log" 2>/dev/null || echo 0)
+    expect writeback "expected 2 writeback captures equal to the software backend, got ${captures:-0} ($exact exact): $(grep -m2 -E 'writeback|Failure' "$log" 2>/dev/null | tr '\n' ' ')" \
+        [ "${captures:-0}:$exact" = 2:2 ]
+    grep -E '^(layout|writeback):' "$log" 2>/dev/null | sed 's/^ *//; s/^/    /'
 }

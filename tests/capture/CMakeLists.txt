@@ -3,3 +3,6 @@ marq_add_test(test_capture SOURCES test_y4m.cpp test_still_image.cpp test_frame_
 # Against a real driver (run by the hil scenario capture-zero-copy).
 marq_add_test(test_capture_device SOURCES test_capture_device.cpp
   LIBS marq::app marq_test_alloc_counter)
+# Packed RGB recordings through the capture-to-track boundary (app::FrameLuma) and the frame loop.
+marq_add_test(test_capture_rgb SOURCES test_packed_rgb.cpp
+  LIBS marq::app marq::synth marq_test_alloc_counter)

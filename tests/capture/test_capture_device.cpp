@@ -136,6 +136,71 @@ TEST(V4l2Device, FramesReachTheTrackerViewWithoutCopyOrAllocation) {
     EXPECT_GE(formatsTested, 1) << device << " offered none of grey, nv12, yuv420, yuyv";
 }
 
+// A camera that offers only RGB: the driver's packed pixels are used in
+// place, and app::FrameLuma's one table pass gives the tracker a luminance
+// plane (one, reused) that shows the test pattern; nothing is allocated per
+// frame after the first.
+TEST(V4l2Device, PackedRgbReachesTheTrackerThroughOneTablePass) {
+    const char* device = std::getenv("MARQ_TEST_V4L2_DEVICE");
+    if (device == nullptr) GTEST_SKIP() << "MARQ_TEST_V4L2_DEVICE names no camera (hil runs this)";
+    int formatsTested = 0;
+    for (PixelFormat format : {PixelFormat::Rgb24, PixelFormat::Bgr24, PixelFormat::Rgb565}) {
+        SCOPED_TRACE(std::string(pixelFormatName(format)));
+        V4l2Config config;
+        config.device = device;
+        config.formats = {format};
+        std::unique_ptr<V4l2Source> source;
+        try {
+            source = std::make_unique<V4l2Source>(config);
+        } catch (const Error& e) {
+            std::printf("%s: %s not offered (%s)\n", device,
+                        std::string(pixelFormatName(format)).c_str(), e.what());
+            continue;
+        }
+        ++formatsTested;
+        ASSERT_EQ(source->info().format, format);
+        app::FrameLuma luma;
+        FrameRef frame;
+        for (int i = 0; i < 3; ++i) {
+            ASSERT_TRUE(source->next(frame));
+            luma.view(*frame);
+        }
+        const std::vector<Mapping> mappings = processMappings();
+        constexpr int kFrames = 30;
+        std::array<const std::uint8_t*, kFrames> packed{}, converted{};
+        std::array<int, kFrames> spread{};
+        marq::test::startCountingAllocations();
+        for (int i = 0; i < kFrames; ++i) {
+            if (!source->next(frame)) break;
+            const track::LumaView view = luma.view(*frame);
+            packed[i] = frame->planes[0].data;
+            converted[i] = view.pixels;
+            int lo = 255, hi = 0;
+            for (int y = view.height / 4; y < view.height * 3 / 4; y += 8) {
+                for (int x = 0; x < view.width; x += 4) {
+                    lo = std::min<int>(lo, view.at(x, y));
+                    hi = std::max<int>(hi, view.at(x, y));
+                }
+            }
+            spread[i] = hi - lo;
+        }
+        const long allocations = marq::test::stopCountingAllocations();
+        EXPECT_EQ(allocations, 0) << "capture -> RGB conversion -> view allocated";
+        const std::string node = std::filesystem::canonical(device).string();
+        for (int i = 0; i < kFrames; ++i) {
+            EXPECT_EQ(mappingOf(mappings, packed[i]), node) << "frame " << i << " was copied";
+            EXPECT_EQ(converted[i], converted[0]) << "frame " << i << ": a new luminance plane";
+            // vivid's colour bars: a flat plane means a broken conversion.
+            EXPECT_GT(spread[i], 64) << "frame " << i;
+        }
+        std::printf("%s: %s %dx%d, %d frames, %ld allocations, %llu converted\n", device,
+                    std::string(pixelFormatName(format)).c_str(), source->info().width,
+                    source->info().height, kFrames, allocations,
+                    static_cast<unsigned long long>(luma.converted()));
+    }
+    if (formatsTested == 0) GTEST_SKIP() << device << " offers none of rgb24, bgr24, rgb565";
+}
+
 // Mean luminance of each column over the middle quarter of a frame's rows:
 // vivid's test pattern there is vertical colour bars, and the band maps onto
 // itself under a vertical flip (its text overlay is at the top).
@@ -143,7 +208,8 @@ std::vector<double> middleColumnMeans(const V4l2Config& config) {
     V4l2Source source(config);
     FrameRef frame;
     for (int i = 0; i < 4; ++i) EXPECT_TRUE(source.next(frame));
-    const track::LumaView view = app::lumaViewOf(*frame);
+    app::FrameLuma luma;
+    const track::LumaView view = luma.view(*frame);
     std::vector<double> means(static_cast<std::size_t>(view.width), 0.0);
     const int top = view.height * 3 / 8, bottom = view.height * 5 / 8;
     for (int y = top; y < bottom; ++y)
@@ -157,7 +223,8 @@ std::vector<double> middleColumnMeans(const V4l2Config& config) {
 std::vector<double> middleRowMeans(FrameSource& source) {
     FrameRef frame;
     for (int i = 0; i < 4; ++i) EXPECT_TRUE(source.next(frame));
-    const track::LumaView view = app::lumaViewOf(*frame);
+    app::FrameLuma luma;
+    const track::LumaView view = luma.view(*frame);
     std::vector<double> means(static_cast<std::size_t>(view.height), 0.0);
     const int left = view.width * 3 / 8, right = view.width * 5 / 8;
     for (int y = 0; y < view.height; ++y)
@@ -254,7 +321,11 @@ TEST(LibcameraDevice, FramesFlowWithoutAllocation) {
     LibcameraSource source(config);
     const StreamInfo info = source.info();
     FrameRef frame;
-    for (int i = 0; i < 3; ++i) ASSERT_TRUE(source.next(frame));
+    app::FrameLuma luma;  // vimc offers only RGB: one table pass per frame
+    for (int i = 0; i < 3; ++i) {
+        ASSERT_TRUE(source.next(frame));
+        luma.view(*frame);
+    }
 
     constexpr int kFrames = 30;
     std::array<std::uint64_t, kFrames> sequences{};
@@ -263,7 +334,7 @@ TEST(LibcameraDevice, FramesFlowWithoutAllocation) {
     for (int i = 0; i < kFrames; ++i) {
         if (!source.next(frame)) break;
         sequences[i] = frame->sequence;
-        const track::LumaView view = app::lumaViewOf(*frame);
+        const track::LumaView view = luma.view(*frame);
         int lo = 255, hi = 0;
         for (int y = 0; y < view.height; y += 8) {
             for (int x = 0; x < view.width; x += 8) {
@@ -285,7 +356,7 @@ TEST(LibcameraDevice, FramesFlowWithoutAllocation) {
         source.describe().c_str(), source.nativeFormat().c_str(), info.width, info.height,
         std::string(pixelFormatName(info.format)).c_str(), kFrames, allocations,
         static_cast<unsigned long long>(source.counters().dropped),
-        static_cast<unsigned long long>(source.counters().converted));
+        static_cast<unsigned long long>(luma.converted()));
 }
 
 }  // namespace

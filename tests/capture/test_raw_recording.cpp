@@ -39,7 +39,10 @@ struct PaddedFrame {
         const int cw = (width + 1) / 2, ch = (height + 1) / 2;
         std::vector<std::pair<int, int>> shapes;  // row bytes, rows
         if (format == PixelFormat::Grey) shapes = {{width, height}};
-        if (format == PixelFormat::Yuyv) shapes = {{2 * width, height}};
+        if (format == PixelFormat::Yuyv || format == PixelFormat::Rgb565)
+            shapes = {{2 * width, height}};
+        if (format == PixelFormat::Rgb24 || format == PixelFormat::Bgr24)
+            shapes = {{3 * width, height}};
         if (format == PixelFormat::Nv12) shapes = {{width, height}, {2 * cw, ch}};
         if (format == PixelFormat::Yuv420) shapes = {{width, height}, {cw, ch}, {cw, ch}};
         frame.planeCount = static_cast<int>(shapes.size());
@@ -53,7 +56,8 @@ struct PaddedFrame {
                         static_cast<std::uint8_t>(number * 31 + p * 7 + x * 3 + y);
                 }
             }
-            frame.planes[p] = {storage[p].data(), stride, format == PixelFormat::Yuyv ? 2 : 1};
+            frame.planes[p] = {storage[p].data(), stride,
+                               p == 0 ? marq::capture::bytesPerPixel(format) : 1};
             rows.push_back(shapes[p]);
         }
     }
@@ -73,8 +77,7 @@ marq::capture::StreamInfo infoFor(int width, int height, PixelFormat format) {
 }
 
 TEST(RawRecording, EveryFormatComesBackBitExactWithItsTimestamps) {
-    for (PixelFormat format :
-         {PixelFormat::Grey, PixelFormat::Yuv420, PixelFormat::Nv12, PixelFormat::Yuyv}) {
+    for (PixelFormat format : marq::capture::kAllPixelFormats) {
         const auto file = temp(std::string(marq::capture::pixelFormatName(format)) + ".raw");
         std::vector<PaddedFrame> frames;
         {
@@ -109,9 +112,8 @@ TEST(RawRecording, EveryFormatComesBackBitExactWithItsTimestamps) {
                         << p;
                 }
             }
-            if (format == PixelFormat::Yuyv) {
-                EXPECT_EQ(got->luma().pixelStep, 2);
-            }
+            EXPECT_EQ(got->planes[0].pixelStep, marq::capture::bytesPerPixel(format))
+                << marq::capture::pixelFormatName(format);
         }
         EXPECT_FALSE(source.next(got));
     }

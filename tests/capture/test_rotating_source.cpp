@@ -33,6 +33,11 @@ std::uint8_t lumaAt(int x, int y, int f) {
 }
 std::uint8_t cbAt(int cx, int cy) { return static_cast<std::uint8_t>(cx * 7 + cy * 2 + 40); }
 std::uint8_t crAt(int cx, int cy) { return static_cast<std::uint8_t>(cx + cy * 9 + 90); }
+// Byte `b` of a packed RGB pixel: each byte differs, so a pixel whose bytes
+// were split or reordered shows.
+std::uint8_t packedByteAt(int x, int y, int f, int b) {
+    return static_cast<std::uint8_t>(lumaAt(x, y, f) + b * 67);
+}
 
 // A raw recording (raw_recording.h) of `frames` frames of `format`.
 std::filesystem::path writeRaw(const ScratchDir& dir, int w, int h, PixelFormat format,
@@ -40,6 +45,13 @@ std::filesystem::path writeRaw(const ScratchDir& dir, int w, int h, PixelFormat 
     const auto file = dir / (std::string(pixelFormatName(format)) + ".raw");
     std::string bytes;
     for (int f = 0; f < frames; ++f) {
+        if (isPackedRgb(format)) {
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x)
+                    for (int b = 0; b < bytesPerPixel(format); ++b)
+                        bytes += static_cast<char>(packedByteAt(x, y, f, b));
+            continue;
+        }
         if (format == PixelFormat::Yuyv) {
             for (int y = 0; y < h; ++y) {
                 for (int x = 0; x < w; x += 2) {
@@ -104,8 +116,11 @@ TEST_P(Turns, EverySampleComesFromWhereTheTurnSays) {
     const int ow = sideways ? h : w, oh = sideways ? w : h;
     ASSERT_EQ(source.info().width, ow);
     ASSERT_EQ(source.info().height, oh);
-    const bool colour = format != PixelFormat::Grey;
-    ASSERT_EQ(source.info().format, colour ? PixelFormat::Yuv420 : PixelFormat::Grey);
+    const bool packed = isPackedRgb(format);
+    const bool colour = format != PixelFormat::Grey && !packed;
+    ASSERT_EQ(source.info().format, packed   ? format
+                                    : colour ? PixelFormat::Yuv420
+                                             : PixelFormat::Grey);
 
     FrameRef frame;
     int seen = 0;
@@ -114,6 +129,24 @@ TEST_P(Turns, EverySampleComesFromWhereTheTurnSays) {
         ASSERT_EQ(frame->sequence, static_cast<std::uint64_t>(f));
         ASSERT_EQ(frame->timestampNs, f * 33'333'333LL);
         ASSERT_EQ(frame->width, ow);
+        if (packed) {
+            // Pixels move whole: every byte of the output pixel is the
+            // matching byte of the source pixel the turn puts there.
+            const Plane& pixels = frame->planes[0];
+            const int step = bytesPerPixel(format);
+            ASSERT_EQ(frame->planeCount, 1);
+            ASSERT_EQ(pixels.pixelStep, step);
+            for (int oy = 0; oy < oh; ++oy) {
+                for (int ox = 0; ox < ow; ++ox) {
+                    const auto [sx, sy] = sourceOf(ox, oy, w, h, degrees);
+                    for (int b = 0; b < step; ++b)
+                        ASSERT_EQ(pixels.data[oy * pixels.stride + ox * step + b],
+                                  packedByteAt(sx, sy, f, b))
+                            << "byte " << b << " at " << ox << "," << oy << " of frame " << f;
+                }
+            }
+            continue;
+        }
         const Plane& y = frame->luma();
         for (int oy = 0; oy < oh; ++oy) {
             for (int ox = 0; ox < ow; ++ox) {
@@ -149,7 +182,9 @@ INSTANTIATE_TEST_SUITE_P(
                       Case{PixelFormat::Yuv420, 180}, Case{PixelFormat::Yuv420, 270},
                       Case{PixelFormat::Nv12, 90}, Case{PixelFormat::Nv12, 270},
                       Case{PixelFormat::Yuyv, 90}, Case{PixelFormat::Yuyv, 180},
-                      Case{PixelFormat::Yuyv, 270}),
+                      Case{PixelFormat::Yuyv, 270}, Case{PixelFormat::Rgb24, 90},
+                      Case{PixelFormat::Rgb24, 180}, Case{PixelFormat::Bgr24, 270},
+                      Case{PixelFormat::Rgb565, 90}, Case{PixelFormat::Rgb565, 270}),
     [](const auto& testCase) {
         return std::string(pixelFormatName(testCase.param.format)) + "_" +
                std::to_string(testCase.param.degrees);

@@ -21,6 +21,7 @@ namespace {
 using test::readFile;
 using test::ScratchDir;
 using test::writeFile;
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::StartsWith;
 using ::testing::ThrowsMessage;
@@ -222,6 +223,14 @@ TEST(Y4m, WriterRejectsBadParametersAndUncreatableFile) {
                 ThrowsMessage<Error>(HasSubstr("invalid frame rate 10:0")));
     EXPECT_THAT([&] { Y4mWriter(dir / "no" / "such" / "dir.y4m", 4, 2, PixelFormat::Grey, 10, 1); },
                 ThrowsMessage<Error>(HasSubstr("cannot create")));
+    // Y4M has no packed formats: the error says where such a camera records to.
+    for (PixelFormat packed : {PixelFormat::Yuyv, PixelFormat::Rgb24, PixelFormat::Rgb565}) {
+        EXPECT_THAT([&] { Y4mWriter(dir / "rgb.y4m", 4, 2, packed, 10, 1); },
+                    ThrowsMessage<Error>(AllOf(
+                        HasSubstr(std::string(pixelFormatName(packed)) + " does not fit in Y4M"),
+                        HasSubstr("record to a .raw recording"))));
+    }
+    EXPECT_FALSE(std::filesystem::exists(dir / "rgb.y4m.partial"));
 }
 
 // ------------------------------------------------------------ zero copy, time

@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "kms/kms_compositor.h"
-#include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
 
 namespace marq::gfx {
@@ -126,17 +125,11 @@ TEST_P(KmsBoard, DisplayShowsWhatTheSoftwareBackendDraws) {
         std::string first;
         EXPECT_EQ(differing(shown, expected, first), 0) << "frame " << i << ": first " << first;
     }
-    // The display's own copy of the last frame. vkms on Linux 6.1 refuses
-    // the writeback commit in its atomic check (EINVAL, the drm debug log
-    // names no reason; docs/gfx.md): reported as a skip, not hidden, and any
-    // other failure fails.
-    FramebufferView written{};
-    try {
-        written = kms->readWriteback();
-    } catch (const Error& e) {
-        if (std::string(e.what()).find("Invalid argument") == std::string::npos) throw;
-        GTEST_SKIP() << "the display refused the writeback commit: " << e.what();
-    }
+    // The display's own copy of the last frame, through its writeback
+    // connector. vkms (6.1) lets no two encoders share the CRTC, so the
+    // backend takes the display off the CRTC for that commit; a refused
+    // commit is a failure.
+    const FramebufferView written = kms->readWriteback();
     const FramebufferView expected = reference->finish();
     std::string first;
     long drawnPixels = 0;
@@ -152,6 +145,18 @@ TEST_P(KmsBoard, DisplayShowsWhatTheSoftwareBackendDraws) {
     EXPECT_EQ(wrong, 0) << "writeback: first " << first;
     std::cout << "writeback: " << kWidth * kHeight - wrong << " of " << kWidth * kHeight
               << " pixels as drawn, " << drawnPixels << " of them scene\n";
+
+    // The display is back on the CRTC: the next frame flips as before.
+    const capture::Frame frame = video.frame(kFrames);
+    for (Compositor* c : {static_cast<Compositor*>(kms.get()), reference.get()}) {
+        c->drawVideo(frame);
+        c->drawOverlay({});
+    }
+    shown = kms->finish();
+    std::string afterFirst;
+    EXPECT_EQ(differing(shown, reference->finish(), afterFirst), 0)
+        << "the frame after the writeback: first " << afterFirst;
+    kms->drawVideo(frame);  // waits for that frame's page flip
 }
 
 INSTANTIATE_TEST_SUITE_P(Layouts, KmsBoard, ::testing::Values("auto", "one"));

@@ -4,7 +4,8 @@ marq_add_test(test_marq_tracker SOURCES test_marq_tracker.cpp
   LIBS marq::track marq::capture marq::synth Apriltag::apriltag nlohmann_json::nlohmann_json
        marq_test_alloc_counter
   FIXTURES synth_videos)
-marq_add_test(test_track_layers SOURCES test_board.cpp test_luma_convert.cpp test_pose_filter.cpp
+marq_add_test(test_track_layers SOURCES test_board.cpp test_board_yaml.cpp test_luma_convert.cpp
+  test_pose_filter.cpp
   test_undistortion_map.cpp
   LIBS marq::track marq::synth marq_test_alloc_counter)
 marq_add_test(test_template_markers SOURCES test_template_markers.cpp
@@ -18,7 +19,9 @@ endif()
 add_test(NAME lint_track_fixed_point_without_float
   COMMAND ${CMAKE_COMMAND} "-DCOMPILER=${MARQ_AARCH64_CXX}" -DTOP=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}
-          "-DSOURCES=firmware/track/marq/quad_detector.cpp|firmware/track/marq/template_matcher.cpp|firmware/track/pose/fixed_pose.cpp|firmware/track/luma/luma_convert.cpp|firmware/track/pose/undistortion_lookup.cpp"
+          "-DSOURCES=firmware/track/marq/quad_detector.cpp|firmware/track/marq/edge_refine.cpp|firmware/track/marq/template_matcher.cpp|firmware/track/pose/fixed_pose.cpp|firmware/track/luma/luma_convert.cpp|firmware/track/pose/undistortion_lookup.cpp"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/no_float_check.cmake)
 set_tests_properties(lint_track_fixed_point_without_float PROPERTIES LABELS lint
   SKIP_REGULAR_EXPRESSION "skipped")
+marq_add_test(test_pose_filter_timestamps SOURCES test_pose_filter_timestamps.cpp
+  LIBS marq::track marq::synth marq::capture marq::app)

@@ -42,6 +42,9 @@ struct Score {
     double squaredCornerError = 0;
     int corners = 0;
     std::vector<double> ms;
+    /// Per expected marker, in picture order: the sum of its four squared
+    /// corner errors, or -1 when it was not found.
+    std::vector<double> markerSquaredError;
 };
 
 // A detection counts as right when every corner is within this of the truth.
@@ -65,6 +68,7 @@ void scorePicture(const synth::BenchPicture& picture, std::span<const track::Det
     for (const auto& m : picture.markers) {
         if (!m.expected) continue;
         ++score.expected;
+        score.markerSquaredError.push_back(-1);
         for (const track::Detection& d : found) {
             if (d.id != m.id) continue;
             double worst = 0, squared = 0;
@@ -77,6 +81,7 @@ void scorePicture(const synth::BenchPicture& picture, std::span<const track::Det
             ++score.found;
             score.squaredCornerError += squared;
             score.corners += 4;
+            score.markerSquaredError.back() = squared;
             break;
         }
     }
@@ -365,17 +370,23 @@ int benchTrack(int argc, char** argv) {
 
     std::fputs(benchHeader("track", argc, argv).c_str(), stdout);
     std::printf("# %ld pictures per set and size, best of %ld runs per picture\n", frames, repeats);
-    std::printf("| set | size | tracker | recall | FP | corner RMSE px | median ms | p95 ms |\n");
-    std::printf("|---|---|---|---:|---:|---:|---:|---:|\n");
+    std::printf(
+        "# corner RMSE: over the markers the tracker finds; 'on common': over those that\n"
+        "# marq and apriltag d1 both find (and this tracker too), with their number\n");
+    std::printf(
+        "| set | size | tracker | recall | FP | corner RMSE px | RMSE on common px | median ms "
+        "| p95 ms |\n");
+    std::printf("|---|---|---|---:|---:|---:|---:|---:|---:|\n");
     for (const auto condition : sets) {
         for (const auto& [width, height] : sizes) {
             std::vector<synth::BenchPicture> pictures;
             for (long i = 0; i < frames; ++i)
                 pictures.push_back(
                     synth::renderBenchPicture(condition, width, height, static_cast<int>(i)));
-            for (const Contender& contender : contenders) {
-                auto tracker = track::createTracker(contender.config);
-                Score score;
+            std::vector<Score> scores(contenders.size());
+            for (std::size_t c = 0; c < contenders.size(); ++c) {
+                auto tracker = track::createTracker(contenders[c].config);
+                Score& score = scores[c];
                 for (const auto& picture : pictures) {
                     const track::LumaView view{picture.luma.data(), width, height, width, 1};
                     tracker->detect(view);  // warm-up: buffers sized for this picture
@@ -388,16 +399,36 @@ int benchTrack(int argc, char** argv) {
                     score.ms.push_back(best);
                     scorePicture(picture, tracker->detect(view), score);
                 }
+            }
+            // The issue compares corner accuracy with libapriltag's at
+            // quad_decimate 1; a tracker that finds more markers finds more
+            // of the hardest ones, so the RMSE over the markers both find
+            // tells a worse fit apart from a harder sample.
+            const std::vector<double>& marqErrors = scores[0].markerSquaredError;
+            const std::vector<double>& apriltagErrors = scores[1].markerSquaredError;
+            for (std::size_t c = 0; c < contenders.size(); ++c) {
+                Score& score = scores[c];
+                double commonSquared = 0;
+                int common = 0;
+                for (std::size_t m = 0; m < score.markerSquaredError.size(); ++m) {
+                    if (marqErrors[m] < 0 || apriltagErrors[m] < 0 ||
+                        score.markerSquaredError[m] < 0)
+                        continue;
+                    commonSquared += score.markerSquaredError[m];
+                    ++common;
+                }
+                const double commonRmse = common ? std::sqrt(commonSquared / (4.0 * common)) : 0.0;
                 const double recall =
                     score.expected ? static_cast<double>(score.found) / score.expected : 1.0;
                 const double rmse =
                     score.corners ? std::sqrt(score.squaredCornerError / score.corners) : 0.0;
                 const double median = percentileOf(score.ms, 0.5);
                 const double p95 = percentileOf(score.ms, 0.95);
-                std::printf("| %s | %dx%d | %s | %.3f (%d/%d) | %d | %.4f | %.3f | %.3f |\n",
-                            std::string(synth::benchConditionName(condition)).c_str(), width,
-                            height, contender.label.c_str(), recall, score.found, score.expected,
-                            score.falsePositives, rmse, median, p95);
+                std::printf(
+                    "| %s | %dx%d | %s | %.3f (%d/%d) | %d | %.4f | %.4f (%d) | %.3f | %.3f |\n",
+                    std::string(synth::benchConditionName(condition)).c_str(), width, height,
+                    contenders[c].label.c_str(), recall, score.found, score.expected,
+                    score.falsePositives, rmse, commonRmse, common, median, p95);
                 std::fflush(stdout);
             }
         }

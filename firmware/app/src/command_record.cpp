@@ -29,7 +29,8 @@ int commandRecord(int argc, char** argv) {
     ArgParser args("marq record",
                    "Records frames from a source exactly as the pipeline receives them: to a raw\n"
                    "recording (FILE.raw + FILE.raw.idx: any pixel format, bit-exact, with the\n"
-                   "capture timestamps) or to Y4M (grey and yuv420 sources). The source is a\n"
+                   "capture timestamps; rgb24/bgr24/rgb565 cameras too) or to Y4M (grey and\n"
+                   "yuv420 sources only: Y4M has no packed YUYV or RGB). The source is a\n"
                    "recorded video given as INPUT, or the source of a configuration (a camera).\n"
                    "Stops after --frames, at the end of the input, or on SIGINT/SIGTERM.");
     args.positional("INPUT.y4m|INPUT.raw", "a recorded video (else the configuration's source)",
@@ -100,6 +101,7 @@ int commandRecord(int argc, char** argv) {
         trackOut.open(*trackFile, std::ios::trunc);
         if (!trackOut) throw Error("marq record: cannot write " + *trackFile);
     }
+    FrameLuma luma;  // packed RGB sources: converted for the tracker, not for the recording
     capture::FrameRef frame;
     long frames = 0;
     while ((limit < 0 || frames < limit) && !stopRecording.load() && input->next(frame)) {
@@ -107,7 +109,7 @@ int commandRecord(int argc, char** argv) {
         if (y4m) y4m->write(*frame);
         if (tracker) {
             const std::int64_t start = monotonicNs();
-            const auto found = tracker->detect(lumaViewOf(*frame));
+            const auto found = tracker->detect(luma.view(*frame));
             trackOut << detectionsJsonLine(input->describe(), static_cast<long>(frame->sequence),
                                            frame->width, frame->height,
                                            static_cast<double>(monotonicNs() - start) * 1e-6, found)

@@ -5,6 +5,7 @@
 
 #include "commands.h"
 #include "marq/app/cli.h"
+#include "marq/app/frame_loop.h"
 #include "marq/app/json_output.h"
 #include "marq/app/pipeline.h"
 #include "marq/base/calibration.h"
@@ -59,8 +60,8 @@ private:
     void report(const std::string& input, const capture::Frame& frame) {
         track::Tracker& tracker = trackerFor(frame.width, frame.height);
         const std::int64_t start = monotonicNs();
-        const auto found = tracker.detect({frame.luma().data, frame.width, frame.height,
-                                           frame.luma().stride, frame.luma().pixelStep});
+        // Packed RGB recordings pay their table pass inside the timing, as live.
+        const auto found = tracker.detect(luma_.view(frame));
         const double ms = static_cast<double>(monotonicNs() - start) * 1e-6;
         if (json_) {
             std::string line = detectionsJsonLine(input, static_cast<long>(frame.sequence),
@@ -122,6 +123,7 @@ private:
     std::optional<CameraModel> calibration_;
     bool json_;
     std::unique_ptr<track::Tracker> tracker_;
+    FrameLuma luma_;
     int width_ = 0, height_ = 0;
 };
 
@@ -145,8 +147,11 @@ int commandTrack(int argc, char** argv) {
     args.option("max-bit-errors", "N", "bits the decoder may correct, 0..3 (default 2)");
     args.option("decimate", "F", "quad search on an image decimated by F (default 1)");
     args.option("threads", "N", "tracker threads (default 1)");
-    args.option("board", "FILE", "multi-marker board (ARToolKit .cfg), posed from all its markers");
-    args.option("board-unit", "METRES", "metres per board-file unit (default 0.001)");
+    args.option("board", "FILE",
+                "multi-marker board (.yaml board file, or ARToolKit .cfg), posed from all its "
+                "markers");
+    args.option("board-unit", "METRES",
+                "metres per ARToolKit board-file unit (default 0.001; YAML files are in mm)");
     args.flag("filter", "One Euro smoothing of the poses (defaults of docs/config.md)");
     if (!args.parse(argc, argv)) return 0;
 
@@ -157,8 +162,7 @@ int commandTrack(int argc, char** argv) {
     config.decimate = static_cast<float>(args.number("decimate", config.decimate));
     config.threads = static_cast<int>(args.integer("threads", config.threads));
     if (const auto board = args.value("board"))
-        config.boards = {
-            track::loadArtkMultiMarkerConfig(*board, args.number("board-unit", 0.001))};
+        config.boards = {track::loadMarkerBoard(*board, args.number("board-unit", 0.001))};
     config.poseFilter.enabled = args.has("filter");
     std::optional<CameraModel> calibration;
     if (const auto calib = args.value("calib")) calibration = loadCalibration(*calib);

@@ -21,9 +21,10 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
     const YAML::Node root = r.load();
     PipelineConfig config;
     if (root.IsNull()) return config;
-    r.onlyKeys(root, "the configuration",
-               {"source", "camera", "tracker", "compositor", "output", "stats", "detections",
-                "max_frames", "log_level", "state", "dds", "debug", "scene", "ui", "display"});
+    r.onlyKeys(
+        root, "the configuration",
+        {"source", "camera", "tracker", "compositor", "output", "stats", "detections", "max_frames",
+         "log_level", "state", "dds", "debug", "scene", "ui", "display", "input"});
 
     if (const YAML::Node source = root["source"]) {
         r.onlyKeys(source, "source", {"type",         "path",
@@ -217,10 +218,10 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
         }
         if (const YAML::Node boards = tracker["boards"]) {
             if (!boards.IsSequence())
-                r.fail(boards, "tracker.boards must be a list of board files (ARToolKit .cfg)");
+                r.fail(boards,
+                       "tracker.boards must be a list of board files (.yaml, or ARToolKit .cfg)");
             for (const auto& b : boards)
-                t.boards.push_back(
-                    track::loadArtkMultiMarkerConfig(r.path(b, "tracker.boards"), boardUnit));
+                t.boards.push_back(track::loadMarkerBoard(r.path(b, "tracker.boards"), boardUnit));
         }
         if (const YAML::Node filter = tracker["pose_filter"]) {
             r.onlyKeys(filter, "tracker.pose_filter",
@@ -319,6 +320,12 @@ PipelineConfig loadPipelineConfig(const std::filesystem::path& file) {
             config.profiling =
                 r.scalar<bool>(display["profiling"], "display.profiling", "true or false");
         if (display["font"]) config.font = r.path(display["font"], "display.font");
+    }
+    if (const YAML::Node input = root["input"]) {
+        r.onlyKeys(input, "input", {"board", "devices"});
+        if (input["board"]) config.input.board = r.path(input["board"], "input.board");
+        if (input["devices"]) config.input.devices = r.strings(input["devices"], "input.devices");
+        if (!config.input.board) r.fail(input, "input needs 'board' (the key map)");
     }
     if (root["stats"]) config.statsFile = r.path(root["stats"], "stats");
     if (root["detections"]) config.detectionsFile = r.path(root["detections"], "detections");

@@ -1,27 +1,67 @@
 #include "marq/app/frame_loop.h"
 
 #include <array>
+#include <string>
 
 #include "marq/base/clock.h"
+#include "marq/base/error.h"
 
 namespace marq::app {
 
 track::LumaView lumaViewOf(const capture::Frame& frame) {
-    return {frame.luma().data, frame.width, frame.height, frame.luma().stride,
-            frame.luma().pixelStep};
+    if (capture::isPackedRgb(frame.format)) {
+        throw Error("frame " + std::to_string(frame.sequence) + " is " +
+                    std::string(capture::pixelFormatName(frame.format)) +
+                    ", which has no luminance plane (convert it with app::FrameLuma)");
+    }
+    track::LumaView view{frame.luma().data, frame.width, frame.height, frame.luma().stride,
+                         frame.luma().pixelStep};
+    view.timestampNs = frame.timestampNs;
+    return view;
+}
+
+const capture::Frame& FrameLuma::luminanceOf(const capture::Frame& frame) {
+    if (!capture::isPackedRgb(frame.format)) return frame;
+    track::PackedRgb packed = track::PackedRgb::Rgb24;
+    if (frame.format == capture::PixelFormat::Bgr24) packed = track::PackedRgb::Bgr24;
+    if (frame.format == capture::PixelFormat::Rgb565) packed = track::PackedRgb::Rgb565;
+    const capture::Plane& pixels = frame.planes[0];
+    const track::LumaView luma =
+        converter_.convert({pixels.data, frame.width, frame.height, pixels.stride, packed});
+    grey_.sequence = frame.sequence;
+    grey_.timestampNs = frame.timestampNs;
+    grey_.dequeuedNs = frame.dequeuedNs;
+    grey_.width = frame.width;
+    grey_.height = frame.height;
+    grey_.format = capture::PixelFormat::Grey;
+    grey_.planes = {};
+    grey_.planes[0] = capture::Plane{luma.pixels, luma.stride, 1, -1, 0};
+    grey_.planeCount = 1;
+    ++converted_;
+    return grey_;
 }
 
 FrameLoop::FrameLoop(capture::FrameSource& source, track::Tracker& tracker,
                      gfx::Compositor* compositor, gfx::FrameSink* sink, RunStats& stats)
     : source_(source), tracker_(tracker), compositor_(compositor), sink_(sink), stats_(stats) {
     sceneTexts_.reserve(64);
+    inputs_.reserve(256);
 }
 
 bool FrameLoop::runFrame() {
     // Update profiler and timings: one time base for the whole frame.
     const std::int64_t frameStart = monotonicNs();
 
-    // Application update belongs here once it exists.
+    // Application update: this frame's keys and taps move the UI's focus,
+    // turn its ring and fire its buttons before anything is drawn.
+    if (input_ != nullptr && ui_ != nullptr) {
+        inputs_.clear();
+        input_->take(inputs_);
+        if (!inputs_.empty()) {
+            const std::span<const gfx::ui::UiEvent> events = ui_->handleInput(inputs_);
+            if (!events.empty() && uiEvents_) uiEvents_(events);
+        }
+    }
 
     // Network requests: sent now, answered while video and tracking run.
     std::int64_t networkNs = 0;
@@ -39,7 +79,9 @@ bool FrameLoop::runFrame() {
 
     // Update tracking.
     if (frame_->dequeuedNs > 0) stats_.recordStage(Stage::CaptureLatency, t - frame_->dequeuedNs);
-    const std::span<const track::Detection> detections = tracker_.detect(lumaViewOf(*frame_));
+    // Packed RGB pays its one table pass here; every other format is read in place.
+    const capture::Frame& luminance = luma_.luminanceOf(*frame_);
+    const std::span<const track::Detection> detections = tracker_.detect(lumaViewOf(luminance));
     std::int64_t now = monotonicNs();
     const std::int64_t trackingNs = now - t;
     stats_.recordStage(Stage::Tracking, trackingNs);
@@ -48,7 +90,7 @@ bool FrameLoop::runFrame() {
 
     if (compositor_ != nullptr) {
         // Render: video background, then the 3D scene.
-        compositor_->drawVideo(*frame_);
+        compositor_->drawVideo(luminance);
         if (scene_ != nullptr) {
             // Stream time, not wall time: a replay animates the same way at
             // any speed.

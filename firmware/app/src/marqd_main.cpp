@@ -11,6 +11,7 @@
 #include <exception>
 #include <functional>
 #include <memory>
+#include <span>
 #include <string>
 
 #include "marq/app/cli.h"
@@ -65,6 +66,19 @@ int main(int argc, char** argv) {
         }
 #endif
         hooks.shouldStop = [] { return stopRequested.load(); };
+        hooks.uiEvents = [](std::span<const marq::gfx::ui::UiEvent> events) {
+            // What the player did (input: and ui: in the configuration).
+            for (const marq::gfx::ui::UiEvent& e : events) {
+                using Kind = marq::gfx::ui::UiEvent::Kind;
+                if (e.kind == Kind::Action) {
+                    MARQ_LOG(Info) << "ui: button \"" << e.widget << "\" action " << e.name;
+                } else if (e.kind == Kind::Picked) {
+                    MARQ_LOG(Info) << "ui: ring \"" << e.widget << "\" picked " << e.name;
+                } else {
+                    MARQ_LOG(Info) << "ui: dialog " << e.widget << " closed";
+                }
+            }
+        };
         hooks.afterFirstFrame = [&notifier] {
             notifier.ready();
             MARQ_LOG(Notice) << "first frame through the pipeline; ready";

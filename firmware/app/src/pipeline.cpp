@@ -102,6 +102,18 @@ Pipeline buildPipeline(const PipelineConfig& config) {
             pipeline.ui = config.ui ? gfx::ui::Screen::load(*config.ui, options)
                                     : std::make_unique<gfx::ui::Screen>(options);
         }
+        if (config.input.board) {
+            if (!config.ui) {
+                throw Error(
+                    "input.board: keys and touch drive the widget layer, which needs "
+                    "'ui: FILE'");
+            }
+            auto input =
+                std::make_unique<EvdevUiInput>(hal::loadBoardFile(*config.input.board),
+                                               config.input.devices, info.width, info.height);
+            MARQ_LOG(Notice) << "input for the UI: " << input->describe();
+            pipeline.input = std::move(input);
+        }
         if (config.output) {
             pipeline.sink = gfx::createFrameSink(*config.output, info.width, info.height,
                                                  info.fpsNumerator > 0 ? info.fpsNumerator : 30,

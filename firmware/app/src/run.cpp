@@ -22,6 +22,8 @@ RunStats runPipeline(const PipelineConfig& config, const RunHooks& hooks) {
     loop.setNetwork(hooks.network);
     loop.setScene(pipeline.scene.get());
     loop.setUi(pipeline.ui.get());
+    loop.setInput(pipeline.input.get());
+    if (hooks.uiEvents) loop.setUiEventObserver(hooks.uiEvents);
 
     std::ofstream detections;
     std::filesystem::path detectionsTmp;

@@ -22,41 +22,28 @@ namespace lc = libcamera;
 
 namespace {
 
-// Byte positions of R, G and B in a packed 24-bit pixel, for the RGB-only
-// cameras; DRM's (and libcamera's) names give the order of a little-endian
-// word, so BGR888 is R, G, B in memory.
-struct RgbLayout {
-    int r, g, b;
-};
-
-std::optional<RgbLayout> rgbLayoutOf(const lc::PixelFormat& format) {
-    if (format == lc::formats::BGR888) return RgbLayout{0, 1, 2};
-    if (format == lc::formats::RGB888) return RgbLayout{2, 1, 0};
-    return std::nullopt;
-}
-
+// DRM's (and so libcamera's) RGB names give the order within a
+// little-endian word, most significant first: RGB888 is B, G, R in memory
+// (marq's Bgr24), BGR888 is R, G, B (marq's Rgb24); RGB565 is the
+// little-endian 5-6-5 word of V4L2's RGBP.
 lc::PixelFormat libcameraFormatOf(PixelFormat format) {
     switch (format) {
         case PixelFormat::Grey: return lc::formats::R8;
         case PixelFormat::Nv12: return lc::formats::NV12;
         case PixelFormat::Yuv420: return lc::formats::YUV420;
         case PixelFormat::Yuyv: return lc::formats::YUYV;
+        case PixelFormat::Rgb24: return lc::formats::BGR888;
+        case PixelFormat::Bgr24: return lc::formats::RGB888;
+        case PixelFormat::Rgb565: return lc::formats::RGB565;
     }
     return {};
 }
 
-// BT.601 luma weights in Q8: one table per channel, so a pixel costs three
-// loads and two adds.
-struct LumaTables {
-    std::array<std::uint16_t, 256> r{}, g{}, b{};
-    LumaTables() {
-        for (int v = 0; v < 256; ++v) {
-            r[v] = static_cast<std::uint16_t>(77 * v);
-            g[v] = static_cast<std::uint16_t>(150 * v);
-            b[v] = static_cast<std::uint16_t>(29 * v);
-        }
-    }
-};
+std::optional<PixelFormat> marqFormatOf(const lc::PixelFormat& format) {
+    for (PixelFormat f : kAllPixelFormats)
+        if (libcameraFormatOf(f) == format) return f;
+    return std::nullopt;
+}
 
 }  // namespace
 
@@ -83,7 +70,6 @@ private:
         std::array<const std::uint8_t*, 3> planes{};
         std::array<int, 3> fds{-1, -1, -1};
         std::array<std::uint32_t, 3> offsets{};
-        std::vector<std::uint8_t> luma;  ///< RGB cameras only: the converted plane
         std::int64_t completedNs = 0;
     };
 
@@ -104,8 +90,6 @@ private:
     std::map<int, Mapped> mappings_;  ///< by dma-buf fd: planes of one buffer share one
     std::map<const lc::Request*, std::size_t> slotOfRequest_;
     std::unique_ptr<FramePool> pool_;
-    std::optional<RgbLayout> rgb_;
-    LumaTables tables_;
     int stride_ = 0;
     bool started_ = false;
     std::atomic<bool> stopping_{false};
@@ -186,8 +170,10 @@ LibcameraSource::Impl::Impl(LibcameraConfig cfg, LibcameraCounters& countersRef)
     }
     MARQ_LOG(Info) << "libcamera " << lc::CameraManager::version() << ": '" << cameraId << "' "
                    << info.width << "x" << info.height << " " << nativeFormat << ", "
-                   << slots_.size() << " buffers"
-                   << (rgb_ ? ", converted to luminance (one table pass per frame)" : ", in place");
+                   << slots_.size() << " buffers, in place"
+                   << (isPackedRgb(info.format)
+                           ? " (packed RGB: the tracker's luminance costs a table pass per frame)"
+                           : "");
 }
 
 void LibcameraSource::Impl::configure() {
@@ -198,8 +184,8 @@ void LibcameraSource::Impl::configure() {
     const lc::Transform transform = compat::transformFor(
         config.rotationDegrees == 180, config.horizontalFlip, config.verticalFlip);
     // Try the wanted formats in order; the first that validates unchanged wins.
-    // Cameras that offer none of them (vimc: RGB only) keep what libcamera
-    // adjusted to, if it is RGB we can convert.
+    // Cameras that offer none of them keep what libcamera adjusted to, if
+    // it is a format marq reads at all.
     bool chosen = false;
     for (PixelFormat format : config.formats) {
         stream.pixelFormat = libcameraFormatOf(format);
@@ -222,12 +208,20 @@ void LibcameraSource::Impl::configure() {
         compat::setTransform(*configuration_, transform);
         if (configuration_->validate() == lc::CameraConfiguration::Invalid)
             throw Error("libcamera: camera '" + cameraId + "' rejects every configuration");
-        rgb_ = rgbLayoutOf(stream.pixelFormat);
-        if (!rgb_)
+        const std::optional<PixelFormat> offered = marqFormatOf(stream.pixelFormat);
+        if (!offered) {
+            std::string known;
+            for (PixelFormat f : kAllPixelFormats)
+                known += (known.empty() ? "" : ", ") + libcameraFormatOf(f).toString();
             throw Error("libcamera: camera '" + cameraId + "' offers " +
                         stream.pixelFormat.toString() +
-                        ", none of the configured formats and not RGB888/BGR888");
-        info.format = PixelFormat::Grey;
+                        ", none of the configured formats and none marq reads (" + known + ")");
+        }
+        MARQ_LOG(Warning) << "libcamera: camera '" << cameraId
+                          << "' offers none of the configured formats; taking "
+                          << stream.pixelFormat.toString() << " (" << pixelFormatName(*offered)
+                          << ")";
+        info.format = *offered;
     }
     if (!compat::hasTransform(*configuration_, transform))
         throw Error("libcamera: camera '" + cameraId +
@@ -274,7 +268,6 @@ void LibcameraSource::Impl::allocateAndMap() {
             slot.fds[p] = fd;
             slot.offsets[p] = planes[p].offset;
         }
-        if (rgb_) slot.luma.resize(static_cast<std::size_t>(info.width) * info.height);
     }
     pool_ =
         std::make_unique<FramePool>(slots_.size(), [this](std::size_t index) { requeue(index); });
@@ -373,24 +366,8 @@ void LibcameraSource::Impl::fillFrame(std::size_t index) {
     frame.width = info.width;
     frame.height = info.height;
     frame.format = info.format;
-    if (rgb_) {
-        // Only RGB cameras pay for a pass over the frame.
-        const RgbLayout l = *rgb_;
-        for (int y = 0; y < info.height; ++y) {
-            const std::uint8_t* src = slot.planes[0] + static_cast<std::ptrdiff_t>(y) * stride_;
-            std::uint8_t* dst = slot.luma.data() + static_cast<std::ptrdiff_t>(y) * info.width;
-            for (int x = 0; x < info.width; ++x, src += 3) {
-                dst[x] = static_cast<std::uint8_t>(
-                    (tables_.r[src[l.r]] + tables_.g[src[l.g]] + tables_.b[src[l.b]] + 128) >> 8);
-            }
-        }
-        frame.planes[0] = Plane{slot.luma.data(), info.width, 1, -1, 0};
-        frame.planeCount = 1;
-        ++counters.converted;
-        return;
-    }
     const int chromaStride = info.format == PixelFormat::Yuv420 ? stride_ / 2 : stride_;
-    const int step = info.format == PixelFormat::Yuyv ? 2 : 1;
+    const int step = bytesPerPixel(info.format);
     frame.planes[0] = Plane{slot.planes[0], stride_, step, slot.fds[0], slot.offsets[0]};
     frame.planeCount = 1;
     if (info.format == PixelFormat::Nv12 || info.format == PixelFormat::Yuv420) {

@@ -45,8 +45,10 @@ TurnedPlane turn(const std::uint8_t* data, int width, int height, std::ptrdiff_t
     return p;
 }
 
-/// Writes a `width` x `height` output plane. Tiles keep both the rows being
-/// written and the source columns being read in cache.
+/// Writes a `width` x `height` output plane of `kBytes`-byte samples (1 for
+/// planes, 2 or 3 for packed RGB pixels, which move whole). Tiles keep both
+/// the rows being written and the source columns being read in cache.
+template <int kBytes = 1>
 void copyTurned(const TurnedPlane& src, int width, int height, std::uint8_t* dst, int dstStride) {
     constexpr int kTile = 32;
     for (int ty = 0; ty < height; ty += kTile) {
@@ -55,8 +57,10 @@ void copyTurned(const TurnedPlane& src, int width, int height, std::uint8_t* dst
             const int xEnd = std::min(width, tx + kTile);
             for (int y = ty; y < yEnd; ++y) {
                 const std::uint8_t* s = src.origin + tx * src.xStep + y * src.yStep;
-                std::uint8_t* d = dst + static_cast<std::ptrdiff_t>(y) * dstStride + tx;
-                for (int x = tx; x < xEnd; ++x, s += src.xStep) *d++ = *s;
+                std::uint8_t* d = dst + static_cast<std::ptrdiff_t>(y) * dstStride + tx * kBytes;
+                for (int x = tx; x < xEnd; ++x, s += src.xStep) {
+                    for (int b = 0; b < kBytes; ++b) *d++ = s[b];
+                }
             }
         }
     }
@@ -82,17 +86,20 @@ RotatingSource::RotatingSource(std::unique_ptr<FrameSource> inner, int degrees, 
     const StreamInfo& in = inner_->info();
     info_ = in;
     if (turnsSideways(degrees_)) std::swap(info_.width, info_.height);
-    const bool colour = in.format != PixelFormat::Grey;
+    // Packed RGB stays packed RGB (pixels move whole); YUV becomes I420.
+    const bool packed = isPackedRgb(in.format);
+    const bool colour = in.format != PixelFormat::Grey && !packed;
     if (colour && (in.width % 2 != 0 || in.height % 2 != 0)) {
         throw Error(inner_->describe() + ": rotation of a " + std::to_string(in.width) + "x" +
                     std::to_string(in.height) +
                     " colour picture: width and height must be even (4:2:0 output)");
     }
-    info_.format = colour ? PixelFormat::Yuv420 : PixelFormat::Grey;
+    info_.format = packed ? in.format : colour ? PixelFormat::Yuv420 : PixelFormat::Grey;
 
     const int w = info_.width;
     const int h = info_.height;
-    const std::size_t lumaBytes = static_cast<std::size_t>(w) * h;
+    const int step = bytesPerPixel(info_.format);
+    const std::size_t lumaBytes = static_cast<std::size_t>(w) * h * step;
     const std::size_t chromaBytes = colour ? lumaBytes / 4 : 0;
     storage_.resize(buffers);
     for (std::size_t i = 0; i < buffers; ++i) {
@@ -102,7 +109,7 @@ RotatingSource::RotatingSource(std::unique_ptr<FrameSource> inner, int degrees, 
         f.height = h;
         f.format = info_.format;
         const std::uint8_t* base = storage_[i].data();
-        f.planes[0] = Plane{base, w, 1, -1, 0};
+        f.planes[0] = Plane{base, w * step, step, -1, 0};
         f.planeCount = 1;
         if (colour) {
             f.planes[1] = Plane{base + lumaBytes, w / 2, 1, -1, 0};
@@ -131,8 +138,13 @@ bool RotatingSource::next(FrameRef& frame) {
     const int w = out.width;
     const int h = out.height;
 
-    const Plane& y = in.luma();
-    copyTurned(turn(y.data, in.width, in.height, y.pixelStep, y.stride, degrees_), w, h, dst, w);
+    const Plane& y = in.planes[0];
+    const TurnedPlane turned = turn(y.data, in.width, in.height, y.pixelStep, y.stride, degrees_);
+    switch (bytesPerPixel(out.format)) {
+        case 3: copyTurned<3>(turned, w, h, dst, w * 3); break;
+        case 2: copyTurned<2>(turned, w, h, dst, w * 2); break;
+        default: copyTurned(turned, w, h, dst, w); break;
+    }
     if (out.format == PixelFormat::Yuv420) {
         auto* cb = dst + static_cast<std::size_t>(w) * h;
         auto* cr = cb + static_cast<std::size_t>(w / 2) * (h / 2);
@@ -165,7 +177,10 @@ bool RotatingSource::next(FrameRef& frame) {
                            w / 2, h / 2, cr, w / 2);
                 break;
             }
-            case PixelFormat::Grey: break;
+            case PixelFormat::Grey:
+            case PixelFormat::Rgb24:
+            case PixelFormat::Bgr24:
+            case PixelFormat::Rgb565: break;
         }
     }
     innerFrame_.reset();

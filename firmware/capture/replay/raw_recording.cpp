@@ -29,7 +29,10 @@ int planeShapes(int width, int height, PixelFormat format, PlaneShape* shapes) {
     const int chromaHeight = (height + 1) / 2;
     switch (format) {
         case PixelFormat::Grey: shapes[0] = {width, height}; return 1;
-        case PixelFormat::Yuyv: shapes[0] = {2 * width, height}; return 1;
+        case PixelFormat::Yuyv:
+        case PixelFormat::Rgb24:
+        case PixelFormat::Bgr24:
+        case PixelFormat::Rgb565: shapes[0] = {bytesPerPixel(format) * width, height}; return 1;
         case PixelFormat::Nv12:
             shapes[0] = {width, height};
             shapes[1] = {2 * chromaWidth, chromaHeight};
@@ -242,7 +245,7 @@ bool RawSource::next(FrameRef& out) {
     frame.planes = {};
     for (int p = 0; p < frame.planeCount; ++p) {
         frame.planes[p] =
-            Plane{pixels, shapes[p].rowBytes, s.info.format == PixelFormat::Yuyv ? 2 : 1};
+            Plane{pixels, shapes[p].rowBytes, p == 0 ? bytesPerPixel(frame.format) : 1};
         pixels += static_cast<std::size_t>(shapes[p].rowBytes) * shapes[p].rows;
     }
     ++s.nextIndex;

@@ -91,7 +91,9 @@ Y4mWriter::Y4mWriter(const std::filesystem::path& file, int width, int height, P
                                       std::to_string(fpsDenominator) + " (expected both positive)");
     }
     if (format != PixelFormat::Grey && format != PixelFormat::Yuv420) {
-        throw Error::inFile(file, "unsupported pixel format");
+        throw Error::inFile(file, std::string(pixelFormatName(format)) +
+                                      " does not fit in Y4M (it holds grey and yuv420; "
+                                      "record to a .raw recording instead)");
     }
 
     // Written under a temporary name and renamed by close(), so a crash leaves

@@ -42,18 +42,31 @@ std::string fourccName(std::uint32_t fourcc) {
     return s;
 }
 
-/// The V4L2 formats that carry each marq format, single-buffer layout first.
-std::vector<std::uint32_t> fourccsFor(PixelFormat format) {
+}  // namespace
+
+std::vector<std::uint32_t> v4l2FourccsFor(PixelFormat format) {
     switch (format) {
         case PixelFormat::Grey: return {V4L2_PIX_FMT_GREY};
         case PixelFormat::Nv12: return {V4L2_PIX_FMT_NV12, V4L2_PIX_FMT_NV12M};
         case PixelFormat::Yuv420: return {V4L2_PIX_FMT_YUV420, V4L2_PIX_FMT_YUV420M};
         case PixelFormat::Yuyv: return {V4L2_PIX_FMT_YUYV};
+        case PixelFormat::Rgb24: return {V4L2_PIX_FMT_RGB24};
+        case PixelFormat::Bgr24: return {V4L2_PIX_FMT_BGR24};
+        case PixelFormat::Rgb565: return {V4L2_PIX_FMT_RGB565};
     }
     return {};
 }
 
-}  // namespace
+std::optional<V4l2FormatChoice> chooseV4l2Format(std::span<const PixelFormat> wanted,
+                                                 std::span<const std::uint32_t> offered) {
+    for (PixelFormat format : wanted) {
+        for (std::uint32_t fourcc : v4l2FourccsFor(format)) {
+            if (std::find(offered.begin(), offered.end(), fourcc) != offered.end())
+                return V4l2FormatChoice{format, fourcc};
+        }
+    }
+    return std::nullopt;
+}
 
 /// One streaming session on an open device: its buffers, their mappings and
 /// the pool that hands them out. Replaced as a whole when the device is lost.
@@ -168,22 +181,14 @@ void V4l2Source::Session::configure(const V4l2Config& config, StreamInfo& info,
     desc.type = type_;
     for (; xioctl(fd_, VIDIOC_ENUM_FMT, &desc) == 0; ++desc.index)
         offered.push_back(desc.pixelformat);
-    PixelFormat chosen{};
-    fourcc_ = 0;
-    for (PixelFormat wanted : config.formats) {
-        for (std::uint32_t fourcc : fourccsFor(wanted)) {
-            if (fourcc_ == 0 &&
-                std::find(offered.begin(), offered.end(), fourcc) != offered.end()) {
-                fourcc_ = fourcc;
-                chosen = wanted;
-            }
-        }
-    }
-    if (fourcc_ == 0) {
+    const auto choice = chooseV4l2Format(config.formats, offered);
+    if (!choice) {
         std::string list;
         for (std::uint32_t f : offered) list += (list.empty() ? "" : ", ") + fourccName(f);
         fail("offers none of the configured pixel formats (it has: " + list + ")");
     }
+    const PixelFormat chosen = choice->format;
+    fourcc_ = choice->fourcc;
 
     std::vector<FrameSize> modes = config.modes;
     v4l2_frmsizeenum size{};
@@ -229,7 +234,7 @@ void V4l2Source::Session::configure(const V4l2Config& config, StreamInfo& info,
         bytesPerLine_ = format.fmt.pix.bytesperline;
     }
     bool accepted = false;
-    for (std::uint32_t fourcc : fourccsFor(chosen)) accepted = accepted || fourcc == fourcc_;
+    for (std::uint32_t fourcc : v4l2FourccsFor(chosen)) accepted = accepted || fourcc == fourcc_;
     if (!accepted) fail("the driver replaced the pixel format with " + fourccName(fourcc_));
     info.format = chosen;
     info.frameCount = -1;
@@ -349,7 +354,10 @@ void V4l2Source::Session::allocate(const V4l2Config& config, const StreamInfo& i
                 frame.planeCount = 1;
                 break;
             case PixelFormat::Yuyv:
-                plane(0, base, stride, 2, 0);
+            case PixelFormat::Rgb24:
+            case PixelFormat::Bgr24:
+            case PixelFormat::Rgb565:
+                plane(0, base, stride, bytesPerPixel(info.format), 0);
                 frame.planeCount = 1;
                 break;
             case PixelFormat::Nv12:

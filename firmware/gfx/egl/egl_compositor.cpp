@@ -10,6 +10,7 @@
 #include <utility>
 #include <vector>
 
+#include "egl/dmabuf_import.h"
 #include "egl/gl_program.h"
 #include "egl/headless_egl.h"
 #include "egl/shaders.h"
@@ -103,7 +104,7 @@ struct GlTexture {
 // away (a scene unloaded) does not hold GPU memory for the compositor's life.
 constexpr std::uint64_t kEvictAfterFrames = 120;
 
-class EglCompositor final : public Compositor {
+class EglCompositor final : public GlesCompositor {
 public:
     EglCompositor(const CompositorConfig& config, std::unique_ptr<egl::EglContext> context)
         : width_(config.width),
@@ -118,7 +119,8 @@ public:
           layer_(config.width, config.height),
           markers_(config.markerSizeM),
           picture_(config.width, config.height),
-          readback_(static_cast<std::size_t>(config.width) * config.height * 4) {
+          readback_(static_cast<std::size_t>(config.width) * config.height * 4),
+          importer_(egl_) {
         if (config.camera) projection_ = projectionFor(*config.camera, width_, height_);
         markerList_.items.reserve(markers_.capacity());
         elementIndexUint_ = egl_.hasGlExtension("GL_OES_element_index_uint");
@@ -126,9 +128,9 @@ public:
         createTarget();
         MARQ_LOG(Info) << "egl compositor: " << egl_.renderer() << " (" << egl_.platform() << "), "
                        << width_ << "x" << height_ << ", dma-buf import "
-                       << (egl_.hasEglExtension("EGL_EXT_image_dma_buf_import") ? "offered"
-                                                                                : "not offered")
-                       << "; video uploaded per frame"
+                       << (importer_.available()
+                               ? "offered"
+                               : "not offered (" + importer_.unavailableReason() + ")")
                        << (egl_.hasWindow() ? "; shown through the window surface" : "");
     }
 
@@ -148,7 +150,15 @@ public:
     void drawVideo(const capture::Frame& frame) override {
         raster::checkVideoFrame(frame, width_, height_);
         egl_.beginFrame();
-        uploadVideo(frame);
+        GLuint texture = importer_.textureFor(frame);
+        if (texture != 0) {
+            ++counters_.imported;
+        } else {
+            uploadVideo(frame);
+            texture = videoTexture_;
+            ++counters_.uploaded;
+        }
+        logVideoPath(frame, texture != videoTexture_);
         glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
         glViewport(0, 0, width_, height_);
         glDepthMask(GL_TRUE);
@@ -156,7 +166,13 @@ public:
         glDisable(GL_DEPTH_TEST);
         glDisable(GL_BLEND);
         glDisable(GL_CULL_FACE);
-        drawTexturedQuad(videoProgram_, "luma", videoTexture_);
+        drawTexturedQuad(videoProgram_, "luma", texture);
+    }
+
+    GlesVideoCounters videoCounters() const override {
+        GlesVideoCounters counters = counters_;
+        counters.importOffered = importer_.available();
+        return counters;
     }
 
     void drawScene(std::span<const track::Detection> detections) override {
@@ -259,6 +275,23 @@ public:
     }
 
 private:
+    // The first time each path is taken, not per frame.
+    void logVideoPath(const capture::Frame& frame, bool imported) {
+        bool& logged = imported ? loggedImport_ : loggedUpload_;
+        if (logged) return;
+        logged = true;
+        if (imported) {
+            MARQ_LOG(Info) << "egl compositor: video imported from the capture's dma-buf "
+                              "(EGLImage per buffer, no copy)";
+            return;
+        }
+        const char* why = !importer_.available() ? importer_.unavailableReason().c_str()
+                          : capture::isPackedRgb(frame.format) ? "packed RGB frames are converted"
+                          : frame.luma().dmabufFd < 0          ? "the frame has no dma-buf"
+                                                               : "the driver refused the buffer";
+        MARQ_LOG(Info) << "egl compositor: video uploaded per frame (" << why << ")";
+    }
+
     // The finished picture into the window, centred on black. The FBO's
     // rows run down the picture, a window's up the screen: the quad flips.
     void drawToWindow() {
@@ -487,16 +520,20 @@ private:
     std::uint64_t frame_ = 0;                                ///< finish() calls so far
     std::vector<std::uint16_t> shortIndices_;
     std::vector<std::uint8_t> rgba_;
+    bool loggedImport_ = false, loggedUpload_ = false;
+    GlesVideoCounters counters_;
+    // Last member: its textures go before the context does.
+    egl::DmabufImporter importer_;
 };
 
 }  // namespace
 
-std::unique_ptr<Compositor> createEglCompositor(const CompositorConfig& config) {
+std::unique_ptr<GlesCompositor> createEglCompositor(const CompositorConfig& config) {
     return std::make_unique<EglCompositor>(config, std::make_unique<egl::HeadlessEgl>());
 }
 
-std::unique_ptr<Compositor> createEglCompositor(const CompositorConfig& config,
-                                                std::unique_ptr<egl::EglContext> context) {
+std::unique_ptr<GlesCompositor> createEglCompositor(const CompositorConfig& config,
+                                                    std::unique_ptr<egl::EglContext> context) {
     return std::make_unique<EglCompositor>(config, std::move(context));
 }
 

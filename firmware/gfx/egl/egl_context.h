@@ -5,6 +5,8 @@
 /// back) or one with a window surface on a display (GbmEgl: the frame is
 /// shown by present()).
 
+#include <EGL/egl.h>
+
 #include <string>
 
 #include "marq/gfx/framebuffer.h"
@@ -24,6 +26,8 @@ public:
     const std::string& renderer() const { return renderer_; }
     bool hasGlExtension(const char* name) const;
     bool hasEglExtension(const char* name) const;
+    /// The initialised display the context lives on (for EGLImages).
+    virtual EGLDisplay display() const = 0;
 
     /// Whether frames go to a window surface (framebuffer 0) and present().
     virtual bool hasWindow() const { return false; }

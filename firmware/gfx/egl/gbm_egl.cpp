@@ -257,7 +257,7 @@ FramebufferView GbmEgl::present() {
 
 namespace marq::gfx {
 
-std::unique_ptr<Compositor> createEglKmsCompositor(const CompositorConfig& config) {
+std::unique_ptr<GlesCompositor> createEglKmsCompositor(const CompositorConfig& config) {
     return createEglCompositor(config, std::make_unique<egl::GbmEgl>(config));
 }
 

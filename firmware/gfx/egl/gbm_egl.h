@@ -34,6 +34,7 @@ public:
     GbmEgl(const GbmEgl&) = delete;
     GbmEgl& operator=(const GbmEgl&) = delete;
 
+    EGLDisplay display() const override { return display_; }
     bool hasWindow() const override { return true; }
     int windowWidth() const override { return device_.mode().hdisplay; }
     int windowHeight() const override { return device_.mode().vdisplay; }

@@ -19,6 +19,8 @@ public:
     HeadlessEgl(const HeadlessEgl&) = delete;
     HeadlessEgl& operator=(const HeadlessEgl&) = delete;
 
+    EGLDisplay display() const override { return display_; }
+
 private:
     EGLDisplay display_ = EGL_NO_DISPLAY;
     EGLContext context_ = EGL_NO_CONTEXT;

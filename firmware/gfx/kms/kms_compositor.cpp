@@ -192,12 +192,23 @@ public:
         flips_.wait();
         const drmModeModeInfo& mode = device_.mode();
         if (!writebackBuffer_) {
+            // The writeback encoder takes only a buffer of the mode's size
+            // (vkms_wb_encoder_atomic_check) in a format it lists.
             writebackBuffer_ = std::make_unique<kms::DumbBuffer>(
                 device_.fd(), mode.hdisplay, mode.vdisplay, DRM_FORMAT_XRGB8888);
+            MARQ_LOG(Info) << "kms: writeback connector " << writeback->connectorId
+                           << (writeback->clonesDisplay
+                                   ? " clones the display's encoder"
+                                   : " cannot clone the display's encoder (possible_clones): "
+                                     "the display leaves the CRTC while it writes back");
         }
         std::int32_t fence = -1;
         drmModeAtomicSetCursor(request_, 0);
         addLayers(shown_);
+        if (!writeback->clonesDisplay) {
+            drmModeAtomicAddProperty(request_, device_.connectorId(),
+                                     device_.connectorCrtcProperty(), 0);
+        }
         drmModeAtomicAddProperty(request_, writeback->connectorId, writeback->crtcIdProperty,
                                  device_.crtcId());
         drmModeAtomicAddProperty(request_, writeback->connectorId, writeback->fbIdProperty,
@@ -206,17 +217,33 @@ public:
                                  reinterpret_cast<std::uintptr_t>(&fence));
         // Attaching the writeback connector changes the CRTC's connectors:
         // a modeset as far as atomic is concerned.
-        const int result =
+        int result =
             drmModeAtomicCommit(device_.fd(), request_, DRM_MODE_ATOMIC_ALLOW_MODESET, nullptr);
         if (result != 0) throw Error::fromErrno("kms: the writeback commit", -result);
+        bool written = true;
         if (fence >= 0) {
             pollfd pfd{fence, POLLIN, 0};
-            const int ready = poll(&pfd, 1, kWritebackTimeoutMs);
+            written = poll(&pfd, 1, kWritebackTimeoutMs) > 0;
             ::close(fence);
-            if (ready <= 0) {
-                throw Error("kms: the writeback did not complete within " +
-                            std::to_string(kWritebackTimeoutMs) + " ms");
-            }
+        }
+        // The display back on the CRTC and the writeback connector off it,
+        // as the page flips expect, before any error is reported.
+        drmModeAtomicSetCursor(request_, 0);
+        addLayers(shown_);
+        drmModeAtomicAddProperty(request_, writeback->connectorId, writeback->crtcIdProperty, 0);
+        if (!writeback->clonesDisplay) {
+            drmModeAtomicAddProperty(request_, device_.connectorId(),
+                                     device_.connectorCrtcProperty(), device_.crtcId());
+        }
+        result =
+            drmModeAtomicCommit(device_.fd(), request_, DRM_MODE_ATOMIC_ALLOW_MODESET, nullptr);
+        if (result != 0) {
+            throw Error::fromErrno(
+                "kms: restoring " + device_.connectorName() + " after the writeback", -result);
+        }
+        if (!written) {
+            throw Error("kms: the writeback did not complete within " +
+                        std::to_string(kWritebackTimeoutMs) + " ms");
         }
         const FramebufferView whole = writebackBuffer_->view();
         return {&whole.at(left_, top_), width_, height_, whole.stridePixels};

@@ -122,6 +122,7 @@ bool KmsDevice::choosePipe(std::string& whyNot) {
         return false;
     }
     int crtcIndex = -1;
+    std::uint32_t displayEncoderId = 0;
     for (int c = 0; c < resources->count_connectors && crtcIndex < 0; ++c) {
         drmModeConnector* connector = drmModeGetConnector(fd_, resources->connectors[c]);
         if (connector == nullptr) continue;
@@ -142,6 +143,7 @@ bool KmsDevice::choosePipe(std::string& whyNot) {
                 for (int k = 0; k < resources->count_crtcs; ++k) {
                     if ((encoder->possible_crtcs & (1U << k)) != 0) {
                         crtcIndex = k;
+                        displayEncoderId = encoder->encoder_id;
                         break;
                     }
                 }
@@ -205,22 +207,37 @@ bool KmsDevice::choosePipe(std::string& whyNot) {
             "the driver lacks an atomic property (CRTC_ID, MODE_ID, ACTIVE, FB_ID, SRC_*, CRTC_*)";
         return false;
     }
-    findWriteback(crtcIndex);
+    findWriteback(crtcIndex, displayEncoderId);
     return true;
 }
 
-void KmsDevice::findWriteback(int crtcIndex) {
+void KmsDevice::findWriteback(int crtcIndex, std::uint32_t displayEncoderId) {
     drmModeRes* resources = drmModeGetResources(fd_);
     if (resources == nullptr) return;
+    // An encoder's bit in possible_clones is its index in the resources.
+    const auto encoderBit = [&](std::uint32_t id) {
+        for (int e = 0; e < resources->count_encoders; ++e) {
+            if (resources->encoders[e] == id) return 1U << e;
+        }
+        return 0U;
+    };
+    std::uint32_t displayClones = 0;
+    if (drmModeEncoder* display = drmModeGetEncoder(fd_, displayEncoderId)) {
+        displayClones = display->possible_clones;
+        drmModeFreeEncoder(display);
+    }
     for (int c = 0; c < resources->count_connectors && !writeback_; ++c) {
         drmModeConnector* connector = drmModeGetConnector(fd_, resources->connectors[c]);
         if (connector == nullptr) continue;
         bool usable = false;
+        bool clones = false;
         if (connector->connector_type == DRM_MODE_CONNECTOR_WRITEBACK) {
             for (int e = 0; e < connector->count_encoders && !usable; ++e) {
                 drmModeEncoder* encoder = drmModeGetEncoder(fd_, connector->encoders[e]);
                 if (encoder == nullptr) continue;
                 usable = (encoder->possible_crtcs & (1U << crtcIndex)) != 0;
+                clones = (encoder->possible_clones & encoderBit(displayEncoderId)) != 0 &&
+                         (displayClones & encoderBit(encoder->encoder_id)) != 0;
                 drmModeFreeEncoder(encoder);
             }
         }
@@ -230,7 +247,7 @@ void KmsDevice::findWriteback(int crtcIndex) {
                 return propertyId(fd_, id, DRM_MODE_OBJECT_CONNECTOR, name);
             };
             Writeback wb{id, property("CRTC_ID"), property("WRITEBACK_FB_ID"),
-                         property("WRITEBACK_OUT_FENCE_PTR")};
+                         property("WRITEBACK_OUT_FENCE_PTR"), clones};
             if (wb.crtcIdProperty != 0 && wb.fbIdProperty != 0 && wb.outFencePtrProperty != 0) {
                 writeback_ = wb;
             }

@@ -36,6 +36,12 @@ struct Plane {
 struct Writeback {
     std::uint32_t connectorId = 0;
     std::uint32_t crtcIdProperty = 0, fbIdProperty = 0, outFencePtrProperty = 0;
+    /// Whether the writeback encoder and the display's encoder may drive the
+    /// CRTC together (each lists the other in possible_clones). The atomic
+    /// check refuses two encoders on a CRTC otherwise (Linux 6.1.194's
+    /// drm_atomic_check_valid_clones, drm_atomic_helper.c), so without it the
+    /// display's connector leaves the CRTC while the writeback runs.
+    bool clonesDisplay = false;
 };
 
 class KmsDevice {
@@ -73,7 +79,7 @@ public:
 private:
     bool open(const std::string& path, std::string& whyNot);
     bool choosePipe(std::string& whyNot);
-    void findWriteback(int crtcIndex);
+    void findWriteback(int crtcIndex, std::uint32_t displayEncoderId);
 
     int fd_ = -1;
     std::string path_, driver_, connectorName_;

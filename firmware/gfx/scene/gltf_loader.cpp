@@ -27,9 +27,7 @@ public:
         if (index < 0 || static_cast<std::size_t>(index) >= model_.accessors.size()) {
             fail(std::string(what) + ": accessor " + std::to_string(index) + " does not exist");
         }
-        const tinygltf::Accessor& a = model_.accessors[static_cast<std::size_t>(index)];
-        if (a.sparse.isSparse) fail(std::string(what) + ": sparse accessors are not supported");
-        return a;
+        return model_.accessors[static_cast<std::size_t>(index)];
     }
 
     /// `components` floats per element (normalized integers are scaled to
@@ -41,17 +39,30 @@ public:
                  " components per element, the accessor has " + std::to_string(have));
         }
         std::vector<float> out(a.count * static_cast<std::size_t>(components));
-        if (a.bufferView < 0) return out;  // all zeros, as the spec says
         const int size =
             tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(a.componentType));
-        const std::uint8_t* base = bytes(a, static_cast<std::size_t>(size) * components, what);
-        const std::size_t stride = strideOf(a, static_cast<std::size_t>(size) * components);
-        for (std::size_t i = 0; i < a.count; ++i) {
-            const std::uint8_t* element = base + i * stride;
+        const auto elementSize = static_cast<std::size_t>(size) * components;
+        const auto read = [&](const std::uint8_t* element, std::size_t i) {
             for (int c = 0; c < components; ++c) {
                 out[i * components + c] = component(element + static_cast<std::ptrdiff_t>(c) * size,
                                                     a.componentType, a.normalized, what);
             }
+        };
+        // Without a buffer view the elements start as zeros (the spec), which
+        // is how Blender writes sparse morph targets.
+        if (a.bufferView >= 0) {
+            const std::uint8_t* base = bytes(a, elementSize, what);
+            const std::size_t stride = strideOf(a, elementSize);
+            for (std::size_t i = 0; i < a.count; ++i) read(base + i * stride, i);
+        }
+        if (a.sparse.isSparse) {
+            if (size <= 0) {
+                fail(std::string(what) + ": component type " + std::to_string(a.componentType) +
+                     " is not supported");
+            }
+            const Sparse sparse = sparseOf(a, elementSize, what);
+            for (std::size_t k = 0; k < sparse.indices.size(); ++k)
+                read(sparse.values + k * elementSize, sparse.indices[k]);
         }
         return out;
     }
@@ -65,21 +76,106 @@ public:
              a.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT)) {
             fail("indices must be unsigned byte, short or int scalars");
         }
-        const std::uint8_t* base = bytes(a, static_cast<std::size_t>(size), "indices");
-        const std::size_t stride = strideOf(a, static_cast<std::size_t>(size));
         std::vector<std::uint32_t> out(a.count);
-        for (std::size_t i = 0; i < a.count; ++i) {
-            const std::uint8_t* p = base + i * stride;
-            std::uint32_t v = 0;
-            if (size == 1) v = *p;
-            if (size == 2) v = static_cast<std::uint32_t>(p[0] | (p[1] << 8));
-            if (size == 4) std::memcpy(&v, p, 4);
-            out[i] = v;
+        if (a.bufferView >= 0) {
+            const std::uint8_t* base = bytes(a, static_cast<std::size_t>(size), "indices");
+            const std::size_t stride = strideOf(a, static_cast<std::size_t>(size));
+            for (std::size_t i = 0; i < a.count; ++i) out[i] = unsignedAt(base + i * stride, size);
+        }
+        if (a.sparse.isSparse) {
+            const Sparse sparse = sparseOf(a, static_cast<std::size_t>(size), "indices");
+            for (std::size_t k = 0; k < sparse.indices.size(); ++k) {
+                out[sparse.indices[k]] =
+                    unsignedAt(sparse.values + k * static_cast<std::size_t>(size), size);
+            }
         }
         return out;
     }
 
 private:
+    static std::uint32_t unsignedAt(const std::uint8_t* p, int size) {
+        std::uint32_t v = 0;
+        if (size == 1) v = *p;
+        if (size == 2) v = static_cast<std::uint32_t>(p[0] | (p[1] << 8));
+        if (size == 4) std::memcpy(&v, p, 4);
+        return v;
+    }
+
+    /// accessor.sparse: which elements it replaces and where their new
+    /// values start (tightly packed, the accessor's own type).
+    struct Sparse {
+        std::vector<std::size_t> indices;
+        const std::uint8_t* values = nullptr;
+    };
+
+    /// Checks accessor.sparse against the spec (glTF 2.0, 3.6.2.3): count
+    /// 1..accessor count, unsigned byte/short/int indices that strictly
+    /// increase and stay below the accessor's count, both arrays inside
+    /// their buffer views.
+    Sparse sparseOf(const tinygltf::Accessor& a, std::size_t elementSize,
+                    const std::string& what) const {
+        const auto& s = a.sparse;
+        const std::string where = what + ": sparse accessor";
+        if (s.count < 1 || static_cast<std::size_t>(s.count) > a.count) {
+            fail(where + ": count " + std::to_string(s.count) + " is not 1.." +
+                 std::to_string(a.count) + " (the accessor has " + std::to_string(a.count) +
+                 " elements)");
+        }
+        const auto count = static_cast<std::size_t>(s.count);
+        const int type = s.indices.componentType;
+        if (type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE &&
+            type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
+            type != TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT) {
+            fail(where + ": indices have component type " + std::to_string(type) +
+                 ", expected unsigned byte (5121), short (5123) or int (5125)");
+        }
+        const int indexSize = tinygltf::GetComponentSizeInBytes(static_cast<std::uint32_t>(type));
+        const std::uint8_t* indexBytes =
+            viewBytes(s.indices.bufferView, s.indices.byteOffset,
+                      count * static_cast<std::size_t>(indexSize), where + " indices");
+        Sparse out;
+        out.indices.resize(count);
+        for (std::size_t k = 0; k < count; ++k) {
+            const std::uint32_t index =
+                unsignedAt(indexBytes + k * static_cast<std::size_t>(indexSize), indexSize);
+            if (index >= a.count) {
+                fail(where + ": index " + std::to_string(index) + " (entry " + std::to_string(k) +
+                     ") is out of range: the accessor has " + std::to_string(a.count) +
+                     " elements");
+            }
+            if (k > 0 && index <= out.indices[k - 1]) {
+                fail(where + ": indices must strictly increase, entry " + std::to_string(k) +
+                     " is " + std::to_string(index) + " after " +
+                     std::to_string(out.indices[k - 1]));
+            }
+            out.indices[k] = index;
+        }
+        out.values = viewBytes(s.values.bufferView, s.values.byteOffset, count * elementSize,
+                               where + " values");
+        return out;
+    }
+
+    /// `length` bytes at `offset` in a buffer view, all inside it and its buffer.
+    const std::uint8_t* viewBytes(int viewIndex, int offset, std::size_t length,
+                                  const std::string& what) const {
+        if (viewIndex < 0 || static_cast<std::size_t>(viewIndex) >= model_.bufferViews.size()) {
+            fail(what + ": buffer view " + std::to_string(viewIndex) + " does not exist");
+        }
+        const tinygltf::BufferView& view = model_.bufferViews[static_cast<std::size_t>(viewIndex)];
+        if (view.buffer < 0 || static_cast<std::size_t>(view.buffer) >= model_.buffers.size()) {
+            fail(what + ": buffer " + std::to_string(view.buffer) + " does not exist");
+        }
+        const tinygltf::Buffer& buffer = model_.buffers[static_cast<std::size_t>(view.buffer)];
+        const auto start = static_cast<std::size_t>(std::max(offset, 0));
+        if (offset < 0 || start + length > view.byteLength ||
+            view.byteOffset + start + length > buffer.data.size()) {
+            fail(what + ": " + std::to_string(length) + " bytes at offset " +
+                 std::to_string(offset) + " read past buffer view " + std::to_string(viewIndex) +
+                 " (" + std::to_string(view.byteLength) + " bytes)");
+        }
+        return buffer.data.data() + view.byteOffset + start;
+    }
+
     const std::uint8_t* bytes(const tinygltf::Accessor& a, std::size_t elementSize,
                               const char* what) const {
         if (a.bufferView < 0 ||

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <charconv>
 #include <fstream>
 #include <map>
@@ -198,6 +199,148 @@ struct Screen::Impl {
         return values.empty() ? std::string(raw) : fillPlaceholders(raw, values);
     }
 
+    /// A Button's action="..." list: words separated by spaces, each a
+    /// built-in (dialog:NAME, close, show:ID, hide:ID, toggle:ID) or the
+    /// name of an application action. Targets are checked per layout
+    /// (checkActions), when every id and template is known.
+    std::vector<ButtonAction> actionsOf(const pugi::xml_node& node) const {
+        std::vector<ButtonAction> out;
+        const std::string_view all = node.attribute("action").as_string();
+        std::size_t pos = 0;
+        while (pos < all.size()) {
+            if (all[pos] == ' ') {
+                ++pos;
+                continue;
+            }
+            const std::size_t end = std::min(all.find(' ', pos), all.size());
+            const std::string_view word = all.substr(pos, end - pos);
+            pos = end;
+            const std::size_t colon = word.find(':');
+            const std::string_view kind = word.substr(0, colon);
+            const std::string_view target =
+                colon == std::string_view::npos ? std::string_view() : word.substr(colon + 1);
+            ButtonAction action{ButtonAction::Op::App, word};
+            if (colon == std::string_view::npos) {
+                if (word == "close") action = {ButtonAction::Op::Close, {}};
+                const bool plain = std::all_of(word.begin(), word.end(), [](char c) {
+                    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '_' ||
+                           c == '-' || c == '.';
+                });
+                if (!plain) {
+                    fail(node, "action \"" + std::string(word) +
+                                   "\": an application action's name is letters, digits, "
+                                   "'_', '-' and '.'");
+                }
+            } else if (target.empty()) {
+                fail(node, "action \"" + std::string(word) + "\": nothing after the ':'");
+            } else if (kind == "dialog") {
+                action = {ButtonAction::Op::OpenDialog, target};
+            } else if (kind == "show") {
+                action = {ButtonAction::Op::Show, target};
+            } else if (kind == "hide") {
+                action = {ButtonAction::Op::Hide, target};
+            } else if (kind == "toggle") {
+                action = {ButtonAction::Op::Toggle, target};
+            } else {
+                fail(node, "action \"" + std::string(word) +
+                               "\": expected dialog:NAME, close, show:ID, hide:ID, toggle:ID "
+                               "or an application action's name");
+            }
+            out.push_back(action);
+        }
+        if (out.empty() && node.attribute("action")) fail(node, "action=\"\": no action given");
+        return out;
+    }
+
+    UiKey keyBinding(const pugi::xml_node& node) const {
+        const std::string_view name = node.attribute("key").as_string();
+        // The cursor cross moves the focus and turns rings; it binds nothing.
+        static constexpr std::array<UiKey, 14> kBindable = {
+            UiKey::Select, UiKey::Cancel, UiKey::Confirm, UiKey::Home,   UiKey::Digit0,
+            UiKey::Digit1, UiKey::Digit2, UiKey::Digit3,  UiKey::Digit4, UiKey::Digit5,
+            UiKey::Digit6, UiKey::Digit7, UiKey::Digit8,  UiKey::Digit9};
+        for (const UiKey k : kBindable) {
+            if (uiKeyName(k) == name) return k;
+        }
+        fail(node, "key=\"" + std::string(name) +
+                       "\": expected select, cancel, confirm, home or digit0..digit9 (the "
+                       "cursor cross moves the focus)");
+    }
+
+    /// Every button's targets in one layout: dialog:NAME a template of this
+    /// layout without placeholders (a key cannot fill them); show/hide/
+    /// toggle an id of the layout, or of the button's own dialog; close
+    /// only inside a dialog.
+    void checkActions(const pugi::xml_node& layout) const {
+        std::vector<std::string_view> layoutIds;
+        std::map<std::string_view, const pugi::xml_node> dialogs;
+        for (const pugi::xml_node child : layout.children()) {
+            if (child.type() != pugi::node_element) continue;
+            if (std::string_view(child.name()) == "Dialog") {
+                dialogs.emplace(child.attribute("name").as_string(), child);
+            } else if (child.attribute("id")) {
+                layoutIds.emplace_back(child.attribute("id").value());
+            }
+        }
+        const auto check = [&](const pugi::xml_node& button, const pugi::xml_node* owner) {
+            std::vector<std::string_view> known = layoutIds;
+            if (owner != nullptr) {
+                for (const pugi::xml_node w : owner->children()) {
+                    if (w.attribute("id")) known.emplace_back(w.attribute("id").value());
+                }
+            }
+            for (const ButtonAction& a : actionsOf(button)) {
+                switch (a.op) {
+                    case ButtonAction::Op::App: break;
+                    case ButtonAction::Op::Close:
+                        if (owner == nullptr) {
+                            fail(button, "action \"close\": only a button in a <Dialog> closes it");
+                        }
+                        break;
+                    case ButtonAction::Op::OpenDialog: {
+                        const auto found = dialogs.find(a.target);
+                        if (found == dialogs.end()) {
+                            fail(button, "action \"dialog:" + std::string(a.target) +
+                                             "\": this layout has no <Dialog name=\"" +
+                                             std::string(a.target) + "\">");
+                        }
+                        for (const pugi::xml_node w : found->second.children()) {
+                            const auto names = placeholdersIn(w.attribute("text").as_string());
+                            if (!names.empty()) {
+                                fail(button, "action \"dialog:" + std::string(a.target) +
+                                                 "\": the dialog needs a value for {" +
+                                                 names.front() +
+                                                 "}, which only the application can give");
+                            }
+                        }
+                        break;
+                    }
+                    case ButtonAction::Op::Show:
+                    case ButtonAction::Op::Hide:
+                    case ButtonAction::Op::Toggle:
+                        if (std::find(known.begin(), known.end(), a.target) == known.end()) {
+                            fail(button, "action targets id \"" + std::string(a.target) +
+                                             "\", which " +
+                                             (owner != nullptr ? "neither this dialog nor "
+                                                               : std::string()) +
+                                             "this layout has");
+                        }
+                        break;
+                }
+            }
+        };
+        for (const pugi::xml_node child : layout.children()) {
+            if (child.type() != pugi::node_element) continue;
+            if (std::string_view(child.name()) == "Dialog") {
+                for (const pugi::xml_node w : child.children()) {
+                    if (std::string_view(w.name()) == "Button") check(w, &child);
+                }
+            } else if (std::string_view(child.name()) == "Button") {
+                check(child, nullptr);
+            }
+        }
+    }
+
     /// One widget element at origin (ox, oy); `values` fill a template's
     /// placeholders.
     std::unique_ptr<Widget> build(const pugi::xml_node& node, int ox, int oy, Values values,
@@ -228,11 +371,19 @@ struct Screen::Impl {
             label->setText(content);
             widget = std::move(label);
         } else if (kind == "Button") {
-            static constexpr std::array<std::string_view, 12> kKnown = {
-                "id",   "visible", "x",     "y",          "width",  "height",
-                "size", "text",    "color", "background", "border", "focused"};
+            static constexpr std::array<std::string_view, 14> kKnown = {
+                "id",   "visible", "x",          "y",      "width",   "height", "size",
+                "text", "color",   "background", "border", "focused", "action", "key"};
             checkAttributes(node, kKnown);
             auto button = std::make_unique<Button>(face(node, 14), rect(node, ox, oy));
+            for (const ButtonAction& a : actionsOf(node)) {
+                if (!button->addAction(a)) {
+                    fail(node, "action=\"" + std::string(node.attribute("action").value()) +
+                                   "\": at most " + std::to_string(Button::kMaxActions) +
+                                   " actions per button");
+                }
+            }
+            if (node.attribute("key")) button->key = keyBinding(node);
             button->color = color(node, "color", button->color);
             button->background = color(node, "background", button->background);
             button->border = color(node, "border", button->border);
@@ -298,6 +449,9 @@ struct Screen::Impl {
                 checkAttributes(child, kItem);
                 Ring::Item item;
                 item.text = child.attribute("text").as_string();
+                item.fileName = child.attribute("text")
+                                    ? std::string_view(child.attribute("text").value())
+                                    : std::string_view(child.attribute("image").as_string());
                 itemFace.warm(item.text);
                 if (child.attribute("image")) item.image = image(child, "image");
                 items.push_back(std::move(item));
@@ -331,6 +485,7 @@ struct Screen::Impl {
         }
         widget->sourceLine = lineOf(node);
         widget->id = node.attribute("id").as_string();
+        widget->fileId = node.attribute("id").as_string();
         widget->visible = node.attribute("visible").as_bool(true);
         return widget;
     }
@@ -379,6 +534,7 @@ struct Screen::Impl {
                 }
             }
         }
+        checkActions(layout);
         if (!keep) frames.clear();
     }
 
@@ -507,6 +663,7 @@ struct Screen::Impl {
                                                   options.profilingRefreshS);
         }
         rebuildOrder();
+        focus = markedFocus(widgets);
     }
 
     // ---- running --------------------------------------------------------
@@ -553,6 +710,242 @@ struct Screen::Impl {
         return layer.takeView();
     }
 
+    // ---- input ----------------------------------------------------------
+
+    /// The widgets keys reach: an open dialog's (it is modal), else the layout's.
+    const std::vector<std::unique_ptr<Widget>>& scope() const {
+        return dialog.empty() ? widgets : dialog;
+    }
+    static bool focusable(Widget& w) {
+        return w.visible &&
+               (dynamic_cast<Button*>(&w) != nullptr || dynamic_cast<Ring*>(&w) != nullptr);
+    }
+    static void highlight(Widget* w, bool on) {
+        if (auto* button = dynamic_cast<Button*>(w)) button->setFocused(on);
+        if (auto* ring = dynamic_cast<Ring*>(w)) ring->setFocused(on);
+    }
+    void focusOn(Widget* w) {
+        if (w == focus) return;
+        highlight(focus, false);
+        focus = w;
+        highlight(focus, true);
+    }
+    /// The first button of `list` marked focused="true" takes the focus;
+    /// the others lose their mark (there is one focus).
+    Widget* markedFocus(const std::vector<std::unique_ptr<Widget>>& list) const {
+        Widget* marked = nullptr;
+        for (const auto& w : list) {
+            auto* button = dynamic_cast<Button*>(w.get());
+            if (button == nullptr || !button->focused()) continue;
+            if (marked == nullptr) {
+                marked = button;
+            } else {
+                button->setFocused(false);
+            }
+        }
+        return marked;
+    }
+
+    void moveFocus(int direction) {
+        const auto& list = scope();
+        const int n = static_cast<int>(list.size());
+        int at = direction > 0 ? -1 : n;
+        for (int i = 0; i < n; ++i) {
+            if (list[static_cast<std::size_t>(i)].get() == focus) at = i;
+        }
+        for (int step = 1; step <= n; ++step) {
+            const int i = (((at + direction * step) % n) + n) % n;
+            Widget* w = list[static_cast<std::size_t>(i)].get();
+            if (focusable(*w)) {
+                focusOn(w);
+                return;
+            }
+        }
+    }
+
+    /// Left and right turn the focused ring, else the first one in scope.
+    Ring* ringForTurns() const {
+        if (auto* ring = dynamic_cast<Ring*>(focus); ring != nullptr && ring->visible) return ring;
+        for (const auto& w : scope()) {
+            auto* ring = dynamic_cast<Ring*>(w.get());
+            if (ring != nullptr && ring->visible) return ring;
+        }
+        return nullptr;
+    }
+
+    void emit(const UiEvent& event) {
+        if (eventCount == events.size()) {
+            ++droppedEvents;
+            return;
+        }
+        events[eventCount++] = event;
+    }
+
+    void activate(Widget* w) {
+        if (w == nullptr || !w->visible) return;
+        if (auto* ring = dynamic_cast<Ring*>(w)) {
+            if (const Ring::Item* item = ring->item(ring->selection())) {
+                emit({UiEvent::Kind::Picked, ring->fileId, item->fileName, ring->selection()});
+            }
+            return;
+        }
+        auto* button = dynamic_cast<Button*>(w);
+        if (button == nullptr) return;
+        // Copied: `close` or `dialog:` destroys a dialog's button mid-list.
+        std::array<ButtonAction, Button::kMaxActions> actions{};
+        const std::span<const ButtonAction> list = button->actions();
+        std::copy(list.begin(), list.end(), actions.begin());
+        const std::string_view buttonId = button->fileId;
+        for (std::size_t i = 0; i < list.size(); ++i) {
+            const ButtonAction& a = actions[i];
+            switch (a.op) {
+                case ButtonAction::Op::App:
+                    emit({UiEvent::Kind::Action, buttonId, a.target, -1});
+                    break;
+                case ButtonAction::Op::OpenDialog: openDialog(a.target, {}); break;
+                case ButtonAction::Op::Close: closeDialogByUser(); break;
+                case ButtonAction::Op::Show:
+                case ButtonAction::Op::Hide:
+                case ButtonAction::Op::Toggle: {
+                    // Checked at load; a dialog's ids are gone once an
+                    // earlier action closed it.
+                    const auto found = ids.find(a.target);
+                    if (found == ids.end()) break;
+                    Widget& target = *found->second;
+                    const bool visible = a.op == ButtonAction::Op::Toggle
+                                             ? !target.visible
+                                             : a.op == ButtonAction::Op::Show;
+                    setVisible(target, visible);
+                    break;
+                }
+            }
+        }
+    }
+
+    void setVisible(Widget& w, bool visible) {
+        if (w.visible == visible) return;
+        w.visible = visible;
+        w.dirty = true;
+    }
+
+    void closeDialogByUser() {
+        if (dialog.empty()) return;
+        const std::string_view name = openDialogName;
+        closeDialog();
+        emit({UiEvent::Kind::Closed, name, {}, -1});
+    }
+
+    bool tap(int x, int y) {
+        const auto& list = scope();
+        for (auto it = list.rbegin(); it != list.rend(); ++it) {
+            Widget* w = it->get();
+            if (!focusable(*w)) continue;
+            if (auto* ring = dynamic_cast<Ring*>(w)) {
+                const int slot = ring->slotAt(static_cast<float>(x), static_cast<float>(y));
+                if (slot < 0) continue;
+                ring->rotate(slot - ring->selection());
+                focusOn(ring);
+                activate(ring);
+                return true;
+            }
+            const Rect r = w->bounds();
+            if (x >= r.x && x < r.right() && y >= r.y && y < r.bottom()) {
+                focusOn(w);
+                activate(w);
+                return true;
+            }
+        }
+        return false;
+    }
+
+    void handle(const UiInput& in) {
+        switch (in.key) {
+            case UiKey::Up: moveFocus(-1); return;
+            case UiKey::Down: moveFocus(1); return;
+            case UiKey::Left:
+            case UiKey::Right: {
+                const int step = in.key == UiKey::Right ? 1 : -1;
+                if (Ring* ring = ringForTurns()) {
+                    ring->rotate(step);
+                } else {
+                    moveFocus(step);
+                }
+                return;
+            }
+            case UiKey::Tap:
+                if (!in.repeat) tap(in.x, in.y);
+                return;
+            default: break;
+        }
+        // Activations: a held key fires once.
+        if (in.repeat) return;
+        for (const auto& w : scope()) {
+            auto* button = dynamic_cast<Button*>(w.get());
+            if (button != nullptr && button->visible && button->key == in.key) {
+                focusOn(button);
+                activate(button);
+                return;
+            }
+        }
+        if (in.key == UiKey::Select || in.key == UiKey::Confirm) {
+            activate(focus);
+        } else if (in.key == UiKey::Cancel) {
+            closeDialogByUser();
+        }
+    }
+
+    // ---- dialogs --------------------------------------------------------
+
+    void openDialog(std::string_view name, Values values) {
+        const auto found = templates.find(name);
+        if (found == templates.end()) {
+            std::string known;
+            for (const auto& [n, t] : templates) known += (known.empty() ? "" : ", ") + n;
+            throw Error(
+                "ui: no dialog template \"" + std::string(name) + "\" in the chosen layout" +
+                (known.empty() ? std::string(" (it has none)") : " (it has " + known + ")"));
+        }
+        const Template& t = found->second;
+        const std::string where = file.string() + ":" + std::to_string(t.line);
+        for (const std::string& p : t.placeholders) {
+            const bool given = std::any_of(values.begin(), values.end(),
+                                           [&](const auto& v) { return v.first == p; });
+            if (!given) {
+                throw Error(where + ": dialog \"" + std::string(name) + "\" needs a value for {" +
+                            p + "}");
+            }
+        }
+        for (const auto& [key, value] : values) {
+            if (std::find(t.placeholders.begin(), t.placeholders.end(), key) ==
+                t.placeholders.end()) {
+                throw Error(where + ": dialog \"" + std::string(name) + "\" has no placeholder {" +
+                            std::string(key) + "}");
+            }
+        }
+        closeDialog();
+        dialog = instantiate(t, values, true);
+        openDialogName = found->first;
+        rebuildOrder();
+        // The layout's focus waits under the dialog and comes back at close.
+        layoutFocus = focus;
+        highlight(focus, false);
+        focus = markedFocus(dialog);
+    }
+
+    void closeDialog() {
+        if (dialog.empty()) return;
+        for (auto& w : dialog) {
+            addDamage(w->drawn);
+            if (!w->id.empty()) ids.erase(w->id);
+        }
+        dialog.clear();
+        openDialogName = {};
+        rebuildOrder();
+        focus = layoutFocus;
+        layoutFocus = nullptr;
+        highlight(focus, true);
+    }
+
     Widget& find(std::string_view id, std::string_view wanted) const {
         const auto found = ids.find(id);
         if (found == ids.end()) {
@@ -586,6 +979,12 @@ struct Screen::Impl {
     std::vector<Widget*> order;
     std::array<Rect, kMaxDamage> damage{};
     std::size_t damageCount = 0;
+    Widget* focus = nullptr;        ///< a Button or Ring of the scope
+    Widget* layoutFocus = nullptr;  ///< the layout's, while a dialog is open
+    std::string_view openDialogName;
+    std::array<UiEvent, Screen::kMaxEvents> events{};
+    std::size_t eventCount = 0;
+    std::size_t droppedEvents = 0;
 };
 
 Screen::Screen(const ScreenOptions& options) : impl_(std::make_unique<Impl>(options)) {
@@ -623,15 +1022,35 @@ void Screen::setProgress(std::string_view id, double fraction) {
 }
 
 void Screen::setVisible(std::string_view id, bool visible) {
-    Widget& w = impl_->find(id, "");
-    if (w.visible == visible) return;
-    w.visible = visible;
-    w.dirty = true;
+    impl_->setVisible(impl_->find(id, ""), visible);
 }
 
 void Screen::setFocused(std::string_view id, bool focused) {
-    static_cast<Button&>(impl_->find(id, "Button")).setFocused(focused);
+    Impl& s = *impl_;
+    Widget& w = s.find(id, "");
+    if (dynamic_cast<Button*>(&w) == nullptr && dynamic_cast<Ring*>(&w) == nullptr) {
+        throw Error("ui: widget \"" + std::string(id) + "\" is a " + std::string(w.kind()) +
+                    ", which cannot take the focus (a Button or Ring can)");
+    }
+    if (focused) {
+        s.focusOn(&w);
+    } else if (s.focus == &w) {
+        s.focusOn(nullptr);
+    }
 }
+
+std::string_view Screen::focusedId() const {
+    return impl_->focus != nullptr ? impl_->focus->fileId : std::string_view();
+}
+
+std::span<const UiEvent> Screen::handleInput(std::span<const UiInput> inputs) {
+    Impl& s = *impl_;
+    s.eventCount = 0;
+    for (const UiInput& in : inputs) s.handle(in);
+    return {s.events.data(), s.eventCount};
+}
+
+std::size_t Screen::droppedEvents() const { return impl_->droppedEvents; }
 
 void Screen::rotateRing(std::string_view id, int steps) {
     static_cast<Ring&>(impl_->find(id, "Ring")).rotate(steps);
@@ -645,46 +1064,9 @@ std::string_view Screen::ringSelectedItem(std::string_view id) const {
     return static_cast<Ring&>(impl_->find(id, "Ring")).selectedText();
 }
 
-void Screen::showDialog(std::string_view name, Values values) {
-    Impl& s = *impl_;
-    const auto found = s.templates.find(name);
-    if (found == s.templates.end()) {
-        std::string known;
-        for (const auto& [n, t] : s.templates) known += (known.empty() ? "" : ", ") + n;
-        throw Error("ui: no dialog template \"" + std::string(name) + "\" in the chosen layout" +
-                    (known.empty() ? std::string(" (it has none)") : " (it has " + known + ")"));
-    }
-    const Template& t = found->second;
-    const std::string where = s.file.string() + ":" + std::to_string(t.line);
-    for (const std::string& p : t.placeholders) {
-        const bool given =
-            std::any_of(values.begin(), values.end(), [&](const auto& v) { return v.first == p; });
-        if (!given) {
-            throw Error(where + ": dialog \"" + std::string(name) + "\" needs a value for {" + p +
-                        "}");
-        }
-    }
-    for (const auto& [key, value] : values) {
-        if (std::find(t.placeholders.begin(), t.placeholders.end(), key) == t.placeholders.end()) {
-            throw Error(where + ": dialog \"" + std::string(name) + "\" has no placeholder {" +
-                        std::string(key) + "}");
-        }
-    }
-    closeDialog();
-    s.dialog = s.instantiate(t, values, true);
-    s.rebuildOrder();
-}
+void Screen::showDialog(std::string_view name, Values values) { impl_->openDialog(name, values); }
 
-void Screen::closeDialog() {
-    Impl& s = *impl_;
-    if (s.dialog.empty()) return;
-    for (auto& w : s.dialog) {
-        s.addDamage(w->drawn);
-        if (!w->id.empty()) s.ids.erase(w->id);
-    }
-    s.dialog.clear();
-    s.rebuildOrder();
-}
+void Screen::closeDialog() { impl_->closeDialog(); }
 
 bool Screen::dialogOpen() const { return !impl_->dialog.empty(); }
 

@@ -30,6 +30,9 @@ void Screen::setText(std::string_view /*id*/, std::string_view /*text*/) { unava
 void Screen::setProgress(std::string_view /*id*/, double /*fraction*/) { unavailable(); }
 void Screen::setVisible(std::string_view /*id*/, bool /*visible*/) { unavailable(); }
 void Screen::setFocused(std::string_view /*id*/, bool /*focused*/) { unavailable(); }
+std::string_view Screen::focusedId() const { unavailable(); }
+std::span<const UiEvent> Screen::handleInput(std::span<const UiInput> /*inputs*/) { unavailable(); }
+std::size_t Screen::droppedEvents() const { unavailable(); }
 void Screen::rotateRing(std::string_view /*id*/, int /*steps*/) { unavailable(); }
 int Screen::ringSelection(std::string_view /*id*/) const { unavailable(); }
 std::string_view Screen::ringSelectedItem(std::string_view /*id*/) const { unavailable(); }

@@ -116,6 +116,12 @@ void Button::setFocused(bool focused) {
     dirty = true;
 }
 
+bool Button::addAction(ButtonAction action) {
+    if (actionCount_ == kMaxActions) return false;
+    actions_[actionCount_++] = action;
+    return true;
+}
+
 void Button::draw(Layer& layer) {
     layer.fillRect(rect_, background);
     layer.strokeRect(rect_, focused_ ? 2 : 1, focused_ ? focusColor : border);
@@ -203,6 +209,35 @@ std::string_view Ring::selectedText() const {
     return index < items_.size() ? std::string_view(items_[index].text) : std::string_view();
 }
 
+const Ring::Item* Ring::item(int index) const {
+    return index >= 0 && static_cast<std::size_t>(index) < items_.size()
+               ? &items_[static_cast<std::size_t>(index)]
+               : nullptr;
+}
+
+int Ring::slotAt(float x, float y) const {
+    // Front bubbles cover back ones, so the one nearest the front wins.
+    int best = -1;
+    float bestY = 0;
+    for (int slot = 0; slot < slots_; ++slot) {
+        const Placement p = placement(slot);
+        const float dx = x - p.x;
+        const float dy = y - p.y;
+        if (dx * dx + dy * dy > p.radius * p.radius) continue;
+        if (best < 0 || p.y > bestY) {
+            best = slot;
+            bestY = p.y;
+        }
+    }
+    return best;
+}
+
+void Ring::setFocused(bool focused) {
+    if (focused == focused_) return;
+    focused_ = focused;
+    dirty = true;
+}
+
 Ring::Placement Ring::placement(int slot) const {
     const double angle = std::numbers::pi / 2 + 2 * std::numbers::pi * (slot - selection_) / slots_;
     // y grows downwards: sin = 1 is the bottom of the ellipse, the front.
@@ -230,7 +265,10 @@ void Ring::draw(Layer& layer) {
     for (int i = 0; i < slots_; ++i) {
         const int slot = order[static_cast<std::size_t>(i)];
         const Placement p = placement(slot);
-        if (p.front) layer.fillDisc(p.x, p.y, p.radius + 2, highlight);
+        if (p.front) {
+            layer.fillDisc(p.x, p.y, p.radius + (focused_ ? 3 : 2),
+                           focused_ ? focusColor : highlight);
+        }
         layer.fillDisc(p.x, p.y, p.radius, bubble);
         const auto index = static_cast<std::size_t>(slot);
         if (index >= items_.size()) continue;

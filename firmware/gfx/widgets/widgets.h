@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -34,6 +35,9 @@ public:
     virtual std::string_view kind() const = 0;
 
     std::string id;
+    /// The id as the UI file spells it: outlives the widget (dialog widgets
+    /// die at close), so events can name it.
+    std::string_view fileId;
     int sourceLine = 0;  ///< in the UI file, for errors
     bool visible = true;
     bool dirty = true;
@@ -77,11 +81,35 @@ private:
     std::vector<std::pair<std::size_t, std::size_t>> lines_;  ///< offset, length
 };
 
+/// What activating a button does (docs/widgets.md, "Input"). Targets are
+/// views into the UI file.
+struct ButtonAction {
+    enum class Op : std::uint8_t {
+        App,         ///< reported to the application as a UiEvent
+        OpenDialog,  ///< `dialog:NAME`: a template without placeholders
+        Close,       ///< `close`: the open dialog
+        Show,        ///< `show:ID`
+        Hide,        ///< `hide:ID`
+        Toggle,      ///< `toggle:ID`
+    };
+    Op op = Op::App;
+    std::string_view target;
+};
+
 class Button final : public Widget {
 public:
+    static constexpr std::size_t kMaxActions = 8;
+
     Button(FontFace& face, Rect rect);
     void setText(std::string_view text);
     void setFocused(bool focused);
+    bool focused() const { return focused_; }
+    std::span<const ButtonAction> actions() const { return {actions_.data(), actionCount_}; }
+    /// False when all kMaxActions are taken.
+    bool addAction(ButtonAction action);
+
+    /// The key that activates the button wherever the focus is (`key="home"`).
+    std::optional<UiKey> key;
 
     Argb32 color = argb(0xFF, 0xFF, 0xFF, 0xFF);
     Argb32 background = argb(0xC0, 0x30, 0x30, 0x40);
@@ -97,6 +125,8 @@ private:
     Rect rect_;
     std::string text_;
     bool focused_ = false;
+    std::array<ButtonAction, kMaxActions> actions_{};
+    std::size_t actionCount_ = 0;
 };
 
 class ProgressBar final : public Widget {
@@ -164,6 +194,8 @@ public:
     struct Item {
         std::string text;
         std::shared_ptr<const Image> image;
+        /// The text, else the image's file name, as the UI file spells it.
+        std::string_view fileName;
     };
     static constexpr std::size_t kMaxSlots = 32;
 
@@ -172,6 +204,13 @@ public:
     void rotate(int steps);
     int selection() const { return selection_; }
     std::string_view selectedText() const;
+    /// The item in slot `index` (none for the empty slots past the items).
+    const Item* item(int index) const;
+    /// The slot whose bubble is drawn at (x, y), front-most first; -1: none.
+    int slotAt(float x, float y) const;
+    /// Focused: the front bubble's outline is the focus colour, 3 px.
+    void setFocused(bool focused);
+    bool focused() const { return focused_; }
     int slotCount() const { return slots_; }
     /// Where slot k's bubble is drawn now, and its radius.
     struct Placement {
@@ -183,6 +222,7 @@ public:
     Argb32 bubble = argb(0xE0, 0xFF, 0xFF, 0xFF);
     Argb32 highlight = argb(0xFF, 0xFF, 0xC0, 0x00);
     Argb32 textColor = argb(0xFF, 0x10, 0x10, 0x10);
+    Argb32 focusColor = argb(0xFF, 0xFF, 0xC0, 0x00);
 
     Rect bounds() override;
     void draw(Layer& layer) override;
@@ -195,6 +235,7 @@ private:
     int slots_;
     int selection_ = 0;
     int textHalfWidth_ = 0;
+    bool focused_ = false;
 };
 
 /// The profiling overlay: fps and each stage's mean milliseconds over the

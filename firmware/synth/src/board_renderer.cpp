@@ -7,6 +7,7 @@
 
 #include "marq/base/error.h"
 #include "marq/synth/board.h"
+#include "marq/track/template_pattern.h"
 
 namespace marq::synth {
 namespace {
@@ -154,10 +155,18 @@ BoardLayout defaultBoardLayout(double markerSizeM) {
 
 BoardTexture::BoardTexture(const BoardLayout& layout) : layout_(layout) {
     apriltag_family_t* family = tag36h11_create();
-    totalWidth_ = family->total_width;
-    cellSize_ = layout.markerSizeM / family->width_at_border;
-    outerSize_ = cellSize_ * totalWidth_;
+    const int tagSide = family->total_width;
+    const double tagCell = layout.markerSizeM / family->width_at_border;
+    // Every marker gets the tags' white quiet zone (one cell on each side).
+    outerSize_ = tagCell * tagSide;
     for (const BoardMarker& marker : layout.markers) {
+        MarkerCells cells;
+        cells.left = marker.centre.x() - outerSize_ / 2;
+        cells.top = marker.centre.y() + outerSize_ / 2;
+        if (!marker.patternFile.empty()) {
+            markers_.push_back(templateCells(marker.patternFile, cells));
+            continue;
+        }
         if (marker.id < 0 || static_cast<std::uint32_t>(marker.id) >= family->ncodes) {
             const auto count = family->ncodes;
             tag36h11_destroy(family);
@@ -165,19 +174,46 @@ BoardTexture::BoardTexture(const BoardLayout& layout) : layout_(layout) {
                         std::to_string(count - 1) + ")");
         }
         image_u8_t* image = apriltag_to_image(family, marker.id);
-        MarkerCells cells;
-        cells.left = marker.centre.x() - outerSize_ / 2;
-        cells.top = marker.centre.y() + outerSize_ / 2;
-        cells.cells.resize(static_cast<std::size_t>(totalWidth_) * totalWidth_);
-        for (int row = 0; row < totalWidth_; ++row) {
-            for (int col = 0; col < totalWidth_; ++col) {
-                cells.cells[row * totalWidth_ + col] = image->buf[row * image->stride + col];
+        cells.side = tagSide;
+        cells.cellSize = tagCell;
+        cells.cells.resize(static_cast<std::size_t>(tagSide) * tagSide);
+        for (int row = 0; row < tagSide; ++row) {
+            for (int col = 0; col < tagSide; ++col) {
+                cells.cells[row * tagSide + col] = image->buf[row * image->stride + col];
             }
         }
         image_u8_destroy(image);
         markers_.push_back(std::move(cells));
     }
     tag36h11_destroy(family);
+}
+
+BoardTexture::MarkerCells BoardTexture::templateCells(const std::string& patternFile,
+                                                      MarkerCells cells) const {
+    // ARToolKit's layout: the black border is a quarter of the marker on each
+    // side, the pattern's 16 x 16 cells fill the inner half; around it the
+    // same quiet zone as the tags'.
+    const track::TemplatePattern pattern = track::loadTemplatePattern(patternFile);
+    const double cellSize = layout_.markerSizeM / (2 * track::kTemplateSide);
+    const int side = static_cast<int>(std::lround(outerSize_ / cellSize));
+    const int quiet = (side - 2 * track::kTemplateSide) / 2;
+    const int border = track::kTemplateSide / 2;
+    cells.side = side;
+    cells.cellSize = cellSize;
+    cells.left += (outerSize_ - side * cellSize) / 2;
+    cells.top -= (outerSize_ - side * cellSize) / 2;
+    cells.cells.assign(static_cast<std::size_t>(side) * side, 255);
+    for (int row = quiet; row < side - quiet; ++row) {
+        for (int col = quiet; col < side - quiet; ++col) {
+            const int y = row - quiet - border;
+            const int x = col - quiet - border;
+            const bool inside =
+                x >= 0 && y >= 0 && x < track::kTemplateSide && y < track::kTemplateSide;
+            cells.cells[row * side + col] =
+                inside ? pattern.rotations[0][y * track::kTemplateSide + x] : 0;
+        }
+    }
+    return cells;
 }
 
 BoardTexture::~BoardTexture() = default;
@@ -188,12 +224,14 @@ float BoardTexture::sample(double x, double y) const {
                                       : tableTexture(x, y);
     }
     for (const MarkerCells& marker : markers_) {
-        const double u = (x - marker.left) / cellSize_;
-        const double v = (marker.top - y) / cellSize_;
-        if (u >= 0 && v >= 0 && u < totalWidth_ && v < totalWidth_) {
+        const double u = (x - marker.left) / marker.cellSize;
+        const double v = (marker.top - y) / marker.cellSize;
+        if (u >= 0 && v >= 0 && u < marker.side && v < marker.side) {
             const int col = static_cast<int>(u);
             const int row = static_cast<int>(v);
-            return marker.cells[row * totalWidth_ + col] ? kPaper : kInk;
+            // Grey levels between toner and paper (tags use only the two ends).
+            return kInk + (kPaper - kInk) *
+                              static_cast<float>(marker.cells[row * marker.side + col]) / 255.0f;
         }
     }
     return kPaper;

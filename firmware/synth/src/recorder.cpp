@@ -156,7 +156,7 @@ SynthOutputs recordSynthetic(const SynthOptions& options, const std::filesystem:
                                    p->x() <= options.width - 2 && p->y() <= options.height - 2;
                 }
             }
-            Json m{{"family", "tag36h11"},
+            Json m{{"family", marker.patternFile.empty() ? "tag36h11" : "template"},
                    {"id", marker.id},
                    {"corners", corners},
                    {"fully_visible", fullyVisible}};
@@ -195,8 +195,9 @@ SynthOutputs recordSynthetic(const SynthOptions& options, const std::filesystem:
     truth["frame_stamp"] = options.stampFrameNumber;
     truth["board"] = Json::array();
     for (const BoardMarker& marker : layout.markers) {
-        truth["board"].push_back(
-            {{"id", marker.id}, {"centre", {marker.centre.x(), marker.centre.y(), 0.0}}});
+        Json entry{{"id", marker.id}, {"centre", {marker.centre.x(), marker.centre.y(), 0.0}}};
+        if (!marker.patternFile.empty()) entry["pattern"] = marker.patternFile;
+        truth["board"].push_back(std::move(entry));
     }
     truth["frames"] = std::move(frames);
     writeFileAtomically(outputs.groundTruth, truth.dump(1) + "\n");

@@ -12,11 +12,10 @@
 #include "marq/base/error.h"
 #include "marq/track/undistortion_map.h"
 #include "pose/fixed_pose.h"
+#include "pose/point_pose.h"
 
 namespace marq::track {
 namespace {
-
-using Vec6 = Eigen::Matrix<double, 6, 1>;
 
 /// Tokens of a text file with the line each starts on; `#` starts a comment.
 struct Tokens {
@@ -59,78 +58,13 @@ Tokens tokenize(const std::filesystem::path& file) {
     return tokens;
 }
 
-Mat3 orthonormalized(const Mat3& R) {
-    Mat3 out;
-    out.col(0) = R.col(0).normalized();
-    out.col(1) = (R.col(1) - out.col(0).dot(R.col(1)) * out.col(0)).normalized();
-    out.col(2) = out.col(0).cross(out.col(1));
-    return out;
-}
+using detail::orthonormalized;
 
-/// Squared pixel error of the points under `pose` (ideal pinhole), or -1.
-double squaredError(const CameraModel& k, std::span<const Vec3> model, std::span<const Vec2> pixels,
-                    const Pose& pose) {
-    double cost = 0;
-    for (std::size_t i = 0; i < model.size(); ++i) {
-        const Vec3 p = pose.apply(model[i]);
-        if (p.z() < 1e-6) return -1;
-        const double u = k.fx * p.x() / p.z() + k.cx - pixels[i].x();
-        const double v = k.fy * p.y() / p.z() + k.cy - pixels[i].y();
-        cost += u * u + v * v;
-    }
-    return cost;
-}
-
-/// The double reference: the same Gauss-Newton as the square's (square_pose.cpp)
-/// over any number of points. Returns the squared error or -1.
+/// The double reference: the square's Gauss-Newton (point_pose.h) over every
+/// used corner, in metres. Returns the squared error or -1.
 double refineDouble(const CameraModel& k, std::span<const Vec3> model, std::span<const Vec2> pixels,
                     Pose& pose) {
-    double cost = squaredError(k, model, pixels, pose);
-    if (cost < 0) return -1;
-    for (int iteration = 0; iteration < 20; ++iteration) {
-        Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
-        Vec6 g = Vec6::Zero();
-        for (std::size_t i = 0; i < model.size(); ++i) {
-            const Vec3 q = pose.R * model[i];
-            const Vec3 p = q + pose.t;
-            Eigen::Matrix<double, 2, 3> dproj;
-            dproj << k.fx / p.z(), 0, -k.fx * p.x() / (p.z() * p.z()), 0, k.fy / p.z(),
-                -k.fy * p.y() / (p.z() * p.z());
-            Mat3 minusSkew;
-            minusSkew << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;
-            Eigen::Matrix<double, 2, 6> J;
-            J.leftCols<3>() = dproj * minusSkew;
-            J.rightCols<3>() = dproj;
-            const Eigen::Vector2d r(k.fx * p.x() / p.z() + k.cx - pixels[i].x(),
-                                    k.fy * p.y() / p.z() + k.cy - pixels[i].y());
-            A += J.transpose() * J;
-            g += J.transpose() * r;
-        }
-        const Vec6 s = A.diagonal().cwiseSqrt();
-        if ((s.array() <= 0).any()) return cost;
-        Eigen::Matrix<double, 6, 6> As =
-            s.cwiseInverse().asDiagonal() * A * s.cwiseInverse().asDiagonal();
-        As.diagonal().array() += 1.0 / (1 << 20);
-        const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(As);
-        if (llt.info() != Eigen::Success) return cost;
-        const Vec6 d = llt.solve(-g.cwiseQuotient(s)).cwiseQuotient(s);
-        bool improved = false;
-        for (int halvings = 0; halvings < 5 && !improved; ++halvings) {
-            const Vec6 step = d / (1 << halvings);
-            Mat3 W;
-            W << 0, -step(2), step(1), step(2), 0, -step(0), -step(1), step(0), 0;
-            const Pose candidate{orthonormalized((Mat3::Identity() + W + W * W / 2) * pose.R),
-                                 pose.t + step.tail<3>()};
-            const double c = squaredError(k, model, pixels, candidate);
-            if (c >= 0 && c <= cost) {
-                pose = candidate;
-                cost = c;
-                improved = true;
-            }
-        }
-        if (!improved || d.cwiseAbs().maxCoeff() < 1e-9) break;
-    }
-    return cost;
+    return detail::refinePointPose({k.fx, k.fy, k.cx, k.cy}, model, pixels, {1e-6, 1e-9}, pose);
 }
 
 /// The fixed-point path: lengths in units of `unitM` so the model stays
@@ -271,6 +205,7 @@ BoardPose BoardEstimator::estimate(std::span<const Detection> detections, const 
         if (board_.family && d.family != *board_.family) continue;
         for (std::size_t m = 0; m < board_.markers.size(); ++m) {
             if (board_.markers[m].id != d.id) continue;
+            if (board_.markers[m].family && d.family != *board_.markers[m].family) continue;
             ++out.markersUsed;
             for (int c = 0; c < 4; ++c) {
                 model_.push_back(board_.markers[m].corners[c]);

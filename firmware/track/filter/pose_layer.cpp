@@ -60,7 +60,10 @@ std::span<const Detection> PoseLayer::detect(const LumaView& view) {
         boardPoses_.push_back(pose);
     }
     if (filter_) {
-        frameTimeNs_ += frameIntervalNs_;
+        // The capture time gives the real step (a dropped frame doubles
+        // it); a picture without one is taken as the next at the frame rate.
+        frameTimeNs_ = view.timestampNs != LumaView::kNoTimestamp ? view.timestampNs
+                                                                  : frameTimeNs_ + frameIntervalNs_;
         filter_->apply(detections_, boardPoses_, frameTimeNs_);
     }
     return detections_;

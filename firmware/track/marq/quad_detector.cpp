@@ -4,9 +4,12 @@
 #include "quad_detector.h"
 
 #include <algorithm>
+#include <bit>
 #include <climits>
 #include <cstring>
 #include <utility>
+
+#include "edge_refine.h"
 
 namespace marq::track {
 namespace {
@@ -18,6 +21,54 @@ constexpr int kDirX[8] = {1, 1, 0, -1, -1, -1, 0, 1};
 constexpr int kDirY[8] = {0, 1, 1, 1, 0, -1, -1, -1};
 constexpr int kMaxDetections = 256;
 constexpr int kOne = 256;  // 1.0 in Q8
+
+/// kNextMove[back][neighbourhood]: the contour follower's next direction,
+/// the first dark neighbour clockwise after `back` (8: none), for every 3x3
+/// neighbourhood (QuadDetector::neighbourhoodAt), so a step is one lookup
+/// instead of a branch per neighbour.
+constexpr auto kNextMove = [] {
+    std::array<std::array<std::uint8_t, 512>, 8> table{};
+    for (int back = 0; back < 8; ++back) {
+        for (int bits = 0; bits < 512; ++bits) {
+            std::uint8_t move = 8;
+            for (int i = 1; i < 8 && move == 8; ++i) {
+                const int d = (back + i) & 7;
+                if ((bits >> (3 * (kDirY[d] + 1) + kDirX[d] + 1)) & 1)
+                    move = static_cast<std::uint8_t>(d);
+            }
+            table[static_cast<std::size_t>(back)][static_cast<std::size_t>(bits)] = move;
+        }
+    }
+    return table;
+}();
+
+/// Eight pixels (lane i = pixel i) darker than t, as bit i: byte-wise
+/// compare in general-purpose registers (the hot path has no vector unit
+/// on every target), then the lanes' top bits gathered by one multiply.
+inline std::uint8_t darkLanes(std::uint64_t pixels, int t) {
+    constexpr std::uint64_t kHigh = 0x8080808080808080ULL;
+    const std::uint64_t level = static_cast<std::uint64_t>(t) * 0x0101010101010101ULL;
+    // High bit per lane: the low seven bits of the pixel are >= the level's.
+    const std::uint64_t lowNotBelow = (pixels | kHigh) - (level & ~kHigh);
+    const std::uint64_t below = ((~pixels & level) | (~(pixels ^ level) & ~lowNotBelow)) & kHigh;
+    return static_cast<std::uint8_t>(((below >> 7) * 0x0102040810204080ULL) >> 56);
+}
+
+inline std::uint64_t load64(const std::uint8_t* bytes) {
+    std::uint64_t word = 0;
+    std::memcpy(&word, bytes, sizeof word);
+    if constexpr (std::endian::native == std::endian::big) word = __builtin_bswap64(word);
+    return word;
+}
+
+/// Bits [lo, hi) of a 64-bit word (bounds clamped to 0..64).
+inline std::uint64_t bitRange(int lo, int hi) {
+    lo = std::clamp(lo, 0, 64);
+    hi = std::clamp(hi, 0, 64);
+    if (lo >= hi) return 0;
+    const std::uint64_t upTo = hi == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << hi) - 1;
+    return upTo & ~((std::uint64_t{1} << lo) - 1);
+}
 
 inline int lumaAt(const LumaView& view, int x, int y) {
     return view.pixels[static_cast<std::ptrdiff_t>(y) * view.stride +
@@ -106,6 +157,36 @@ bool squareToQuad(const std::array<PointQ8, 4>& q, HomographyQ& H) {
     return true;
 }
 
+/// True when the quad's data area (from `low` to `high` of its sides, Q8)
+/// is one flat grey: the spread of its levels stays below `spread` on a
+/// 16 x 16 grid of nearest pixels, more than two per cell. Every code of
+/// every family has at least four bits of each colour there, so the solid
+/// squares and bars of clutter are spared the refinement and the decoder.
+/// Stops at the first pair of samples that differ enough.
+bool flatInside(const LumaView& view, const std::array<PointQ8, 4>& quad, int low, int high,
+                int spread) {
+    constexpr int kGrid = 16;
+    int lo = 255, hi = 0;
+    for (int j = 0; j < kGrid; ++j) {
+        const std::int64_t v = low + (high - low) * (2 * j + 1) / (2 * kGrid);  // Q8
+        // Quad order: corners 0, 1, 2, 3 at (0,0), (1,0), (1,1), (0,1).
+        const std::int64_t leftX = quad[0].x + (quad[3].x - quad[0].x) * v / kOne;
+        const std::int64_t leftY = quad[0].y + (quad[3].y - quad[0].y) * v / kOne;
+        const std::int64_t rightX = quad[1].x + (quad[2].x - quad[1].x) * v / kOne;
+        const std::int64_t rightY = quad[1].y + (quad[2].y - quad[1].y) * v / kOne;
+        for (int i = 0; i < kGrid; ++i) {
+            const std::int64_t u = low + (high - low) * (2 * i + 1) / (2 * kGrid);
+            const auto x = static_cast<int>((leftX + (rightX - leftX) * u / kOne + kOne / 2) >> 8);
+            const auto y = static_cast<int>((leftY + (rightY - leftY) * u / kOne + kOne / 2) >> 8);
+            const int level = lumaAt(view, x, y);
+            lo = std::min(lo, level);
+            hi = std::max(hi, level);
+            if (hi - lo >= spread) return false;
+        }
+    }
+    return true;
+}
+
 /// Moves each corner 0.7 px (diagonally half a pixel on both sides) away
 /// from the quad's centre.
 void expandQuad(std::array<PointQ8, 4>& corners) {
@@ -138,6 +219,13 @@ QuadDetector::QuadDetector(QuadDetectorConfig config, std::vector<CodeTable> tab
     std::size_t maxCells = 0;
     for (const CodeTable& table : tables_) {
         anyReversedBorder_ = anyReversedBorder_ || table.reversedBorder;
+        for (std::size_t i = 0; i < table.bitX.size(); ++i) {
+            for (const int cell : {table.bitX[i], table.bitY[i]}) {
+                dataLowQ8_ = std::min(dataLowQ8_, cell * kOne / table.widthAtBorder);
+                dataHighQ8_ = std::max(dataHighQ8_, ((cell + 1) * kOne + table.widthAtBorder - 1) /
+                                                        table.widthAtBorder);
+            }
+        }
         const std::size_t ring = static_cast<std::size_t>(table.widthAtBorder + 2) * 4;
         maxCells = std::max(maxCells, table.bitX.size() + 2 * ring);
     }
@@ -184,10 +272,13 @@ void QuadDetector::prepare(int width, int height) {
     tileMin_.assign(tiles, 0);
     tileMax_.assign(tiles, 0);
     threshold_.assign(tiles, 0);
-    visited_.assign(static_cast<std::size_t>(width) * height, 0);
+    spanMin_.assign(tiles, 0);
+    spanMax_.assign(tiles, 0);
+    darkBitsStride_ = (width + 16 + 63) / 64 * 8;
+    darkBits_.assign(static_cast<std::size_t>(darkBitsStride_) * (height + 2), 0);
+    visitedBits_.assign(darkBits_.size(), 0);
     columnMin_.assign(static_cast<std::size_t>(width), 0);
     columnMax_.assign(static_cast<std::size_t>(width), 0);
-    visitMark_ = 0;
     const std::size_t longest = 4 * static_cast<std::size_t>(width + height) + 16;
     contourX_.resize(longest);
     contourY_.resize(longest);
@@ -221,6 +312,11 @@ void QuadDetector::computeTileThresholds(const LumaView& view, const Window& win
         for (int y = yBegin; y < yEnd; ++y) {
             const std::uint8_t* __restrict row =
                 view.pixels + static_cast<std::ptrdiff_t>(y) * view.stride;
+            if (y == yBegin && view.pixelStep == 1) {
+                std::memcpy(columnMin + px0, row + px0, static_cast<std::size_t>(px1 - px0));
+                std::memcpy(columnMax + px0, row + px0, static_cast<std::size_t>(px1 - px0));
+                continue;
+            }
             if (y == yBegin) {
                 for (int x = px0; x < px1; ++x) {
                     columnMin[x] = columnMax[x] =
@@ -258,17 +354,26 @@ void QuadDetector::computeTileThresholds(const LumaView& view, const Window& win
         }
     }
     // The threshold of a tile comes from its 3x3 neighbourhood, so an edge on
-    // a tile boundary sees both of its sides.
-    for (int ty = ty0; ty < ty1; ++ty) {
+    // a tile boundary sees both of its sides: across three tiles first, then
+    // down three of those.
+    for (int ty = gy0; ty < gy1; ++ty) {
+        const std::size_t row = static_cast<std::size_t>(ty) * tilesX_;
         for (int tx = tx0; tx < tx1; ++tx) {
-            int lo = 255, hi = 0;
-            for (int ny = std::max(0, ty - 1); ny <= std::min(tilesY_ - 1, ty + 1); ++ny) {
-                for (int nx = std::max(0, tx - 1); nx <= std::min(tilesX_ - 1, tx + 1); ++nx) {
-                    const std::size_t i = static_cast<std::size_t>(ny) * tilesX_ + nx;
-                    lo = std::min<int>(lo, tileMin_[i]);
-                    hi = std::max<int>(hi, tileMax_[i]);
-                }
-            }
+            const std::size_t left = row + static_cast<std::size_t>(std::max(0, tx - 1));
+            const std::size_t right = row + static_cast<std::size_t>(std::min(tilesX_ - 1, tx + 1));
+            spanMin_[row + tx] = std::min({tileMin_[left], tileMin_[row + tx], tileMin_[right]});
+            spanMax_[row + tx] = std::max({tileMax_[left], tileMax_[row + tx], tileMax_[right]});
+        }
+    }
+    for (int ty = ty0; ty < ty1; ++ty) {
+        const std::size_t above = static_cast<std::size_t>(std::max(0, ty - 1)) * tilesX_;
+        const std::size_t row = static_cast<std::size_t>(ty) * tilesX_;
+        const std::size_t below = static_cast<std::size_t>(std::min(tilesY_ - 1, ty + 1)) * tilesX_;
+        for (int tx = tx0; tx < tx1; ++tx) {
+            const int lo =
+                std::min({spanMin_[above + tx], spanMin_[row + tx], spanMin_[below + tx]});
+            const int hi =
+                std::max({spanMax_[above + tx], spanMax_[row + tx], spanMax_[below + tx]});
             // Flat neighbourhoods have no edge to find: nothing there is dark.
             threshold_[static_cast<std::size_t>(ty) * tilesX_ + tx] =
                 hi - lo < config_.minContrast
@@ -278,12 +383,53 @@ void QuadDetector::computeTileThresholds(const LumaView& view, const Window& win
     }
 }
 
+void QuadDetector::binarizeWindow(const LumaView& view, const Window& window) {
+    const int shift = config_.tileShift;
+    const bool knowsMinimum = config_.threshold == ThresholdMode::Adaptive;
+    // Eight pixels per byte; a byte may reach past the window (tiles of four
+    // pixels), whose pixels no one reads in this window's pass.
+    const int byteBegin = window.x0 >> 3, byteEnd = (std::min(width_, window.x1) + 7) >> 3;
+    for (int y = window.y0; y < std::min(height_, window.y1); ++y) {
+        const std::uint8_t* row = view.pixels + static_cast<std::ptrdiff_t>(y) * view.stride;
+        const std::size_t tileRow = static_cast<std::size_t>(y >> shift) * tilesX_;
+        const std::uint8_t* thresholds = &threshold_[tileRow];
+        const std::uint8_t* mins = &tileMin_[tileRow];
+        std::uint8_t* bits = &darkBits_[static_cast<std::size_t>(y + 1) * darkBitsStride_ + 1];
+        for (int b = byteBegin; b < byteEnd; ++b) {
+            const int x = b * 8;
+            if (shift >= 3 && view.pixelStep == 1 && x + 8 <= width_) {
+                const int tile = x >> shift;
+                const int t = thresholds[tile];
+                // A tile whose darkest pixel is not below its threshold has no
+                // dark pixel (adaptive mode knows the minimum).
+                bits[b] = knowsMinimum && mins[tile] >= t ? 0 : darkLanes(load64(row + x), t);
+                continue;
+            }
+            std::uint8_t byte = 0;
+            for (int k = 0; k < 8 && x + k < width_; ++k) {
+                byte |= static_cast<std::uint8_t>(
+                    (lumaAt(view, x + k, y) < thresholds[(x + k) >> shift] ? 1 : 0) << k);
+            }
+            bits[b] = byte;
+        }
+    }
+}
+
+inline int QuadDetector::neighbourhoodAt(int x, int y) const {
+    // Columns x-1..x+1 are bits x+7..x+9 of the rows: within two bytes.
+    const std::uint8_t* above =
+        &darkBits_[static_cast<std::size_t>(y) * darkBitsStride_ + ((x + 7) >> 3)];
+    const int offset = (x + 7) & 7;
+    auto three = [offset](const std::uint8_t* p) { return ((p[0] | (p[1] << 8)) >> offset) & 7; };
+    return three(above) | three(above + darkBitsStride_) << 3 |
+           three(above + 2 * darkBitsStride_) << 6;
+}
+
 void QuadDetector::startPass() {
     detections_.clear();
-    if (++visitMark_ == 0) {
-        std::fill(visited_.begin(), visited_.end(), std::uint8_t{0});
-        visitMark_ = 1;
-    }
+    // A bit per pixel: clearing it costs less than the cache misses of a
+    // byte per pixel while tracing.
+    std::fill(visitedBits_.begin(), visitedBits_.end(), std::uint8_t{0});
 }
 
 std::span<const QuadDetection> QuadDetector::detect(const LumaView& view) {
@@ -298,6 +444,7 @@ std::span<const QuadDetection> QuadDetector::detect(const LumaView& view) {
         const Window whole{0, 0, width_, height_};
         clip_ = whole;
         computeTileThresholds(view, whole);
+        binarizeWindow(view, whole);
         scanWindow(view, whole);
         removeDuplicates();
         counters_.fullPass = true;
@@ -343,6 +490,7 @@ bool QuadDetector::searchWindows(const LumaView& view) {
     for (const Window& w : windows_) {
         clip_ = w;
         computeTileThresholds(view, w);
+        binarizeWindow(view, w);
         scanWindow(view, w);
     }
     removeDuplicates();
@@ -392,54 +540,39 @@ void QuadDetector::updateGlobalThreshold() {
 }
 
 void QuadDetector::scanWindow(const LumaView& view, const Window& window) {
-    const int shift = config_.tileShift;
-    const int tile = 1 << shift;
-    const int tx0 = window.x0 >> shift, tx1 = (window.x1 + tile - 1) >> shift;
     const int yBegin = std::max(1, window.y0), yEnd = std::min(height_ - 1, window.y1);
-    const int xLimit = std::min(width_ - 1, window.x1);
+    const int xBegin = std::max(1, window.x0), xLimit = std::min(width_ - 1, window.x1);
+    if (xBegin >= xLimit) return;
+    // Bit positions in darkBits_ rows (pixel x at bit x + 8).
+    const int darkBegin = window.x0 + 8, startBegin = xBegin + 8, end = xLimit + 8;
     for (int y = yBegin; y < yEnd; ++y) {
-        const std::uint8_t* row = view.pixels + static_cast<std::ptrdiff_t>(y) * view.stride;
-        const std::uint8_t* thresholds =
-            &threshold_[static_cast<std::size_t>(y >> shift) * tilesX_];
-        const std::uint8_t* mins = &tileMin_[static_cast<std::size_t>(y >> shift) * tilesX_];
-        const std::uint8_t* visited = &visited_[static_cast<std::size_t>(y) * width_];
-        // Left of the window counts as light (a contour reaching it is dropped).
-        bool previousDark = window.x0 == 0 && row[0] < thresholds[0];
-        for (int tx = tx0; tx < tx1; ++tx) {
-            const int t = thresholds[tx];
-            const int xBegin = std::max(1, tx * tile);
-            const int xEnd = std::min(xLimit, (tx + 1) * tile);
-            // A tile whose darkest pixel is above its threshold has no dark
-            // pixel to start a contour at (adaptive mode knows the minimum).
-            if (config_.threshold == ThresholdMode::Adaptive && mins[tx] >= t) {
-                previousDark = false;
-                continue;
-            }
-            // The tile's dark pixels as a bit mask; contours start where a
-            // dark pixel follows a light one (one branch per tile when none does).
-            const int count = xEnd - xBegin;
-            if (count <= 0) continue;
-            std::uint32_t dark = 0;
-            if (view.pixelStep == 1) {
-                for (int k = 0; k < count; ++k)
-                    dark |= static_cast<std::uint32_t>(row[xBegin + k] < t) << k;
-            } else {
-                for (int k = 0; k < count; ++k)
-                    dark |= static_cast<std::uint32_t>(
-                                row[static_cast<std::ptrdiff_t>(xBegin + k) * view.pixelStep] < t)
-                            << k;
-            }
-            std::uint32_t starts = dark & ~((dark << 1) | (previousDark ? 1U : 0U));
-            previousDark = ((dark >> (count - 1)) & 1U) != 0;
+        const std::uint8_t* bitRow = &darkBits_[static_cast<std::size_t>(y + 1) * darkBitsStride_];
+        const std::uint8_t* visitedRow =
+            &visitedBits_[static_cast<std::size_t>(y + 1) * darkBitsStride_];
+        // Contours start where a dark pixel follows a light one, 64 pixels
+        // per step; left of the window counts as light (a contour reaching
+        // it is dropped).
+        std::uint64_t carry = 0;
+        for (int word = darkBegin >> 6; word <= (end - 1) >> 6; ++word) {
+            const int base = word * 64;
+            const std::uint64_t dark = load64(bitRow + static_cast<std::ptrdiff_t>(word) * 8) &
+                                       bitRange(darkBegin - base, end - base);
+            std::uint64_t starts =
+                dark & ~((dark << 1) | carry) & bitRange(startBegin - base, end - base);
+            carry = dark >> 63;
             while (starts != 0) {
-                const int x = xBegin + __builtin_ctz(starts);
+                const int x = base + __builtin_ctzll(starts) - 8;
                 starts &= starts - 1;
-                if (visited[x] == visitMark_) continue;
-                const int length = traceContour(view, x, y);
+                if ((visitedRow[(x + 8) >> 3] >> ((x + 8) & 7)) & 1) continue;
+                const int length = traceContour(x, y);
                 if (length <= 0) continue;
                 std::array<PointQ8, 4> corners;
                 if (!fitQuad(length, corners)) continue;
                 ++counters_.quads;
+                // (A template pattern may be dark all over.)
+                if (templates_.empty() && !tables_.empty() &&
+                    flatInside(view, corners, dataLowQ8_, dataHighQ8_, config_.minContrast / 4))
+                    continue;
                 // The contour runs through the outermost dark pixels; the
                 // edge is about half a pixel further out. Start there and
                 // refine once; a marker the decoder reads is refined again,
@@ -474,9 +607,8 @@ void QuadDetector::removeDuplicates() {
 /// neighbour is light, marking it visited. Returns the number of contour
 /// points for a closed contour of an outer boundary (or of a hole, when a
 /// reversed-border family is configured), negative or zero otherwise.
-int QuadDetector::traceContour(const LumaView& view, int startX, int startY) {
+int QuadDetector::traceContour(int startX, int startY) {
     ++counters_.contours;
-    const int shift = config_.tileShift;
     clipped_ = false;
     auto isDark = [&](int x, int y) {
         if (x < clip_.x0 || y < clip_.y0 || x >= clip_.x1 || y >= clip_.y1) {
@@ -484,8 +616,7 @@ int QuadDetector::traceContour(const LumaView& view, int startX, int startY) {
             clipped_ = clipped_ || (x >= 0 && y >= 0 && x < width_ && y < height_);
             return false;
         }
-        return lumaAt(view, x, y) <
-               threshold_[static_cast<std::size_t>(y >> shift) * tilesX_ + (x >> shift)];
+        return ((darkBits_[bitByteOf(x, y)] >> ((x + 8) & 7)) & 1) != 0;
     };
     const int capacity = static_cast<int>(contourX_.size()) - 1;
     int length = 0;
@@ -501,15 +632,9 @@ int QuadDetector::traceContour(const LumaView& view, int startX, int startY) {
         int move = -1;
         if (x > clip_.x0 && y > clip_.y0 && x + 1 < clip_.x1 && y + 1 < clip_.y1) {
             // Away from the clip rectangle's edge: no bounds to check.
-            for (int i = 1; i < 8; ++i) {
-                const int d = (back + i) & 7;
-                const int nx = x + kDirX[d], ny = y + kDirY[d];
-                if (lumaAt(view, nx, ny) <
-                    threshold_[static_cast<std::size_t>(ny >> shift) * tilesX_ + (nx >> shift)]) {
-                    move = d;
-                    break;
-                }
-            }
+            const int next = kNextMove[static_cast<std::size_t>(back)]
+                                      [static_cast<std::size_t>(neighbourhoodAt(x, y))];
+            move = next < 8 ? next : -1;
         } else {
             for (int i = 1; i < 8; ++i) {
                 const int d = (back + i) & 7;
@@ -531,7 +656,7 @@ int QuadDetector::traceContour(const LumaView& view, int startX, int startY) {
         // A boundary traced before in this frame (a long or rejected one, met
         // from another start) is not traced again: keeps the work linear in
         // the number of boundary pixels.
-        if (visited_[static_cast<std::size_t>(ny) * width_ + nx] == visitMark_) break;
+        if ((visitedBits_[bitByteOf(nx, ny)] >> ((nx + 8) & 7)) & 1) break;
         twiceArea += static_cast<std::int64_t>(x) * ny - static_cast<std::int64_t>(nx) * y;
         x = nx;
         y = ny;
@@ -540,7 +665,8 @@ int QuadDetector::traceContour(const LumaView& view, int startX, int startY) {
         ++length;
     }
     for (int i = 0; i < length; ++i)
-        visited_[static_cast<std::size_t>(contourY_[i]) * width_ + contourX_[i]] = visitMark_;
+        visitedBits_[bitByteOf(contourX_[i], contourY_[i])] |=
+            static_cast<std::uint8_t>(1 << ((contourX_[i] + 8) & 7));
     if (!closed || clipped_ || length < config_.minPerimeterPx) return 0;
     // Outer boundaries run clockwise on screen (positive area), holes the other way.
     if (twiceArea > 0) return length;
@@ -675,6 +801,13 @@ bool QuadDetector::fitQuad(int length, std::array<PointQ8, 4>& corners) const {
 bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& corners,
                                  const int* cornerLevelQ8) const {
     constexpr int kProfile = 9;  // samples across the edge
+    // One profile across a side, kept until the side's levels are known.
+    struct EdgeProfile {
+        int levelQ8[kProfile];
+        std::int64_t firstQ8, stepQ8;  // along the outward normal, 0 = the estimate
+        std::int64_t baseX, baseY;     // Q8, where the normal meets the side
+        int ownMidQ8, cornerMidQ8;
+    };
     LineQ lines[4];
     std::int64_t sideLength[4];  // Q8
     for (int side = 0; side < 4; ++side) {
@@ -705,6 +838,9 @@ bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& c
             std::max(baseReach, std::min<std::int64_t>(across / 4, 12 * kOne));
         const int along = static_cast<int>(std::clamp<std::int64_t>(len / (2 * kOne), 3, 16));
         std::int64_t n = 0, sx = 0, sy = 0, sxx = 0, sxy = 0, syy = 0;
+        EdgeProfile profiles[EdgeLevels::kMaxProfiles];
+        int keptCount = 0;
+        EdgeLevels levels;
         for (int j = 0; j < along; ++j) {
             // Positions from 15 % to 85 % of the side, away from the corners.
             const std::int64_t t = len * 15 / 100 + (len * 70 / 100) * j / (along - 1);  // Q8
@@ -724,10 +860,16 @@ bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& c
                     inside = profile[k] >= 0;
                 }
                 if (!inside) break;
+                // An end still rises when its last step is more than 1/12 of
+                // the rise and 4 grey levels: a linear ramp (a box blur) wider
+                // than the profile rises by 1/8 per step, sensor noise on a
+                // plateau by less.
                 const int rise = profile[kProfile - 1] - profile[0];
-                const bool innerRising = (profile[1] - profile[0]) * 8 >= rise;
-                const bool outerRising =
-                    (profile[kProfile - 1] - profile[kProfile - 2]) * 8 >= rise;
+                const int innerStep = profile[1] - profile[0];
+                const int outerStep = profile[kProfile - 1] - profile[kProfile - 2];
+                const int slack = baseReach >= 2 * kOne ? 12 : 8;  // tiny: 1/8 as before
+                const bool innerRising = innerStep * slack >= rise && innerStep >= 4 * kOne;
+                const bool outerRising = outerStep * slack >= rise && outerStep >= 4 * kOne;
                 const bool innerDone = !innerRising || innerReach >= widest;
                 const bool outerDone = !outerRising || outerReach >= widest;
                 if (rise <= 0 || (innerDone && outerDone)) {
@@ -736,11 +878,8 @@ bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& c
                 if (innerRising) innerReach = std::min(widest, innerReach * 2);
                 if (outerRising) outerReach = std::min(widest, outerReach * 2);
             }
-            const std::int64_t reach = innerReach;
             if (!inside) continue;
-            // The edge is the crossing of the profile's mid level, dark
-            // inside to light outside, nearest the current estimate. The
-            // levels are the profile's extremes, not its ends: on a
+            // The levels are the profile's extremes, not its ends: on a
             // foreshortened side the inner end may fall on a white cell.
             int darkest = profile[0], lightest = profile[0];
             for (int k = 1; k < kProfile; ++k) {
@@ -748,27 +887,47 @@ bool QuadDetector::refineCorners(const LumaView& view, std::array<PointQ8, 4>& c
                 lightest = std::max(lightest, profile[k]);
             }
             if (lightest - darkest < config_.minContrast * kOne / 2) continue;
-            const int mid =
+            EdgeProfile& kept = profiles[keptCount++];
+            std::copy(profile, profile + kProfile, kept.levelQ8);
+            kept.firstQ8 = -innerReach;
+            kept.stepQ8 = step;
+            kept.baseX = baseX;
+            kept.baseY = baseY;
+            kept.ownMidQ8 = (darkest + lightest) / 2;
+            kept.cornerMidQ8 =
                 cornerLevelQ8 == nullptr
-                    ? (darkest + lightest) / 2
+                    ? kept.ownMidQ8
                     : static_cast<int>(cornerLevelQ8[side] +
                                        (cornerLevelQ8[(side + 1) & 3] - cornerLevelQ8[side]) * t /
                                            len);
+            if (cornerLevelQ8 != nullptr) levels.addProfile(profile, kProfile);
+        }
+        // The edge is the crossing of the mid level, dark inside to light
+        // outside, nearest the current estimate. Before decoding, each
+        // profile's own; after, the marker's (per corner, following a
+        // gradient across it), moved to the middle of the side's own
+        // plateaus (EdgeLevels: the decoded cell levels are blurred too)
+        // where the edge is a ramp wider than the first profile and 8 px,
+        // i.e. most profiles were widened that far; a sharp edge's decoded
+        // levels are better than plateaus a few samples wide.
+        const std::int64_t blurredSpan = std::max<std::int64_t>(2 * baseReach, 8 * kOne);
+        int widened = 0;
+        for (int i = 0; i < keptCount; ++i)
+            widened += profiles[i].stepQ8 * (kProfile - 1) > blurredSpan ? 1 : 0;
+        int offsetQ8 = 0;
+        int darkQ8 = 0, lightQ8 = 0;
+        if (cornerLevelQ8 != nullptr && widened * 2 > keptCount && levels.levels(darkQ8, lightQ8)) {
+            std::int64_t cornerMidSum = 0;
+            for (int i = 0; i < keptCount; ++i) cornerMidSum += profiles[i].cornerMidQ8;
+            offsetQ8 = (darkQ8 + lightQ8) / 2 - static_cast<int>(cornerMidSum / keptCount);
+        }
+        for (int i = 0; i < keptCount; ++i) {
+            const EdgeProfile& e = profiles[i];
+            const int mid = cornerLevelQ8 == nullptr ? e.ownMidQ8 : e.cornerMidQ8 + offsetQ8;
             std::int64_t bestS = 0;
-            std::int64_t bestDistance = INT64_MAX;
-            for (int k = 0; k + 1 < kProfile; ++k) {
-                const int p = profile[k] - mid, q = profile[k + 1] - mid;
-                if (p >= 0 || q < 0) continue;
-                const std::int64_t s = -reach + step * k + step * (-p) / (q - p);
-                const std::int64_t distance = s < 0 ? -s : s;
-                if (distance < bestDistance) {
-                    bestDistance = distance;
-                    bestS = s;
-                }
-            }
-            if (bestDistance == INT64_MAX) continue;
-            const std::int64_t px = baseX + bestS * nx / (1 << 14) - a.x;
-            const std::int64_t py = baseY + bestS * ny / (1 << 14) - a.y;
+            if (!nearestCrossing(e.levelQ8, kProfile, e.firstQ8, e.stepQ8, mid, bestS)) continue;
+            const std::int64_t px = e.baseX + bestS * nx / (1 << 14) - a.x;
+            const std::int64_t py = e.baseY + bestS * ny / (1 << 14) - a.y;
             ++n;
             sx += px;
             sy += py;

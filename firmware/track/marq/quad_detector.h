@@ -97,11 +97,16 @@ private:
     /// Thresholds of the window's tiles, from the tiles' min and max over it
     /// grown by a tile (so they equal a full pass's).
     void computeTileThresholds(const LumaView& view, const Window& window);
+    /// Dark-pixel bits of the window's pixels (darkBits_), from its tile thresholds.
+    void binarizeWindow(const LumaView& view, const Window& window);
+    /// The 3x3 neighbourhood of (x, y) from darkBits_: bit 3 * row + column,
+    /// rows y-1..y+1, columns x-1..x+1 (outside the picture reads light).
+    int neighbourhoodAt(int x, int y) const;
     void scanWindow(const LumaView& view, const Window& window);
     void removeDuplicates();
     bool searchWindows(const LumaView& view);
     void remember();
-    int traceContour(const LumaView& view, int startX, int startY);
+    int traceContour(int startX, int startY);
     bool fitQuad(int length, std::array<fixed::PointQ8, 4>& corners) const;
     /// Edge fit at the grey level interpolated between the quad corners'
     /// levels (Q8, quad order), or without them at the midpoint of each
@@ -141,9 +146,20 @@ private:
     int tilesX_ = 0, tilesY_ = 0;
     std::vector<std::uint8_t> tileMin_, tileMax_;      // per tile
     std::vector<std::uint8_t> threshold_;              // per tile, after the 3x3 window
+    std::vector<std::uint8_t> spanMin_, spanMax_;      // per tile, over it and its row neighbours
     std::vector<std::uint8_t> columnMin_, columnMax_;  // per column, one tile row
-    std::vector<std::uint8_t> visited_;                // per pixel: frame mark of traced contours
-    std::uint8_t visitMark_ = 0;
+    // One bit per pixel, set where it is darker than its tile's threshold:
+    // pixel (x, y) at bit x + 8 of row y + 1, so the margins (one byte left,
+    // at least one right, one row above and below) read light. Rows are
+    // whole 64-bit words; only the searched windows are current.
+    std::vector<std::uint8_t> darkBits_;
+    std::vector<std::uint8_t> visitedBits_;  // same layout: pixels on contours traced this pass
+    int darkBitsStride_ = 0;                 // bytes per row
+    /// The byte of darkBits_ (and visitedBits_) holding pixel (x, y), at bit (x + 8) & 7.
+    std::size_t bitByteOf(int x, int y) const {
+        return static_cast<std::size_t>(y + 1) * static_cast<std::size_t>(darkBitsStride_) +
+               static_cast<std::size_t>((x + 8) >> 3);
+    }
     std::vector<std::int16_t> contourX_, contourY_;
     std::vector<std::int32_t> sampleLevels_;  // decoder: grey of every sampled cell
     std::vector<QuadDetection> detections_;
@@ -156,6 +172,8 @@ private:
     int globalThreshold_ = 100;
     std::uint32_t random_ = 1;
     bool anyReversedBorder_ = false;
+    // Where the tables' bit cells lie across a quad, Q8 of its side (the flat-inside test).
+    int dataLowQ8_ = 256, dataHighQ8_ = 0;
 };
 
 }  // namespace marq::track

@@ -1,8 +1,6 @@
 #pragma once
-// Private to the tracking room: classic ARToolKit template markers. A .patt
-// file holds a 16x16 picture of the area inside the black border (the inner
-// half of the marker) in four rotations, each as three colour planes; marq
-// reads luminance, the mean of the planes. A quad's interior, sampled on the
+// Private to the tracking room: classic ARToolKit template markers
+// (marq/track/template_pattern.h). A quad's interior, sampled on the
 // same grid, is compared with every rotation of every pattern by normalized
 // correlation, in integers.
 
@@ -12,24 +10,9 @@
 #include <string_view>
 #include <vector>
 
+#include "marq/track/template_pattern.h"
+
 namespace marq::track {
-
-constexpr int kTemplateSide = 16;
-constexpr int kTemplateCells = kTemplateSide * kTemplateSide;
-
-/// One pattern: rotation k is the marker turned k quarter turns
-/// counter-clockwise (ARToolKit's mk_patt order), rows from the top.
-struct TemplatePattern {
-    std::string name;  ///< the file it came from
-    std::array<std::array<std::uint8_t, kTemplateCells>, 4> rotations{};
-};
-
-/// Parses the text of a .patt file: 4 x 3 x 16 lines of 16 integers 0..255
-/// (blank lines between blocks are allowed). Throws marq::Error with
-/// file:line and what was expected.
-TemplatePattern parseTemplatePattern(std::string_view text, const std::string& fileName);
-/// Reads and parses a .patt file (marq::Error naming the file on failure).
-TemplatePattern loadTemplatePattern(const std::string& path);
 
 class TemplateMatcher {
 public:

@@ -2,90 +2,26 @@
 // (the same steps as fixed_pose.cpp, in Eigen).
 
 #include <Eigen/Dense>
+#include <array>
 #include <cmath>
 
 #include "marq/track/pose.h"
 #include "marq/track/undistortion_map.h"
 #include "pose/fixed_pose.h"
+#include "pose/point_pose.h"
 
 namespace marq::track {
 namespace {
 
-using Vec6 = Eigen::Matrix<double, 6, 1>;
+using detail::orthonormalized;
+using detail::Pinhole;
 
-constexpr int kCornerX[4] = {-1, 1, 1, -1};
-constexpr int kCornerY[4] = {-1, -1, 1, 1};
+/// The marker's corners in half-edge units, marq's order.
+const std::array<Vec3, 4> kCorners{Vec3(-1, -1, 0), Vec3(1, -1, 0), Vec3(1, 1, 0), Vec3(-1, 1, 0)};
 
-struct Pinhole {
-    double fx, fy, cx, cy;
-};
-
-bool residuals(const Pinhole& k, const Quad& corners, const Pose& pose,
-               Eigen::Matrix<double, 8, 1>& r) {
-    for (int i = 0; i < 4; ++i) {
-        const Vec3 p = pose.R * Vec3(kCornerX[i], kCornerY[i], 0) + pose.t;
-        if (p.z() < 1.0 / 1024) return false;
-        r(2 * i) = k.fx * p.x() / p.z() + k.cx - corners[i].x();
-        r(2 * i + 1) = k.fy * p.y() / p.z() + k.cy - corners[i].y();
-    }
-    return true;
-}
-
-Mat3 orthonormalized(const Mat3& R) {
-    Mat3 out;
-    out.col(0) = R.col(0).normalized();
-    out.col(1) = (R.col(1) - out.col(0).dot(R.col(1)) * out.col(0)).normalized();
-    out.col(2) = out.col(0).cross(out.col(1));
-    return out;
-}
-
-/// Gauss-Newton, Jacobi-scaled normal equations solved by Cholesky; returns
-/// the squared error or -1.
+/// The shared Gauss-Newton over the four corners; returns the squared error or -1.
 double refine(const Pinhole& k, const Quad& corners, Pose& pose) {
-    Eigen::Matrix<double, 8, 1> r;
-    if (!residuals(k, corners, pose, r)) return -1;
-    double cost = r.squaredNorm();
-    for (int iteration = 0; iteration < 20; ++iteration) {
-        Eigen::Matrix<double, 8, 6> J;
-        for (int i = 0; i < 4; ++i) {
-            const Vec3 q = pose.R * Vec3(kCornerX[i], kCornerY[i], 0);
-            const Vec3 p = q + pose.t;
-            Eigen::Matrix<double, 2, 3> dproj;
-            dproj << k.fx / p.z(), 0, -k.fx * p.x() / (p.z() * p.z()), 0, k.fy / p.z(),
-                -k.fy * p.y() / (p.z() * p.z());
-            Mat3 minusSkew;
-            minusSkew << 0, q.z(), -q.y(), -q.z(), 0, q.x(), q.y(), -q.x(), 0;
-            J.block<2, 3>(2 * i, 0) = dproj * minusSkew;
-            J.block<2, 3>(2 * i, 3) = dproj;
-        }
-        const Eigen::Matrix<double, 6, 6> A = J.transpose() * J;
-        const Vec6 g = J.transpose() * r;
-        const Vec6 s = A.diagonal().cwiseSqrt();
-        if ((s.array() <= 0).any()) return cost;
-        Eigen::Matrix<double, 6, 6> As =
-            s.cwiseInverse().asDiagonal() * A * s.cwiseInverse().asDiagonal();
-        As.diagonal().array() += 1.0 / (1 << 20);
-        const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(As);
-        if (llt.info() != Eigen::Success) return cost;
-        const Vec6 d = llt.solve(-g.cwiseQuotient(s)).cwiseQuotient(s);
-        bool improved = false;
-        for (int halvings = 0; halvings < 5 && !improved; ++halvings) {
-            const Vec6 step = d / (1 << halvings);
-            Mat3 W;
-            W << 0, -step(2), step(1), step(2), 0, -step(0), -step(1), step(0), 0;
-            Pose candidate{orthonormalized((Mat3::Identity() + W + W * W / 2) * pose.R),
-                           pose.t + step.tail<3>()};
-            Eigen::Matrix<double, 8, 1> rc;
-            if (residuals(k, corners, candidate, rc) && rc.squaredNorm() <= cost) {
-                pose = candidate;
-                r = rc;
-                cost = rc.squaredNorm();
-                improved = true;
-            }
-        }
-        if (!improved || d.cwiseAbs().maxCoeff() < 1e-7) break;
-    }
-    return cost;
+    return detail::refinePointPose(k, kCorners, corners, {1.0 / 1024, 1e-7}, pose);
 }
 
 bool initialPose(const Pinhole& k, const Quad& corners, Pose& pose) {

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "marq/base/log.h"
 #include "marq/capture/frame_source.h"
@@ -54,6 +55,16 @@ struct StateConfig {
     net::TransportConfig transport;
 };
 
+/// The `input:` section: the board's keys and touch screen driving the
+/// widget layer (docs/widgets.md, "Input").
+struct InputConfig {
+    /// Board file with the key map, soft keys, touch screen and the input
+    /// devices' names (docs/boards.md); none: no input.
+    std::optional<std::filesystem::path> board;
+    /// evdev devices read instead of the board's named ones.
+    std::vector<std::string> devices;
+};
+
 struct PipelineConfig {
     SourceConfig source;
     std::optional<std::filesystem::path> calibration;
@@ -73,6 +84,7 @@ struct PipelineConfig {
     std::optional<std::filesystem::path> ui;
     /// display.profiling: fps and per-stage milliseconds drawn on the picture.
     bool profiling = false;
+    InputConfig input;
     /// display.font: the widget layer's font; empty: the UI file's or DejaVu Sans.
     std::optional<std::filesystem::path> font;
     StateConfig state;

@@ -9,21 +9,50 @@
 #include <span>
 
 #include "marq/app/stats.h"
+#include "marq/app/ui_input.h"
 #include "marq/capture/frame_source.h"
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/frame_sink.h"
 #include "marq/gfx/scene_graph.h"
 #include "marq/gfx/ui.h"
+#include "marq/track/luma_convert.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
 
-/// The tracker's view of a frame: its luminance plane read in place (no copy,
-/// no allocation), whatever the pixel format.
+/// The tracker's view of a frame whose luminance plane can be read in place
+/// (GREY, NV12, YUV420, YUYV: no copy, no allocation). Throws marq::Error for
+/// packed RGB, which has no luminance plane: use FrameLuma.
 track::LumaView lumaViewOf(const capture::Frame& frame);
+
+/// The capture-to-track boundary for a stream of frames in any pixel format.
+/// GREY, NV12, YUV420 and YUYV frames pass through untouched (their
+/// luminance is read in place); packed RGB frames (RGB24, BGR24, RGB565)
+/// are converted by track::LumaConverter (exact BT.601, one table pass)
+/// into one plane that is allocated for the first frame and reused for
+/// every later one: nothing is allocated per frame.
+class FrameLuma {
+public:
+    /// `frame` itself when its luminance is read in place; for packed RGB a
+    /// Grey frame (same sequence, timestamps and size) over the converted
+    /// plane, valid until the next call. This is also the picture the
+    /// compositor draws as the (grey) video background.
+    const capture::Frame& luminanceOf(const capture::Frame& frame);
+    /// The tracker's view of luminanceOf(frame).
+    track::LumaView view(const capture::Frame& frame) { return lumaViewOf(luminanceOf(frame)); }
+    /// Frames converted from packed RGB so far.
+    std::uint64_t converted() const { return converted_; }
+
+private:
+    track::LumaConverter converter_;
+    capture::Frame grey_;
+    std::uint64_t converted_ = 0;
+};
 
 /// Called after tracking with the frame and its detections (both valid for the call).
 using FrameObserver = std::function<void(const capture::Frame&, std::span<const track::Detection>)>;
+
+using UiEventObserver = std::function<void(std::span<const gfx::ui::UiEvent>)>;
 
 /// The shared state's part of a frame (thesis chapter 5, figure 5.7): the
 /// frame's requests go out before video and tracking, and the replies are
@@ -56,6 +85,13 @@ public:
     /// frames follow the detections, the scene's Text nodes are drawn on it,
     /// the profiling overlay gets the stage timings). Null: none.
     void setUi(gfx::ui::Screen* ui) { ui_ = ui; }
+    /// Borrowed; keys and taps, read at the frame's application update and
+    /// handed to the UI (focus, ring, buttons). Null: no input.
+    void setInput(UiInputSource* input) { input_ = input; }
+    /// Called with what the player did in a frame (button actions, ring
+    /// picks, closed dialogs), when there was something; the events are
+    /// valid for the call.
+    void setUiEventObserver(UiEventObserver observer) { uiEvents_ = std::move(observer); }
 
     /// Runs one frame; false at the end of the stream.
     bool runFrame();
@@ -71,11 +107,15 @@ private:
     gfx::scene::Scene* scene_ = nullptr;
     gfx::DrawList sceneList_;  ///< reused: grows to the scene's size once
     gfx::ui::Screen* ui_ = nullptr;
+    UiInputSource* input_ = nullptr;
+    std::vector<gfx::ui::UiInput> inputs_;  ///< reserved once
+    UiEventObserver uiEvents_;
     std::vector<gfx::scene::SceneText> sceneTexts_;  ///< reserved once
     /// The previous frame's overlay, present, network and whole-frame
     /// times: what the profiling overlay shows for the stages after it.
     std::int64_t lastOverlayNs_ = 0, lastPresentNs_ = 0, lastNetworkNs_ = 0, lastFrameNs_ = 0;
     capture::FrameRef frame_;
+    FrameLuma luma_;  ///< packed RGB frames' luminance, converted into one reused plane
 };
 
 }  // namespace marq::app

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "marq/app/config.h"
+#include "marq/app/ui_input.h"
 #include "marq/base/camera_model.h"
 #include "marq/capture/frame_source.h"
 #include "marq/gfx/compositor.h"
@@ -25,6 +26,8 @@ struct Pipeline {
     std::unique_ptr<gfx::scene::Scene> scene;     ///< null: a cube on every marker
     /// The 2D widget layer; null without `ui:` and display.profiling.
     std::unique_ptr<gfx::ui::Screen> ui;
+    /// The board's keys and touch for the UI; null without `input:`.
+    std::unique_ptr<UiInputSource> input;
 };
 
 /// Throws marq::Error naming what is wrong (file, key, option).

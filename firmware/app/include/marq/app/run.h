@@ -18,6 +18,8 @@ struct RunHooks {
     std::function<void(std::uint64_t)> afterFrame;  ///< frames done so far
     /// The shared state's part of each frame (marqd's DeviceState); may be null.
     FrameNetwork* network = nullptr;
+    /// What the player did in the UI (button actions, ring picks, closed dialogs).
+    UiEventObserver uiEvents;
 };
 
 /// Builds the pipeline, runs it, writes the configured outputs (frames,

@@ -11,9 +11,10 @@
 /// completed one and re-queues older ones at once (counted as dropped), so a
 /// slow consumer never holds the sensor up.
 ///
-/// Luminance formats (R8, NV12, YUV420) reach the tracker without a copy.
-/// Cameras that only offer RGB (vimc) are converted to a luminance plane by
-/// one table-driven pass into a buffer made once per request; the log says so.
+/// Every format is handed out in place. Luminance formats (R8, NV12, YUV420)
+/// reach the tracker without a copy; packed RGB (DRM BGR888 = marq rgb24,
+/// RGB888 = bgr24, RGB565; vimc offers only RGB) is converted to luminance
+/// at the capture-to-track boundary (app::FrameLuma), one table pass per frame.
 ///
 /// Compiled only with MARQ_WITH_LIBCAMERA; version differences of the
 /// libcamera API are confined to libcamera/libcamera_compat.h.
@@ -35,8 +36,10 @@ struct LibcameraConfig {
     std::string camera;
     int width = 640;
     int height = 480;
-    /// In order of preference; the first the camera accepts unchanged is used.
-    std::vector<PixelFormat> formats{PixelFormat::Grey, PixelFormat::Nv12, PixelFormat::Yuv420};
+    /// In order of preference; the first the camera accepts unchanged is used
+    /// (if none is, whatever libcamera adjusts to, when marq reads it).
+    std::vector<PixelFormat> formats{PixelFormat::Grey,  PixelFormat::Nv12,  PixelFormat::Yuv420,
+                                     PixelFormat::Rgb24, PixelFormat::Bgr24, PixelFormat::Rgb565};
     int buffers = 4;
     /// Applied by the camera pipeline where it can (sensor flips), else refused.
     int rotationDegrees = 0;  ///< 0 or 180
@@ -50,9 +53,8 @@ struct LibcameraConfig {
 };
 
 struct LibcameraCounters {
-    std::uint64_t frames = 0;     ///< delivered by next()
-    std::uint64_t dropped = 0;    ///< completed but superseded by a newer frame
-    std::uint64_t converted = 0;  ///< frames converted from RGB to luminance
+    std::uint64_t frames = 0;   ///< delivered by next()
+    std::uint64_t dropped = 0;  ///< completed but superseded by a newer frame
 };
 
 class LibcameraSource final : public FrameSource {

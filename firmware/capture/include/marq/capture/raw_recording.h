@@ -4,7 +4,8 @@
 /// saw, so it replays bit-exactly (any pixel format, unlike Y4M).
 ///
 /// FILE.raw holds the frames back to back, each the planes with tight strides
-/// (grey: Y; yuv420: Y, Cb, Cr; nv12: Y, CbCr; yuyv: the packed rows).
+/// (grey: Y; yuv420: Y, Cb, Cr; nv12: Y, CbCr; yuyv, rgb24, bgr24, rgb565:
+/// the packed rows).
 /// FILE.raw.idx is text: a header line
 ///   marq-raw 1 WIDTH HEIGHT FORMAT FPS_NUM FPS_DEN FRAME_BYTES
 /// then one line per frame: "SEQUENCE TIMESTAMP_NS". A recording cut short

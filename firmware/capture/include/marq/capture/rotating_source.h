@@ -13,9 +13,9 @@
 /// so only when configured: each frame is turned once (luminance and
 /// chrominance, a tiled pass that `marq bench capture` measures) and the
 /// source's buffer is released at once. Buffers are allocated when the
-/// source is made, never per frame. Output is Grey for Grey input and I420
-/// (Yuv420) for the colour formats; a YUYV picture's 4:2:2 chrominance
-/// becomes 4:2:0 on the way.
+/// source is made, never per frame. Output is Grey for Grey input, I420
+/// (Yuv420) for the YUV formats (a YUYV picture's 4:2:2 chrominance becomes
+/// 4:2:0 on the way) and the same packed RGB format for packed RGB input.
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -34,7 +34,7 @@ class RotatingSource final : public FrameSource {
 public:
     /// Turns `inner`'s frames by `degrees` clockwise (90, 180 or 270) into
     /// `buffers` buffers (at least 2: one the consumer holds, one being
-    /// filled). Throws marq::Error for another angle or a colour picture of
+    /// filled). Throws marq::Error for another angle or a YUV picture of
     /// odd width or height.
     RotatingSource(std::unique_ptr<FrameSource> inner, int degrees, std::size_t buffers = 4);
     ~RotatingSource() override;

@@ -16,6 +16,7 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <span>
 #include <vector>
 
 #include "marq/capture/frame_source.h"
@@ -28,9 +29,11 @@ struct V4l2Config {
     int width = 640;  ///< wanted size; the closest mode is chosen (mode_selection.h)
     int height = 480;
     /// In order of preference; the first the device offers is used. Planar
-    /// luminance first: it reaches the tracker without any conversion.
-    std::vector<PixelFormat> formats{PixelFormat::Grey, PixelFormat::Nv12, PixelFormat::Yuv420,
-                                     PixelFormat::Yuyv};
+    /// luminance first: it reaches the tracker without any conversion; packed
+    /// RGB last: it costs a table pass per frame (app::FrameLuma).
+    std::vector<PixelFormat> formats{PixelFormat::Grey,  PixelFormat::Nv12,  PixelFormat::Yuv420,
+                                     PixelFormat::Yuyv,  PixelFormat::Rgb24, PixelFormat::Bgr24,
+                                     PixelFormat::Rgb565};
     int buffers = 4;
     /// Frame sizes to choose from instead of the ones the driver enumerates,
     /// for drivers that report modes they cannot deliver (or none at all).
@@ -59,6 +62,22 @@ struct V4l2Counters {
     std::uint64_t reconnects = 0;  ///< successful restarts after the device was lost
     std::uint64_t stalls = 0;      ///< frameTimeout expiries
 };
+
+/// The V4L2 pixel formats (V4L2_PIX_FMT_*) that carry `format`, the
+/// single-buffer layout first.
+std::vector<std::uint32_t> v4l2FourccsFor(PixelFormat format);
+
+struct V4l2FormatChoice {
+    PixelFormat format = PixelFormat::Grey;
+    std::uint32_t fourcc = 0;
+    bool operator==(const V4l2FormatChoice&) const = default;
+};
+
+/// Format negotiation: the first of `wanted` (in order of preference) that
+/// the device offers (`offered`: what VIDIOC_ENUM_FMT lists); nullopt when
+/// it offers none of them.
+std::optional<V4l2FormatChoice> chooseV4l2Format(std::span<const PixelFormat> wanted,
+                                                 std::span<const std::uint32_t> offered);
 
 class V4l2Source final : public FrameSource {
 public:

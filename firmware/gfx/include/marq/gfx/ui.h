@@ -43,6 +43,58 @@ struct StageTime {
     std::int64_t ns = 0;
 };
 
+/// What a key or a touch asks of the UI. firmware/app maps the board's keys
+/// (hal's key map) onto these; the UI never sees evdev codes.
+enum class UiKey : std::uint8_t {
+    Up,       ///< focus the previous button or ring
+    Down,     ///< focus the next one
+    Left,     ///< turn the ring back one slot (no ring: previous focus)
+    Right,    ///< turn the ring on one slot (no ring: next focus)
+    Select,   ///< activate the focused button, pick the focused ring's item
+    Cancel,   ///< left soft key: a button bound to it, else close the dialog
+    Confirm,  ///< right soft key: a button bound to it, else as Select
+    Home,     ///< a button bound to it (the thesis' map button)
+    Digit0,
+    Digit1,
+    Digit2,
+    Digit3,
+    Digit4,
+    Digit5,
+    Digit6,
+    Digit7,
+    Digit8,
+    Digit9,
+    Tap,  ///< a touch at (x, y): the button or ring bubble under it
+};
+
+/// "up", "digit7", ... (the names UI files bind buttons with).
+std::string_view uiKeyName(UiKey key);
+
+struct UiInput {
+    UiKey key = UiKey::Select;
+    /// An autorepeat of a held key: moves and turns repeat, activations do not.
+    bool repeat = false;
+    /// Tap: output pixels.
+    int x = 0;
+    int y = 0;
+};
+
+/// What the player did that the application acts on (thesis 6.1: the
+/// client tells the game "the user pressed a button in a dialog").
+struct UiEvent {
+    enum class Kind : std::uint8_t {
+        Action,  ///< a button's application action (`action="name"`)
+        Picked,  ///< a ring's item was picked
+        Closed,  ///< a dialog was closed by the Cancel key or a `close` action
+    };
+    Kind kind = Kind::Action;
+    /// Action: the button's id; Picked: the ring's id; Closed: the dialog's name.
+    std::string_view widget;
+    /// Action: the action's name; Picked: the item's text (or image file).
+    std::string_view name;
+    int item = -1;  ///< Picked: the item's index
+};
+
 struct ScreenOptions {
     int width = 0;  ///< the output (picture) size
     int height = 0;
@@ -75,7 +127,10 @@ public:
     void setText(std::string_view id, std::string_view text);
     void setProgress(std::string_view id, double fraction);  ///< clamped to [0, 1]
     void setVisible(std::string_view id, bool visible);
-    void setFocused(std::string_view id, bool focused);  ///< a Button's highlight
+    /// Moves the one focus to a Button or Ring (false: clears it if there).
+    void setFocused(std::string_view id, bool focused);
+    /// The focused widget's id; empty when nothing (or an unnamed one) has it.
+    std::string_view focusedId() const;
     /// Turns a ring by whole slots (positive: the next item comes to the front).
     void rotateRing(std::string_view id, int steps);
     int ringSelection(std::string_view id) const;
@@ -89,6 +144,16 @@ public:
                     std::span<const std::pair<std::string_view, std::string_view>> values);
     void closeDialog();
     bool dialogOpen() const;
+
+    /// Per frame: this frame's keys and taps, in order (docs/widgets.md,
+    /// "Input"). Moves the focus, turns rings, activates buttons (their
+    /// built-in actions run here). Returns what the application should act
+    /// on, valid until the next call (views into the UI file; at most
+    /// kMaxEvents, later ones are counted in droppedEvents()). Allocates
+    /// nothing unless an action opens a dialog.
+    std::span<const UiEvent> handleInput(std::span<const UiInput> inputs);
+    static constexpr std::size_t kMaxEvents = 16;
+    std::size_t droppedEvents() const;
 
     /// Per frame: the marker frames follow the detections.
     void update(std::span<const track::Detection> detections);

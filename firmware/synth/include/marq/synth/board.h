@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "marq/base/camera_model.h"
@@ -17,10 +18,15 @@ namespace marq::synth {
 struct BoardMarker {
     int id = 0;
     Vec3 centre = Vec3::Zero();
+    /// When set, a classic ARToolKit template marker instead of tag36h11 `id`:
+    /// the black square with the .patt file's pattern (its upright rotation,
+    /// 16x16 grey levels) filling the inner half, as ARToolKit prints them.
+    std::string patternFile{};
 };
 
 /// The board frame: origin at the board centre, x right, y up, z out of the
-/// paper. Markers are tag36h11; `markerSizeM` is the edge of the black square.
+/// paper. Markers are tag36h11 or templates; `markerSizeM` is the edge of
+/// the black square.
 struct BoardLayout {
     std::vector<BoardMarker> markers;
     double markerSizeM = 0.08;
@@ -52,12 +58,15 @@ public:
 
 private:
     struct MarkerCells {
-        double left, top;                 // board coordinates of the image's top-left corner
-        std::vector<std::uint8_t> cells;  // totalWidth x totalWidth, 0 or 255
+        double left, top;  // board coordinates of the image's top-left corner
+        int side = 0;      // cells per row (and column)
+        double cellSize = 0;
+        std::vector<std::uint8_t> cells;  // side x side, 0 = ink .. 255 = paper
     };
+    /// A template marker's cells from its .patt file, placed as `cells`.
+    MarkerCells templateCells(const std::string& patternFile, MarkerCells cells) const;
+
     const BoardLayout layout_;
-    int totalWidth_ = 0;
-    double cellSize_ = 0;
     double outerSize_ = 0;
     std::vector<MarkerCells> markers_;
 };

@@ -25,13 +25,16 @@ struct BoardMarker {
     /// Corners in the board frame, metres, in marq's corner order
     /// (bottom-left, bottom-right, top-right, top-left of the marker).
     std::array<Vec3, 4> corners{};
+    /// When set, only detections of this family are this marker (YAML board
+    /// files name one per marker; ARToolKit's name none).
+    std::optional<MarkerFamily> family{};
 };
 
 struct Board {
     std::string name;
     /// When set, only detections of this family count; otherwise ids of any
     /// configured family (ARToolKit's files name none).
-    std::optional<MarkerFamily> family;
+    std::optional<MarkerFamily> family{};
     std::vector<BoardMarker> markers;
 };
 
@@ -42,6 +45,20 @@ struct Board {
 /// Pattern names instead of ids are refused. Throws marq::Error with the
 /// file, line and what was expected.
 Board loadArtkMultiMarkerConfig(const std::filesystem::path& file, double metresPerUnit);
+
+/// Reads a YAML board file (docs/tracker.md, "Board files"): an optional
+/// `name` and default `family`, then `markers`, each with `id`, `family`
+/// (unless the board has one), and either `center` ([x, y] or [x, y, z])
+/// with `size_mm` (a marker in the board plane, edges along its axes) or
+/// `corners` (four [x, y, z] in marq's corner order), in millimetres.
+/// Throws marq::Error with the file, line and what was expected (missing or
+/// unknown key, wrong type, unknown family, an id twice in one family).
+Board loadYamlBoard(const std::filesystem::path& file);
+
+/// A board file by its extension: `.yaml` / `.yml` are YAML board files
+/// (millimetres), anything else ARToolKit's format scaled by
+/// `artkMetresPerUnit`.
+Board loadMarkerBoard(const std::filesystem::path& file, double artkMetresPerUnit);
 
 /// The pose of one board in one frame.
 struct BoardPose {

@@ -56,7 +56,8 @@ struct TrackerConfig {
     std::vector<Board> boards;
     /// One Euro smoothing of marker and board poses (pose_filter.h).
     OneEuroConfig poseFilter;
-    /// The filter's time step (the interface carries no frame times).
+    /// The filter's time step for views without a capture time
+    /// (LumaView::timestampNs); views with one use the real step.
     double frameRateHz = 30;
     /// marq backend: undistort the refined corners through a lookup table
     /// (undistortion_map.h) cached in undistortionCacheDirectory (empty:
