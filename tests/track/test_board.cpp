@@ -12,6 +12,7 @@
 #include <set>
 #include <vector>
 
+#include "artk_samples.h"
 #include "marq/base/error.h"
 #include "marq/synth/board.h"
 #include "marq/synth/camera_path.h"
@@ -27,9 +28,9 @@ using marq::track::Board;
 using marq::track::BoardEstimator;
 using marq::track::PoseArithmetic;
 
-std::filesystem::path artkSample(const std::string& name) {
-    return std::filesystem::path(MARQ_SHARED_TESTDATA) / "peers/artkp/artoolkitplus_samples" / name;
-}
+using marq::test::artkCamera;
+using marq::test::artkLuma;
+using marq::test::artkSample;
 
 double angleDeg(const marq::Mat3& a, const marq::Mat3& b) {
     return Eigen::AngleAxisd(a.transpose() * b).angle() * 180 / std::numbers::pi;
@@ -76,26 +77,11 @@ TEST(BoardFile, RejectsBadFilesWithFileAndLine) {
     expectError("1\n7\n40\n0 0\n1 0 0 0\n0 1 0 0\n0 0 1 0\n9\n", ":8: unexpected '9'");
 }
 
-// ARToolKitPlus's markerboard sample: 320x240, the PGR camera scaled to
-// 320x240 as ARToolKitPlus does (notes: artoolkitplus.md 6.11).
-marq::CameraModel artkCamera() {
-    marq::CameraModel camera;
-    camera.width = 320;
-    camera.height = 240;
-    camera.cx = 129.6894;
-    camera.cy = 106.73105;
-    camera.fx = 246.18505;
-    camera.fy = 246.62955;
-    camera.distortion = {-0.41862, 0.17914, -0.00024758, 0.0025837, 0, 0, 0, 0};
-    return camera;
-}
-
 TEST(BoardPose, AgreesWithARToolKitPlusOnItsMarkerboard) {
-    std::ifstream in(artkSample("markerboard_480-499.raw"), std::ios::binary);
-    if (!in) GTEST_SKIP() << "ARToolKitPlus samples not present";
-    std::vector<std::uint8_t> luma(320 * 240);
-    in.read(reinterpret_cast<char*>(luma.data()), static_cast<std::streamsize>(luma.size()));
-    ASSERT_EQ(in.gcount(), static_cast<std::streamsize>(luma.size()));
+    const auto sample = artkLuma("markerboard_480-499.raw");
+    if (!sample) GTEST_SKIP() << "ARToolKitPlus samples not present";
+    const std::vector<std::uint8_t>& luma = *sample;
+    ASSERT_EQ(luma.size(), 320U * 240U);
 
     marq::track::TrackerConfig config;
     config.families = {marq::track::MarkerFamily::ArtkSimpleThin};

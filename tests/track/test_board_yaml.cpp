@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "artk_samples.h"
 #include "marq/base/error.h"
 #include "marq/track/board.h"
 #include "marq/track/tracker.h"
@@ -22,9 +23,9 @@ using marq::track::PoseArithmetic;
 const std::filesystem::path kYamlBoard =
     std::filesystem::path(MARQ_TEST_DATA_DIR) / "boards/markerboard_480-499.yaml";
 
-std::filesystem::path artkSample(const std::string& name) {
-    return std::filesystem::path(MARQ_SHARED_TESTDATA) / "peers/artkp/artoolkitplus_samples" / name;
-}
+using marq::test::artkCamera;
+using marq::test::artkLuma;
+using marq::test::artkSample;
 
 TEST(YamlBoardFile, ReadsCentresAndCornersInMillimetres) {
     const Board board = marq::track::loadMarkerBoard(kYamlBoard, 1.0);
@@ -64,24 +65,11 @@ TEST(YamlBoardFile, MatchesTheARToolKitPlusCfgCornerForCorner) {
     }
 }
 
-marq::CameraModel artkCamera() {
-    marq::CameraModel camera;
-    camera.width = 320;
-    camera.height = 240;
-    camera.cx = 129.6894;
-    camera.cy = 106.73105;
-    camera.fx = 246.18505;
-    camera.fy = 246.62955;
-    camera.distortion = {-0.41862, 0.17914, -0.00024758, 0.0025837, 0, 0, 0, 0};
-    return camera;
-}
-
 TEST(YamlBoardFile, GivesTheSameBoardPoseAsTheCfg) {
-    std::ifstream in(artkSample("markerboard_480-499.raw"), std::ios::binary);
-    if (!in) GTEST_SKIP() << "ARToolKitPlus samples not present";
-    std::vector<std::uint8_t> luma(320 * 240);
-    in.read(reinterpret_cast<char*>(luma.data()), static_cast<std::streamsize>(luma.size()));
-    ASSERT_EQ(in.gcount(), static_cast<std::streamsize>(luma.size()));
+    const auto sample = artkLuma("markerboard_480-499.raw");
+    if (!sample) GTEST_SKIP() << "ARToolKitPlus samples not present";
+    const std::vector<std::uint8_t>& luma = *sample;
+    ASSERT_EQ(luma.size(), 320U * 240U);
     for (PoseArithmetic arithmetic : {PoseArithmetic::FixedPoint, PoseArithmetic::Double}) {
         marq::track::TrackerConfig config;
         config.families = {MarkerFamily::ArtkSimpleThin};

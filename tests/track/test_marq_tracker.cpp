@@ -16,6 +16,7 @@
 #include <random>
 #include <vector>
 
+#include "artk_samples.h"
 #include "marq/capture/y4m_source.h"
 #include "marq/synth/bench_scenes.h"
 #include "marq/track/tracker.h"
@@ -289,20 +290,14 @@ TEST(MarqTracker, NoiseAloneHasNoDetections) {
 
 namespace {
 
-std::filesystem::path artkSample(const std::string& name) {
-    return std::filesystem::path(MARQ_SHARED_TESTDATA) / "peers/artkp/artoolkitplus_samples" / name;
-}
-
 /// A headerless 320x240 8-bit luminance image of ARToolKitPlus's samples.
 std::optional<Picture> loadArtkRaw(const std::string& name) {
-    std::ifstream in(artkSample(name), std::ios::binary);
-    if (!in) return std::nullopt;
+    std::optional<std::vector<std::uint8_t>> luma = marq::test::artkLuma(name);
+    if (!luma || luma->size() != 320U * 240U) return std::nullopt;
     Picture p;
     p.width = 320;
     p.height = 240;
-    p.luma.resize(320 * 240);
-    in.read(reinterpret_cast<char*>(p.luma.data()), static_cast<std::streamsize>(p.luma.size()));
-    if (in.gcount() != static_cast<std::streamsize>(p.luma.size())) return std::nullopt;
+    p.luma = std::move(*luma);
     return p;
 }
 
@@ -334,7 +329,7 @@ const ArtkCase kArtkCases[] = {
 TEST(MarqTracker, ReadsARToolKitPlusIdMarkersAsARToolKitPlusDoes) {
     for (const ArtkCase& c : kArtkCases) {
         const auto picture = loadArtkRaw(c.file);
-        if (!picture) GTEST_SKIP() << "ARToolKitPlus samples not present at " << artkSample("");
+        if (!picture) GTEST_SKIP() << "ARToolKitPlus samples not present at " << marq::test::artkSample("");
         marq::track::TrackerConfig config;
         config.backend = "marq";
         config.families = {c.family};
