@@ -329,7 +329,8 @@ const ArtkCase kArtkCases[] = {
 TEST(MarqTracker, ReadsARToolKitPlusIdMarkersAsARToolKitPlusDoes) {
     for (const ArtkCase& c : kArtkCases) {
         const auto picture = loadArtkRaw(c.file);
-        if (!picture) GTEST_SKIP() << "ARToolKitPlus samples not present at " << marq::test::artkSample("");
+        if (!picture)
+            GTEST_SKIP() << "ARToolKitPlus samples not present at " << marq::test::artkSample("");
         marq::track::TrackerConfig config;
         config.backend = "marq";
         config.families = {c.family};
