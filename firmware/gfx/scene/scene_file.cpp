@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "marq/base/error.h"
+#include "xml/line_table.h"
 
 namespace marq::gfx::scene {
 namespace {
@@ -23,22 +24,7 @@ constexpr std::string_view kConnect = "Connect";
 // keeps a hostile or broken file from exhausting the stack.
 constexpr int kMaxDepth = 256;
 
-class LineTable {
-public:
-    explicit LineTable(std::string_view text) {
-        for (std::size_t i = 0; i < text.size(); ++i) {
-            if (text[i] == '\n') newlines_.push_back(static_cast<std::ptrdiff_t>(i));
-        }
-    }
-    /// 1-based line of a byte offset.
-    int lineAt(std::ptrdiff_t offset) const {
-        return 1 + static_cast<int>(std::lower_bound(newlines_.begin(), newlines_.end(), offset) -
-                                    newlines_.begin());
-    }
-
-private:
-    std::vector<std::ptrdiff_t> newlines_;
-};
+using xml::LineTable;
 
 std::string fieldNames(const Node& node) {
     std::string names;

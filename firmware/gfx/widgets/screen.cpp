@@ -13,6 +13,7 @@
 #include "marq/base/log.h"
 #include "marq/gfx/ui.h"
 #include "widgets/widgets.h"
+#include "xml/line_table.h"
 
 namespace marq::gfx::ui {
 namespace {
@@ -21,22 +22,7 @@ constexpr int kMaxCoordinate = 16384;
 constexpr std::size_t kMaxDamage = 32;
 constexpr int kMaxFontSize = 256;
 
-class LineTable {
-public:
-    explicit LineTable(std::string_view text) {
-        for (std::size_t i = 0; i < text.size(); ++i) {
-            if (text[i] == '\n') newlines_.push_back(static_cast<std::ptrdiff_t>(i));
-        }
-    }
-    /// 1-based line of a byte offset.
-    int lineAt(std::ptrdiff_t offset) const {
-        return 1 + static_cast<int>(std::lower_bound(newlines_.begin(), newlines_.end(), offset) -
-                                    newlines_.begin());
-    }
-
-private:
-    std::vector<std::ptrdiff_t> newlines_;
-};
+using xml::LineTable;
 
 std::string join(std::span<const std::string_view> names) {
     std::string out;
