@@ -27,7 +27,7 @@ else()
 endif()
 if(MARQ_WITH_KMS)
   list(APPEND _gfx_sources kms/kms_device.cpp kms/dumb_buffer.cpp kms/page_flip.cpp
-                           kms/kms_compositor.cpp)
+                           kms/kms_compositor.cpp kms/capture_framebuffers.cpp)
   list(APPEND _gfx_private_deps PkgConfig::MARQ_LIBDRM)
 endif()
 if(MARQ_WITH_EGL)

@@ -1,5 +1,6 @@
 #include "marq/track/tracker.h"
 
+#include <algorithm>
 #include <string>
 
 #include "apriltag/apriltag_tracker.h"
@@ -27,15 +28,19 @@ MarkerFamily parseFamily(std::string_view name) {
     for (MarkerFamily family :
          {MarkerFamily::Tag36h11, MarkerFamily::Tag36h10, MarkerFamily::Tag25h9,
           MarkerFamily::Tag16h5, MarkerFamily::ArtkSimple, MarkerFamily::ArtkSimpleThin,
-          MarkerFamily::ArtkBch}) {
+          MarkerFamily::ArtkBch, MarkerFamily::Template}) {
         if (name == familyName(family)) return family;
     }
     throw Error(
         "unknown marker family '" + std::string(name) +
-        "' (known: tag36h11, tag36h10, tag25h9, tag16h5, artk-simple, artk-simple-thin, artk-bch)");
+        "' (known: tag36h11, tag36h10, tag25h9, tag16h5, artk-simple, artk-simple-thin, artk-bch, "
+        "template)");
 }
 
-std::unique_ptr<Tracker> createTracker(const TrackerConfig& config) {
+namespace {
+
+/// createTracker once the boards' template patterns are in the list.
+std::unique_ptr<Tracker> createWithPatterns(const TrackerConfig& config) {
     if (config.markerSizeM && !(*config.markerSizeM > 0))
         throw Error("marker size must be positive, got " + std::to_string(*config.markerSizeM));
     if (config.maxBitErrors < 0 || config.maxBitErrors > 3)
@@ -62,6 +67,20 @@ std::unique_ptr<Tracker> createTracker(const TrackerConfig& config) {
     // Boards and smoothing work on any backend's detections.
     if (config.boards.empty() && !config.poseFilter.enabled && !layerPoses) return backend;
     return std::make_unique<PoseLayer>(std::move(backend), config);
+}
+
+}  // namespace
+
+std::unique_ptr<Tracker> createTracker(const TrackerConfig& config) {
+    // Boards may name template markers by pattern file: they join the
+    // template list (after the configured ones) and get its indices as ids.
+    TrackerConfig withPatterns = config;
+    assignPatternIds(withPatterns.boards, withPatterns.templateFiles);
+    if (withPatterns.templateFiles.size() > config.templateFiles.size() &&
+        std::find(withPatterns.families.begin(), withPatterns.families.end(),
+                  MarkerFamily::Template) == withPatterns.families.end())
+        withPatterns.families.push_back(MarkerFamily::Template);
+    return createWithPatterns(withPatterns);
 }
 
 }  // namespace marq::track

@@ -1,4 +1,4 @@
-# Pieces shared by the KMS scenarios (kms-vkms, kms-overlay, kms-egl).
+# Pieces shared by the KMS scenarios (kms-vkms, kms-overlay, kms-egl, kms-ui).
 # shellcheck shell=bash disable=SC2154 # $out, $build_host, $hil_dir, $frames: hil/run's and the scenario's
 
 # guest_vkms_card: guest-script snippet (print it from guest()): defines f
@@ -64,4 +64,21 @@ CONF
     else
         fail readback "the host reference render ($backend) failed: $(tail -c 300 "$out/../reference.err")"
     fi
+}
+
+# guest_replay_config FILE BACKEND [LINE...]: guest-script snippet writing
+# the KMS scenarios' `marq replay` configuration to FILE: the shared clip and
+# its calibration, compositor.backend BACKEND on vkms's $card, the read-back
+# output and stats in the share, $frames frames, info logs. Each LINE is
+# added after compositor.device (indent it by two to stay in that section).
+guest_replay_config() {
+    local file=$1 backend=$2 line
+    shift 2
+    # $card and $frames are the guest's: the heredoc expands them there.
+    # shellcheck disable=SC2016
+    printf 'cat >%s <<CONF\nsource:\n  path: /share/clip.y4m\ncamera:\n  calibration: /share/clip.calib.yaml\ntracker:\n  marker_size: 0.08\ncompositor:\n  backend: %s\n  device: $card\n' \
+        "$file" "$backend"
+    for line in "$@"; do printf '%s\n' "$line"; done
+    # shellcheck disable=SC2016
+    printf 'output: /share/out/readback.y4m\nstats: /share/out/stats.json\nmax_frames: $frames\nlog_level: info\nCONF\n'
 }

@@ -61,22 +61,8 @@ prepare() {
 guest() {
     echo "frames=$frames"
     guest_vkms_card
+    guest_replay_config /tmp/egl.yaml egl-kms
     cat <<'EOF2'
-cat >/tmp/egl.yaml <<CONF
-source:
-  path: /share/clip.y4m
-camera:
-  calibration: /share/clip.calib.yaml
-tracker:
-  marker_size: 0.08
-compositor:
-  backend: egl-kms
-  device: $card
-output: /share/out/readback.y4m
-stats: /share/out/stats.json
-max_frames: $frames
-log_level: info
-CONF
 export LD_LIBRARY_PATH=/share/mesa/lib LIBGL_DRIVERS_PATH=/share/mesa/lib/dri \
     __EGL_VENDOR_LIBRARY_DIRS=/share/mesa/egl
 marq replay --config /tmp/egl.yaml >"$HIL_OUT/replay.txt" 2>"$HIL_OUT/replay.err"

@@ -35,22 +35,9 @@ guest() {
     cat <<'EOF2'
 f overlay-param "$(cat /sys/module/vkms/parameters/enable_overlay 2>/dev/null)"
 f writeback-param "$(cat /sys/module/vkms/parameters/enable_writeback 2>/dev/null)"
-cat >/tmp/kms.yaml <<CONF
-source:
-  path: /share/clip.y4m
-camera:
-  calibration: /share/clip.calib.yaml
-tracker:
-  marker_size: 0.08
-compositor:
-  backend: kms
-  device: $card
-  planes: auto
-output: /share/out/readback.y4m
-stats: /share/out/stats.json
-max_frames: $frames
-log_level: info
-CONF
+EOF2
+    guest_replay_config /tmp/kms.yaml kms "  planes: auto"
+    cat <<'EOF2'
 marq replay --config /tmp/kms.yaml >"$HIL_OUT/replay.txt" 2>"$HIL_OUT/replay.err"
 f replay-status $?
 MARQ_TEST_DRM_DEVICE=$card MARQ_TEST_KMS_OVERLAY=1 /share/test_kms_board >"$HIL_OUT/board-test.log" 2>&1

@@ -46,22 +46,9 @@ guest() {
     guest_vkms_card
     cat <<'EOF'
 f font "$(ls /usr/share/fonts/truetype/dejavu/DejaVuSans.ttf 2>/dev/null || echo none)"
-cat >/tmp/kms.yaml <<CONF
-source:
-  path: /share/clip.y4m
-camera:
-  calibration: /share/clip.calib.yaml
-tracker:
-  marker_size: 0.08
-compositor:
-  backend: kms
-  device: $card
-  planes: one
-ui: /share/ui.xml
-output: /share/out/readback.y4m
-max_frames: $frames
-log_level: info
-CONF
+EOF
+    guest_replay_config /tmp/kms.yaml kms "  planes: one" "ui: /share/ui.xml"
+    cat <<'EOF'
 marq replay --config /tmp/kms.yaml >"$HIL_OUT/replay.txt" 2>"$HIL_OUT/replay.err"
 f replay-status $?
 EOF

@@ -17,22 +17,9 @@ guest() {
     guest_vkms_card
     cat <<'EOF'
 for s in /sys/class/drm/card*-Virtual-*/status; do [ -e "$s" ] && f connector "$s" "$(cat "$s")"; done
-cat >/tmp/kms.yaml <<CONF
-source:
-  path: /share/clip.y4m
-camera:
-  calibration: /share/clip.calib.yaml
-tracker:
-  marker_size: 0.08
-compositor:
-  backend: kms
-  device: $card
-  planes: one
-output: /share/out/readback.y4m
-stats: /share/out/stats.json
-max_frames: $frames
-log_level: info
-CONF
+EOF
+    guest_replay_config /tmp/kms.yaml kms "  planes: one"
+    cat <<'EOF'
 marq replay --config /tmp/kms.yaml >"$HIL_OUT/replay.txt" 2>"$HIL_OUT/replay.err"
 f replay-status $?
 EOF

@@ -1,4 +1,5 @@
-marq_add_test(test_gfx SOURCES test_compositor.cpp test_sinks.cpp test_raster3d.cpp test_golden.cpp test_kms.cpp LIBS marq::gfx marq_test_alloc_counter)
+marq_add_test(test_gfx SOURCES test_compositor.cpp test_sinks.cpp test_raster3d.cpp test_golden.cpp test_kms.cpp
+              test_video_colour.cpp LIBS marq::gfx marq_test_alloc_counter)
 # dma-buf import or upload of the video (headless EGL on the host).
 if(MARQ_WITH_EGL)
   target_sources(test_gfx PRIVATE test_egl_import.cpp)
@@ -8,7 +9,7 @@ target_include_directories(test_gfx PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
 # The KMS backend on a real display (the emulated board's vkms: hil/run
 # kms-overlay); skipped without MARQ_TEST_DRM_DEVICE.
 if(MARQ_WITH_KMS)
-  marq_add_test(test_kms_board SOURCES test_kms_board.cpp LIBS marq::gfx)
+  marq_add_test(test_kms_board SOURCES test_kms_board.cpp LIBS marq::gfx marq_test_alloc_counter)
   target_include_directories(test_kms_board PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
 endif()
 # egl-kms with the camera's dma-bufs imported (hil/run kms-egl: vivid + vkms);

@@ -3,8 +3,11 @@
 // card and MARQ_TEST_V4L2_DEVICE a vivid capture node. vivid's buffers are
 // exported as dma-bufs (VIDIOC_EXPBUF); where the display's EGL offers
 // EGL_EXT_image_dma_buf_import every frame must be drawn from an imported
-// buffer, else uploaded, and either way the picture must equal the software
-// backend's drawing of the same frame.
+// buffer (NV12, I420: the Y plane, their chroma uploaded beside it), else
+// uploaded, and either way the picture must equal the software backend's
+// drawing of the same frame: in colour for the YUV and RGB formats (the
+// shader repeats the CPU's integer BT.601 exactly in highp float), grey for
+// grey.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -62,7 +65,7 @@ TEST_P(EglBoard, CameraBuffersDrawnAsTheSoftwareBackendDrawsThem) {
     std::unique_ptr<Compositor> reference = createCompositor(config);
 
     capture::FrameRef frame;
-    long identical = 0, total = 0;
+    long identical = 0, total = 0, coloured = 0;
     int worst = 0;
     bool everyFrameHasDmabuf = true;
     for (int i = 0; i < kFrames; ++i) {
@@ -75,6 +78,8 @@ TEST_P(EglBoard, CameraBuffersDrawnAsTheSoftwareBackendDrawsThem) {
         for (int y = 0; y < drawn.height; ++y) {
             for (int x = 0; x < drawn.width; ++x) {
                 const int d = test::channelDiff(drawn.at(x, y), expected.at(x, y));
+                const Xrgb p = expected.at(x, y);
+                coloured += ((p >> 16) & 0xFF) != (p & 0xFF) || ((p >> 8) & 0xFF) != (p & 0xFF);
                 identical += d == 0;
                 worst = std::max(worst, d);
                 ++total;
@@ -89,18 +94,26 @@ TEST_P(EglBoard, CameraBuffersDrawnAsTheSoftwareBackendDrawsThem) {
               << " uploaded (import " << (counters.importOffered ? "offered" : "not offered")
               << "); " << percent
               << " % of pixels identical to the software backend, largest difference " << worst
-              << "\n";
+              << ", " << coloured << " coloured pixels\n";
     EXPECT_EQ(counters.imported + counters.uploaded, static_cast<std::uint64_t>(kFrames));
     if (counters.importOffered) {
         EXPECT_EQ(counters.imported, static_cast<std::uint64_t>(kFrames))
             << "the display offers dma-buf import but frames were uploaded";
     }
     EXPECT_EQ(worst, 0) << "the GL picture differs from the software backend's";
+    // vivid's default test pattern is colour bars: a grey picture from a
+    // colour format means the chroma was lost on both paths.
+    if (GetParam() == capture::PixelFormat::Grey) {
+        EXPECT_EQ(coloured, 0);
+    } else {
+        EXPECT_GT(coloured, total / 4) << "the " << format << " video was drawn without colour";
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, EglBoard,
                          ::testing::Values(capture::PixelFormat::Grey, capture::PixelFormat::Nv12,
-                                           capture::PixelFormat::Yuyv),
+                                           capture::PixelFormat::Yuyv, capture::PixelFormat::Yuv420,
+                                           capture::PixelFormat::Rgb24),
                          [](const auto& param) {
                              return std::string(capture::pixelFormatName(param.param));
                          });

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "colour_frames.h"
 #include "egl/dmabuf_import.h"
 #include "egl/egl_compositor.h"
 #include "egl/headless_egl.h"
@@ -137,6 +138,50 @@ TEST(EglImport, ImporterNamesWhatIsMissingAndRefusesWhatIsNoDmabuf) {
     capture::Frame rgb = source.frame(true);
     rgb.format = capture::PixelFormat::Rgb24;
     EXPECT_EQ(importer.textureFor(rgb), 0U);
+}
+
+// Colour frames whose planes name an fd (a memfd, no dma-buf) fall back to
+// the upload of every plane and are drawn in colour as the software backend
+// draws them; so is packed RGB, which is never imported.
+TEST(EglImport, ColourFramesWithAnFdThatIsNoDmabufAreUploaded) {
+    if (const std::string why = eglUnavailable(); !why.empty()) GTEST_SKIP() << why;
+    CompositorConfig config;
+    config.backend = "egl";
+    config.width = kWidth;
+    config.height = kHeight;
+    std::unique_ptr<GlesCompositor> gles = createEglCompositor(config);
+    config.backend = "software";
+    std::unique_ptr<Compositor> reference = createCompositor(config);
+    FdFrame source;  // only its fd
+    ASSERT_GE(source.fd, 0);
+    std::uint64_t frames = 0;
+    for (const capture::PixelFormat format :
+         {capture::PixelFormat::Nv12, capture::PixelFormat::Yuv420, capture::PixelFormat::Yuyv,
+          capture::PixelFormat::Rgb24}) {
+        const test::ColourFrame video(format, kWidth, kHeight, 0);
+        capture::Frame frame = video.frame();
+        for (int p = 0; p < frame.planeCount; ++p) {
+            frame.planes[static_cast<std::size_t>(p)].dmabufFd = source.fd;
+        }
+        gles->drawVideo(frame);
+        reference->drawVideo(frame);
+        ++frames;
+        const FramebufferView drawn = gles->finish();
+        const FramebufferView expected = reference->finish();
+        int worst = 0;
+        long coloured = 0;
+        for (int y = 0; y < kHeight; ++y) {
+            for (int x = 0; x < kWidth; ++x) {
+                worst = std::max(worst, test::channelDiff(drawn.at(x, y), expected.at(x, y)));
+                const Xrgb p = drawn.at(x, y);
+                coloured += ((p >> 16) & 0xFF) != (p & 0xFF) || ((p >> 8) & 0xFF) != (p & 0xFF);
+            }
+        }
+        EXPECT_LE(worst, 1) << capture::pixelFormatName(format);
+        EXPECT_GT(coloured, kWidth * kHeight / 4) << capture::pixelFormatName(format);
+    }
+    EXPECT_EQ(gles->videoCounters().uploaded, frames);
+    EXPECT_EQ(gles->videoCounters().imported, 0U);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // Golden images: the same frame (video, marker cubes, overlay) rendered by
 // the software backend and by GLES2 on headless EGL must match within a
-// small per-pixel tolerance.
+// small per-pixel tolerance; so must the colour video background of every
+// capture format (BT.601 in the fragment shader, the CPU's integer maths).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "colour_frames.h"
 #include "golden_support.h"
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
@@ -75,10 +77,11 @@ struct Scene {
     }
 };
 
-std::vector<Xrgb> render(Compositor& compositor, const Scene& scene) {
-    compositor.drawVideo(scene.frame);
-    compositor.drawScene(scene.detections);
-    compositor.drawOverlay(scene.detections);
+std::vector<Xrgb> render(Compositor& compositor, const capture::Frame& frame,
+                         const std::vector<track::Detection>& detections) {
+    compositor.drawVideo(frame);
+    compositor.drawScene(detections);
+    compositor.drawOverlay(detections);
     const FramebufferView view = compositor.finish();
     std::vector<Xrgb> pixels;
     for (int y = 0; y < view.height; ++y) {
@@ -87,25 +90,51 @@ std::vector<Xrgb> render(Compositor& compositor, const Scene& scene) {
     return pixels;
 }
 
-std::unique_ptr<Compositor> make(const std::string& backend) {
+std::unique_ptr<Compositor> make(const std::string& backend, int width, int height) {
     CompositorConfig config;
     config.backend = backend;
-    config.width = kWidth;
-    config.height = kHeight;
-    config.camera = smallCamera();
-    config.markerSizeM = 0.06;
+    config.width = width;
+    config.height = height;
+    if (width == kWidth && height == kHeight) {
+        config.camera = smallCamera();
+        config.markerSizeM = 0.06;
+    }
     return createCompositor(config);
+}
+
+std::unique_ptr<Compositor> make(const std::string& backend) {
+    return make(backend, kWidth, kHeight);
+}
+
+/// How two pictures agree, judged as the golden tests judge.
+struct Agreement {
+    long exact = 0;
+    long beyond = 0;  ///< pixels differing by more than 3
+    long total = 0;
+    int worst = 0;
+};
+
+Agreement compare(const std::vector<Xrgb>& a, const std::vector<Xrgb>& b) {
+    Agreement agreement;
+    for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
+        const int d = test::channelDiff(a[i], b[i]);
+        agreement.worst = std::max(agreement.worst, d);
+        agreement.beyond += d > 3;
+        agreement.exact += d == 0;
+        ++agreement.total;
+    }
+    return agreement;
 }
 
 TEST(Golden, SoftwareAndGlesDrawTheSameFrame) {
     std::string reason;
-    auto gl = test::makeEglOrSayWhy(make, reason);
+    auto gl = test::makeEglOrSayWhy([](const std::string& b) { return make(b); }, reason);
     if (!gl) GTEST_SKIP() << reason;
     auto software = make("software");
     for (const int padding : {0, 13}) {
         const Scene scene(padding);
-        const std::vector<Xrgb> a = render(*software, scene);
-        const std::vector<Xrgb> b = render(*gl, scene);
+        const std::vector<Xrgb> a = render(*software, scene.frame, scene.detections);
+        const std::vector<Xrgb> b = render(*gl, scene.frame, scene.detections);
         ASSERT_EQ(a.size(), b.size());
         long differing = 0;  // beyond the tolerance
         long exact = 0;
@@ -130,6 +159,64 @@ TEST(Golden, SoftwareAndGlesDrawTheSameFrame) {
         EXPECT_GE(exact, static_cast<long>(a.size()) * 9 / 10) << "padding " << padding;
         std::cout << "golden: padding " << padding << ": " << exact << " of " << a.size()
                   << " pixels identical, " << differing << " beyond 3, worst " << worst << "\n";
+    }
+}
+
+// Colour bars and a pattern through every byte value, in every capture
+// format, odd sizes and padded strides (GL_EXT_unpack_subimage's row
+// length, or row by row when the padding is no whole number of texels).
+TEST(Golden, ColourVideoOfEveryFormatDrawnAlikeBySoftwareAndGles) {
+    struct Shape {
+        int width, height, padding;
+    };
+    std::string reason;
+    if (!test::makeEglOrSayWhy([](const std::string& b) { return make(b); }, reason))
+        GTEST_SKIP() << reason;
+    for (const Shape shape : {Shape{kWidth, kHeight, 0}, Shape{161, 121, 13}, Shape{97, 33, 24}}) {
+        auto software = make("software", shape.width, shape.height);
+        auto gl = make("egl", shape.width, shape.height);
+        for (const capture::PixelFormat format : capture::kAllPixelFormats) {
+            const std::string name =
+                std::string(capture::pixelFormatName(format)) + " " + std::to_string(shape.width) +
+                "x" + std::to_string(shape.height) + " padding " + std::to_string(shape.padding);
+            const test::ColourFrame video(format, shape.width, shape.height, shape.padding);
+            const capture::Frame frame = video.frame();
+            const Agreement agreement =
+                compare(render(*software, frame, {}), render(*gl, frame, {}));
+            ASSERT_EQ(agreement.total, static_cast<long>(shape.width) * shape.height) << name;
+            EXPECT_LE(agreement.beyond, agreement.total / 200)
+                << name << ": worst " << agreement.worst;
+            EXPECT_GE(agreement.exact, agreement.total * 9 / 10) << name;
+            std::cout << "golden colour video " << name << ": " << agreement.exact << " of "
+                      << agreement.total << " pixels identical, worst " << agreement.worst << "\n";
+        }
+    }
+}
+
+// The full frame (cubes, overlay) over a coloured NV12 and YUYV video.
+TEST(Golden, ScenesOverColourVideoDrawnAlike) {
+    std::string reason;
+    auto gl = test::makeEglOrSayWhy([](const std::string& b) { return make(b); }, reason);
+    if (!gl) GTEST_SKIP() << reason;
+    auto software = make("software");
+    const Scene scene(0);
+    for (const capture::PixelFormat format :
+         {capture::PixelFormat::Nv12, capture::PixelFormat::Yuyv}) {
+        const std::string name(capture::pixelFormatName(format));
+        const test::ColourFrame video(format, kWidth, kHeight, 5);
+        const capture::Frame frame = video.frame();
+        const std::vector<Xrgb> background = render(*software, frame, {});
+        const std::vector<Xrgb> a = render(*software, frame, scene.detections);
+        const std::vector<Xrgb> b = render(*gl, frame, scene.detections);
+        long sceneChanged = 0;
+        for (std::size_t i = 0; i < a.size(); ++i) sceneChanged += a[i] != background[i];
+        EXPECT_GT(sceneChanged, 1000) << name;
+        const Agreement agreement = compare(a, b);
+        EXPECT_LE(agreement.beyond, agreement.total / 200) << name << ": worst " << agreement.worst;
+        EXPECT_GE(agreement.exact, agreement.total * 9 / 10) << name;
+        std::cout << "golden scene over " << name << " video: " << agreement.exact << " of "
+                  << agreement.total << " pixels identical, " << agreement.beyond
+                  << " beyond 3, worst " << agreement.worst << "\n";
     }
 }
 

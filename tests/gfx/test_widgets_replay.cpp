@@ -4,7 +4,9 @@
 // profiling overlay's box once a refresh window has passed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -40,10 +42,15 @@ TEST(UiConfig, ReplayDrawsTheRedFrameWhileMarkersAreSeenAndTheProfiler) {
     FrameLoop loop(*pipeline.source, *pipeline.tracker, pipeline.compositor.get(), nullptr, stats);
     loop.setUi(pipeline.ui.get());
     std::size_t seen = 0;
-    std::uint8_t lumaAtBox = 0;
+    int videoBlueAtBox = 0;  // the video background's blue at (5, 45)
     loop.setObserver([&](const capture::Frame& frame, std::span<const track::Detection> d) {
         seen = d.size();
-        lumaAtBox = frame.luma().data[45 * frame.luma().stride + 5 * frame.luma().pixelStep];
+        ASSERT_EQ(frame.format, capture::PixelFormat::Yuv420);
+        const int y = frame.luma().data[45 * frame.luma().stride + 5];
+        const int cb = frame.planes[1].data[22 * frame.planes[1].stride + 2];
+        // BT.601 limited range (docs/gfx.md): B = 1.164384 (Y - 16) + 2.017232 (Cb - 128).
+        videoBlueAtBox = static_cast<int>(
+            std::lround(std::clamp(1.164384 * (y - 16) + 2.017232 * (cb - 128), 0.0, 255.0)));
     });
     int withMarkers = 0, without = 0;
     const std::int64_t start = monotonicNs();
@@ -62,9 +69,9 @@ TEST(UiConfig, ReplayDrawsTheRedFrameWhileMarkersAreSeenAndTheProfiler) {
     EXPECT_GT(withMarkers, 0);
     // The profiler's translucent black box (alpha 0xA0) over the video.
     const gfx::FramebufferView picture = pipeline.compositor->finish();
-    const int expected = (lumaAtBox * 95 + 127) / 255;
+    const int expected = (videoBlueAtBox * 95 + 127) / 255;
     EXPECT_NEAR(static_cast<int>(picture.at(5, 45) & 0xFF), expected, 1)
-        << "video " << int{lumaAtBox};
+        << "video blue " << videoBlueAtBox;
     std::cout << "ui replay: " << withMarkers << " frames with markers, " << without
               << " without\n";
 }

@@ -6,12 +6,10 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <numbers>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,6 +17,7 @@
 #include "marq/synth/board.h"
 #include "marq/synth/camera_path.h"
 #include "marq/track/tracker.h"
+#include "support/patt_files.h"
 
 namespace {
 
@@ -27,82 +26,14 @@ using marq::Vec2;
 using marq::Vec3;
 using marq::track::MarkerFamily;
 
-constexpr int kSide = 16;
-using Pattern = std::array<std::array<int, kSide>, kSide>;
-
-/// A letter F with a dot bottom right (no turn or mirror of it looks alike)
-/// and a triangle with a notch: dark 30, light 220 as a camera records them.
-/// Both keep a light cell between their dark cells and the border, as
-/// printed ARToolKit patterns do.
-Pattern patternF() {
-    Pattern p;
-    for (int y = 0; y < kSide; ++y) {
-        for (int x = 0; x < kSide; ++x) {
-            const bool stem = x >= 2 && x < 6 && y >= 2 && y < 14;
-            const bool top = x >= 6 && x < 14 && y >= 2 && y < 6;
-            const bool middle = x >= 6 && x < 11 && y >= 8 && y < 11;
-            const bool dot = x >= 11 && x < 14 && y >= 11 && y < 14;
-            p[y][x] = stem || top || middle || dot ? 30 : 220;
-        }
-    }
-    return p;
-}
-
-Pattern patternTriangle() {
-    Pattern p;
-    for (int y = 0; y < kSide; ++y) {
-        for (int x = 0; x < kSide; ++x) {
-            const bool notch = y >= 9 && y < 13 && x >= 3 && x < 6;
-            const bool margin = x == 0 || y == kSide - 1;
-            p[y][x] = x <= y && !notch && !margin ? 30 : 220;
-        }
-    }
-    return p;
-}
-
-/// .patt text as mk_patt writes it: rotation k is the pattern turned k
-/// quarter turns counter-clockwise, three colour planes each.
-std::string pattText(const Pattern& pattern) {
-    std::ostringstream text;
-    Pattern turned = pattern;
-    for (int k = 0; k < 4; ++k) {
-        for (int plane = 0; plane < 3; ++plane) {
-            for (int y = 0; y < kSide; ++y) {
-                for (int x = 0; x < kSide; ++x) text << (x ? " " : "") << turned[y][x];
-                text << '\n';
-            }
-        }
-        text << '\n';
-        Pattern next;
-        for (int y = 0; y < kSide; ++y)
-            for (int x = 0; x < kSide; ++x) next[y][x] = turned[x][kSide - 1 - y];
-        turned = next;
-    }
-    return text.str();
-}
-
-struct PatternFiles {
-    std::vector<std::string> paths;
-    PatternFiles() {
-        const std::string stem =
-            ::testing::TempDir() + "marq_synth_template_" + std::to_string(::getpid());
-        for (const auto& [name, pattern] :
-             {std::pair{"f", patternF()}, std::pair{"triangle", patternTriangle()}}) {
-            paths.push_back(stem + "_" + name + ".patt");
-            std::ofstream(paths.back()) << pattText(pattern);
-        }
-    }
-    ~PatternFiles() {
-        for (const auto& p : paths) std::filesystem::remove(p);
-    }
-};
+using PatternFiles = marq::testing::PattDirectory;
 
 /// The two template markers side by side, 6 cm black squares.
 marq::synth::BoardLayout templateLayout(const PatternFiles& files) {
     marq::synth::BoardLayout layout;
     layout.markerSizeM = 0.06;
-    layout.markers = {{0, Vec3(-0.05, 0, 0), files.paths[0]},
-                      {1, Vec3(0.05, 0, 0), files.paths[1]}};
+    layout.markers = {{0, Vec3(-0.05, 0, 0), files.letterF.string()},
+                      {1, Vec3(0.05, 0, 0), files.triangle.string()}};
     layout.paperWidthM = 0.20;
     layout.paperHeightM = 0.11;
     return layout;
@@ -125,13 +56,13 @@ constexpr double kCornerTolerancePx = 0.15;
 TEST(SynthTemplateMarkers, FoundTiltedWithTheRightIdRotationAndCorners) {
     if (!std::string(MARQ_EMULATOR).empty())
         GTEST_SKIP() << "renders 20 views at 8x8 samples per pixel: minutes under qemu";
-    const PatternFiles files;
+    const PatternFiles files("marq_synth_template");
     const marq::synth::BoardLayout layout = templateLayout(files);
     const marq::synth::BoardTexture texture(layout);
     const marq::CameraModel camera{400, 300, 600, 600, 199.5, 149.5, {}};
     marq::track::TrackerConfig config;
     config.families = {MarkerFamily::Template};
-    config.templateFiles = files.paths;
+    config.templateFiles = {files.letterF.string(), files.triangle.string()};
     auto tracker = marq::track::createTracker(config);
     std::vector<float> scratch;
     std::vector<std::uint8_t> luma;
@@ -176,15 +107,15 @@ TEST(SynthTemplateMarkers, FoundTiltedWithTheRightIdRotationAndCorners) {
 }
 
 TEST(SynthTemplateMarkers, DrawsThePatternsGreyLevelsInsideTheBorder) {
-    const PatternFiles files;
+    const PatternFiles files("marq_synth_template");
     marq::synth::BoardLayout layout = templateLayout(files);
     const marq::synth::BoardTexture texture(layout);
     // Cell (x, y) of the pattern (rows from the top) is at the centre of the
     // marker's inner half: 3 cm wide for a 6 cm marker, cells of 1.875 mm.
     const double cell = layout.markerSizeM / 32;
-    const Pattern f = patternF();
-    for (int y = 0; y < kSide; ++y) {
-        for (int x = 0; x < kSide; ++x) {
+    const marq::testing::PattPicture f = marq::testing::pattLetterF();
+    for (int y = 0; y < marq::testing::kPattSide; ++y) {
+        for (int x = 0; x < marq::testing::kPattSide; ++x) {
             const double bx = -0.05 - 8 * cell + (x + 0.5) * cell;
             const double by = 8 * cell - (y + 0.5) * cell;
             // Grey levels map linearly from toner (28) to paper (228).

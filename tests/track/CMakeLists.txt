@@ -10,6 +10,8 @@ marq_add_test(test_track_layers SOURCES test_board.cpp test_board_yaml.cpp test_
   LIBS marq::track marq::synth marq_test_alloc_counter)
 marq_add_test(test_template_markers SOURCES test_template_markers.cpp
   LIBS marq::track marq_test_alloc_counter)
+marq_add_test(test_board_templates SOURCES test_board_templates.cpp
+  LIBS marq::track marq::synth)
 
 # The marq tracker's detection and fixed-point pose hold no floating point.
 find_program(MARQ_AARCH64_CXX NAMES aarch64-linux-gnu-g++)

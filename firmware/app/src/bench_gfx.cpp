@@ -1,7 +1,8 @@
 // `marq bench gfx`: milliseconds per frame for the thesis' benchmark ladder
 // (table 6.3: empty frame, video background, video + overlay, textured cube,
 // a ~2.5k and a ~27k triangle textured model) on every headless compositor
-// backend, and the software video background's throughput against memcpy.
+// backend, and the software video background's throughput against memcpy
+// for every capture format (grey as grey, YUV through BT.601, packed RGB).
 
 #include <algorithm>
 #include <cmath>
@@ -59,6 +60,40 @@ std::vector<track::Detection> benchDetections(const CameraModel& camera, int cou
     return detections;
 }
 
+/// A frame of `format` over `bytes` (resized here, once per size): a
+/// gradient in every plane, so the colour path converts varying chroma.
+capture::Frame benchFrame(Size size, capture::PixelFormat format,
+                          std::vector<std::uint8_t>& bytes) {
+    const int w = size.width;
+    const int h = size.height;
+    const int cw = (w + 1) / 2;
+    const int ch = (h + 1) / 2;
+    const int step = capture::bytesPerPixel(format);
+    const int stride = format == capture::PixelFormat::Yuyv ? 4 * cw : w * step;
+    std::size_t total = static_cast<std::size_t>(stride) * h;
+    if (format == capture::PixelFormat::Nv12) total += static_cast<std::size_t>(2 * cw) * ch;
+    if (format == capture::PixelFormat::Yuv420) total += static_cast<std::size_t>(2 * cw) * ch;
+    bytes.resize(total);
+    for (std::size_t i = 0; i < total; ++i)
+        bytes[i] = static_cast<std::uint8_t>((i * 7 + i / 640) & 0xFF);
+    capture::Frame frame;
+    frame.width = w;
+    frame.height = h;
+    frame.format = format;
+    frame.planes[0] = {bytes.data(), stride, step};
+    frame.planeCount = 1;
+    const std::uint8_t* chroma = bytes.data() + static_cast<std::size_t>(stride) * h;
+    if (format == capture::PixelFormat::Nv12) {
+        frame.planes[1] = {chroma, 2 * cw};
+        frame.planeCount = 2;
+    } else if (format == capture::PixelFormat::Yuv420) {
+        frame.planes[1] = {chroma, cw};
+        frame.planes[2] = {chroma + static_cast<std::size_t>(cw) * ch, cw};
+        frame.planeCount = 3;
+    }
+    return frame;
+}
+
 struct Row {
     const char* name;
     std::function<void(gfx::Compositor&)> draw;
@@ -89,7 +124,7 @@ int benchGfx(int argc, char** argv) {
                    "display can be made), at 640x480 and 1280x720. A frame is the draws of the\n"
                    "row plus finish() (for egl that includes reading the picture back). Then the\n"
                    "software video background's write throughput against a memcpy of the same\n"
-                   "bytes.");
+                   "bytes, for every capture format.");
     args.option("frames", "N", "frames per row (default 60)");
     args.option("backends", "LIST", "comma-separated backends (default: software,egl)");
     if (!args.parse(argc, argv)) return 0;
@@ -128,6 +163,8 @@ int benchGfx(int argc, char** argv) {
         frame.height = size.height;
         frame.planes[0] = {luma.data(), size.width};
         frame.planeCount = 1;
+        std::vector<std::uint8_t> nv12Bytes;
+        const capture::Frame nv12 = benchFrame(size, capture::PixelFormat::Nv12, nv12Bytes);
         const auto markers = benchDetections(camera, 3);
         const std::span<const track::Detection> one(markers.data() + 1, 1);
         const auto modelList = [&](const gfx::Mesh& mesh) {
@@ -149,6 +186,7 @@ int benchGfx(int argc, char** argv) {
         const std::vector<Row> rows = {
             {"empty frame", [](gfx::Compositor&) {}, 0},
             {"video background", [&](gfx::Compositor& c) { c.drawVideo(frame); }, 0},
+            {"video background, NV12 colour", [&](gfx::Compositor& c) { c.drawVideo(nv12); }, 0},
             {"video + overlay (3 markers)",
              [&](gfx::Compositor& c) {
                  c.drawVideo(frame);
@@ -201,38 +239,38 @@ int benchGfx(int argc, char** argv) {
     std::fputs(skipped.c_str(), stdout);
 
     // The software video background writes 4 bytes per pixel (and reads
-    // one); memcpy moves the same 4 bytes per pixel.
-    std::printf("\n| size | software video background GB/s (written) | memcpy GB/s | ratio |\n");
-    std::printf("|---|---:|---:|---:|\n");
+    // 1 to 3); memcpy moves the same 4 bytes per pixel.
+    std::printf(
+        "\n| size | format | software video background GB/s (written) | memcpy GB/s | ratio |\n");
+    std::printf("|---|---|---:|---:|---:|\n");
     for (const Size size : {Size{640, 480}, Size{1280, 720}}) {
         gfx::CompositorConfig config;
         config.width = size.width;
         config.height = size.height;
         auto compositor = gfx::createCompositor(config);
         const std::size_t pixels = static_cast<std::size_t>(size.width) * size.height;
-        std::vector<std::uint8_t> luma(pixels, 0x80);
-        capture::Frame frame;
-        frame.width = size.width;
-        frame.height = size.height;
-        frame.planes[0] = {luma.data(), size.width};
-        frame.planeCount = 1;
         std::vector<std::uint32_t> from(pixels, 1), to(pixels, 0);
-        std::vector<double> videoMs, copyMs;
-        const int reps = static_cast<int>(std::max(frames, 20L)) * 4;
-        for (int i = 0; i < reps; ++i) {
-            std::int64_t t0 = monotonicNs();
-            compositor->drawVideo(frame);
-            videoMs.push_back(static_cast<double>(monotonicNs() - t0) * 1e-6);
-            t0 = monotonicNs();
-            std::memcpy(to.data(), from.data(), pixels * 4);
-            copyMs.push_back(static_cast<double>(monotonicNs() - t0) * 1e-6);
-            from[static_cast<std::size_t>(i) % pixels] += to[pixels - 1];  // keep the copy live
+        std::vector<std::uint8_t> bytes;
+        for (const capture::PixelFormat format : capture::kAllPixelFormats) {
+            const capture::Frame frame = benchFrame(size, format, bytes);
+            std::vector<double> videoMs, copyMs;
+            const int reps = static_cast<int>(std::max(frames, 20L)) * 4;
+            for (int i = 0; i < reps; ++i) {
+                std::int64_t t0 = monotonicNs();
+                compositor->drawVideo(frame);
+                videoMs.push_back(static_cast<double>(monotonicNs() - t0) * 1e-6);
+                t0 = monotonicNs();
+                std::memcpy(to.data(), from.data(), pixels * 4);
+                copyMs.push_back(static_cast<double>(monotonicNs() - t0) * 1e-6);
+                from[static_cast<std::size_t>(i) % pixels] += to[pixels - 1];  // keep the copy live
+            }
+            const double written = static_cast<double>(pixels) * 4;
+            const double video = written / (percentileOf(videoMs, 0.5) * 1e6);
+            const double copy = written / (percentileOf(copyMs, 0.5) * 1e6);
+            std::printf("| %dx%d | %s | %.2f | %.2f | %.2f |\n", size.width, size.height,
+                        std::string(capture::pixelFormatName(format)).c_str(), video, copy,
+                        video / copy);
         }
-        const double bytes = static_cast<double>(pixels) * 4;
-        const double video = bytes / (percentileOf(videoMs, 0.5) * 1e6);
-        const double copy = bytes / (percentileOf(copyMs, 0.5) * 1e6);
-        std::printf("| %dx%d | %.2f | %.2f | %.2f |\n", size.width, size.height, video, copy,
-                    video / copy);
     }
     return 0;
 }

@@ -107,6 +107,23 @@ long ArgParser::integer(const std::string& name, long fallback) const {
     return v;
 }
 
+std::vector<std::string> ArgParser::list(const std::string& name, const std::string& item) const {
+    std::vector<std::string> items;
+    const auto text = value(name);
+    if (!text) return items;
+    std::size_t start = 0;
+    while (true) {
+        const std::size_t comma = text->find(',', start);
+        items.push_back(text->substr(start, comma == std::string::npos ? comma : comma - start));
+        if (items.back().empty())
+            throw Error(program_ + ": --" + name + " expects " + item +
+                        " before and after each ',', got '" + *text + "'");
+        if (comma == std::string::npos) break;
+        start = comma + 1;
+    }
+    return items;
+}
+
 std::string ArgParser::help() const {
     std::string text = "usage: " + program_ + " [options]";
     if (!positionalMetavar_.empty()) {

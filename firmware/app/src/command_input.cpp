@@ -42,14 +42,8 @@ int commandInput(int argc, char** argv) {
     const hal::BoardFile board = hal::loadBoardFile(*boardFile);
 
     std::vector<std::string> paths;
-    if (const auto list = args.value("device")) {
-        std::size_t start = 0;
-        while (start <= list->size()) {
-            const auto comma = list->find(',', start);
-            paths.push_back(list->substr(start, comma - start));
-            if (comma == std::string::npos) break;
-            start = comma + 1;
-        }
+    if (args.has("device")) {
+        paths = args.list("device", "an evdev device path");
     } else {
         for (const auto& name : {board.input.keysDevice, board.input.touchDevice}) {
             if (name.empty()) continue;

@@ -7,6 +7,8 @@
 #include <cstdlib>
 #include <functional>
 #include <memory>
+#include <string>
+#include <vector>
 
 #include "commands.h"
 #include "marq/app/cli.h"
@@ -88,10 +90,13 @@ std::filesystem::path ensureDemoVideo() {
 
 int commandSynth(int argc, char** argv) {
     ArgParser args("marq synth",
-                   "Renders a Y4M video of tag36h11 markers on a board seen by a moving pinhole\n"
-                   "camera, and writes the ground truth beside it: OUT.json (per frame: ids,\n"
-                   "image corners, marker poses, visibility; the camera) and OUT.calib.yaml\n"
-                   "(the intrinsics in OpenCV's calibration format). Deterministic for a seed.");
+                   "Renders a Y4M video of a board of tag36h11 markers and classic ARToolKit\n"
+                   "template markers seen by a moving pinhole camera, and writes the ground truth\n"
+                   "beside it: OUT.json (per frame: families, ids, image corners, marker poses,\n"
+                   "visibility; the camera) and OUT.calib.yaml (the intrinsics in OpenCV's\n"
+                   "calibration format). Deterministic for a seed. Template marker k is the k-th\n"
+                   "--templates file: track it with the same files in the same order\n"
+                   "(tracker.templates), or with a board file naming them.");
     args.option("out", "FILE.y4m", "the video to write (required unless --demo)");
     args.flag("demo", "render the built-in demo video into the cache directory and print its path");
     args.option("width", "PX", "image width (default 640)");
@@ -108,6 +113,10 @@ int commandSynth(int argc, char** argv) {
                 "brightness gain in (0,1], e.g. 0.3 for a dim room (default 1)");
     args.option("vignetting", "STRENGTH", "brightness lost at the corners, 0..1 (default 0)");
     args.option("seed", "N", "noise seed (default 1)");
+    args.option("tags", "ID,ID,...",
+                "tag36h11 markers on the board (default 0,7,42,123; none with --templates)");
+    args.option("templates", "A.patt,B.patt,...",
+                "template markers from these .patt files, ids 0, 1, ... in this order");
     args.flag("stamp",
               "draw each frame's number as a block code at the top left (for capture tests)");
     if (!args.parse(argc, argv)) return 0;
@@ -134,6 +143,25 @@ int commandSynth(int argc, char** argv) {
     options.effects.vignetting = args.number("vignetting", 0);
     options.seed = static_cast<std::uint64_t>(args.integer("seed", 1));
     options.stampFrameNumber = args.has("stamp");
+    if (args.has("templates")) {
+        options.templateFiles = args.list("templates", "a .patt file");
+        options.tagIds.clear();
+    }
+    if (args.has("tags")) {
+        options.tagIds.clear();
+        for (const std::string& tag : args.list("tags", "a tag36h11 id")) {
+            std::size_t used = 0;
+            long id = -1;
+            try {
+                id = std::stol(tag, &used);
+            } catch (const std::exception&) {
+                used = 0;
+            }
+            if (used != tag.size() || id < 0 || id > 586)
+                throw Error("marq synth: --tags expects tag36h11 ids 0..586, got '" + tag + "'");
+            options.tagIds.push_back(static_cast<int>(id));
+        }
+    }
     const synth::SynthOutputs outputs = synth::recordSynthetic(options, *out, progressPrinter());
     MARQ_LOG(Notice) << "wrote " << outputs.video.string() << ", " << outputs.groundTruth.string()
                      << ", " << outputs.calibration.string();

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -144,6 +145,9 @@ int commandTrack(int argc, char** argv) {
     args.option("calib", "FILE", "camera calibration (OpenCV or ROS YAML)");
     args.option("size", "METRES", "marker edge (black square) for poses");
     args.option("family", "NAME", "marker family (default tag36h11)");
+    args.option("templates", "A.patt,B.patt,...",
+                "ARToolKit template markers: pattern files, ids 0, 1, ... in this order (as "
+                "marq synth --templates draws them); adds the template family");
     args.option("max-bit-errors", "N", "bits the decoder may correct, 0..3 (default 2)");
     args.option("decimate", "F", "quad search on an image decimated by F (default 1)");
     args.option("threads", "N", "tracker threads (default 1)");
@@ -157,6 +161,11 @@ int commandTrack(int argc, char** argv) {
 
     track::TrackerConfig config;
     if (const auto family = args.value("family")) config.families = {track::parseFamily(*family)};
+    config.templateFiles = args.list("templates", "a .patt file");
+    if (!config.templateFiles.empty() &&
+        std::find(config.families.begin(), config.families.end(), track::MarkerFamily::Template) ==
+            config.families.end())
+        config.families.push_back(track::MarkerFamily::Template);
     if (args.has("size")) config.markerSizeM = args.number("size", 0);
     config.maxBitErrors = static_cast<int>(args.integer("max-bit-errors", config.maxBitErrors));
     config.decimate = static_cast<float>(args.number("decimate", config.decimate));

@@ -89,8 +89,11 @@ bool FrameLoop::runFrame() {
     if (observer_) observer_(*frame_, detections);
 
     if (compositor_ != nullptr) {
-        // Render: video background, then the 3D scene.
-        compositor_->drawVideo(luminance);
+        // Render: video background (in colour, from the frame as captured;
+        // the luminance above is the tracker's), then the 3D scene.
+        // The frame as captured, with its owner: a display that scans the
+        // capture buffer out holds it until it no longer reads it.
+        compositor_->drawVideo(*frame_, frame_);
         if (scene_ != nullptr) {
             // Stream time, not wall time: a replay animates the same way at
             // any speed.

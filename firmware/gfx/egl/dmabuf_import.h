@@ -3,13 +3,13 @@
 /// The camera frame as a GL texture without a copy: the capture buffer's
 /// dma-buf (VIDIOC_EXPBUF, capture::Plane::dmabufFd) imported as an EGLImage
 /// (EGL_EXT_image_dma_buf_import) and bound to a texture
-/// (GL_OES_EGL_image). Only the luminance plane is imported, as the
-/// compositor draws the video grey: R8 for grey, NV12 and I420 (their first
-/// plane), GR88 for YUYV (Y in the red channel, as the upload path's
-/// luminance-alpha texture has it). One image and texture per buffer, made
-/// the first time the buffer comes round and kept while its fd names the
-/// same dma-buf (fstat: dma-bufs have unique inode numbers, so a reused fd
-/// number is noticed), so steady state allocates nothing.
+/// (GL_OES_EGL_image). Only the luminance plane is imported (the compositor
+/// uploads NV12's and I420's chroma beside it): R8 for grey, NV12 and I420
+/// (their first plane), GR88 for YUYV (Y in the red channel and chroma in
+/// green, as the upload path's luminance-alpha texture has them). One image and texture per buffer,
+/// made the first time the buffer comes round and kept while its fd names the same dma-buf (fstat:
+/// dma-bufs have unique inode numbers, so a reused fd number is noticed), so steady state allocates
+/// nothing.
 
 #include <EGL/egl.h>
 #include <EGL/eglext.h>

@@ -6,6 +6,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <unordered_map>
 #include <utility>
 #include <vector>
@@ -100,6 +101,53 @@ struct GlTexture {
     std::uint64_t lastUsedFrame = 0;
 };
 
+/// How the video's planes are laid out in textures; one video program each.
+enum class VideoLayout {
+    Grey,      ///< plane0 luminance (grey frames)
+    Nv12,      ///< plane0 Y, plane1 luminance-alpha CbCr at half size
+    I420,      ///< plane0 Y, plane1 Cb, plane2 Cr at half size
+    Yuyv,      ///< plane0 luminance-alpha, one texel per byte pair (uploaded)
+    YuyvGr88,  ///< plane0 GR88, one texel per byte pair (the imported dma-buf)
+    Rgb,       ///< plane0 RGB (RGB24)
+    Bgr,       ///< plane0 RGB holding B, G, R (BGR24)
+    Rgb565,    ///< plane0 RGB 5_6_5
+};
+constexpr std::size_t kVideoLayouts = 8;
+
+const char* layoutDefines(VideoLayout layout) {
+    switch (layout) {
+        case VideoLayout::Grey: return "#define MARQ_VIDEO_GREY 1\n";
+        case VideoLayout::Nv12: return "#define MARQ_VIDEO_NV12 1\n";
+        case VideoLayout::I420: return "#define MARQ_VIDEO_I420 1\n";
+        case VideoLayout::Yuyv: return "#define MARQ_VIDEO_YUYV 1\n#define MARQ_YUYV_CHROMA a\n";
+        case VideoLayout::YuyvGr88:
+            return "#define MARQ_VIDEO_YUYV 1\n#define MARQ_YUYV_CHROMA g\n";
+        case VideoLayout::Rgb: return "#define MARQ_VIDEO_RGB 1\n#define MARQ_RGB_SWIZZLE rgb\n";
+        case VideoLayout::Bgr: return "#define MARQ_VIDEO_RGB 1\n#define MARQ_RGB_SWIZZLE bgr\n";
+        case VideoLayout::Rgb565: return "#define MARQ_VIDEO_RGB565 1\n";
+    }
+    return "";
+}
+
+/// The video fragment shader for `layout`, with the CPU's BT.601 matrix.
+std::string videoFragmentSource(VideoLayout layout) {
+    using M = raster::Bt601Q13;
+    static_assert(M::kShift == 13 && M::kHalf == 4096, "kVideoFragment divides by 8192");
+    const auto define = [](const char* name, int value) {
+        return std::string("#define ") + name + " " + std::to_string(value) + ".0\n";
+    };
+    return layoutDefines(layout) + define("MARQ_KY", M::kY) + define("MARQ_KCR_R", M::kCrToR) +
+           define("MARQ_KCB_G", M::kCbToG) + define("MARQ_KCR_G", M::kCrToG) +
+           define("MARQ_KCB_B", M::kCbToB) + egl::shaders::kVideoFragment;
+}
+
+/// A texture holding one video plane, re-specified only when its shape changes.
+struct PlaneTexture {
+    GLuint id = 0;
+    GLenum format = 0, type = 0;
+    int width = 0, height = 0;
+};
+
 // GL copies not drawn for this many frames are deleted: content that went
 // away (a scene unloaded) does not hold GPU memory for the compositor's life.
 constexpr std::uint64_t kEvictAfterFrames = 120;
@@ -111,7 +159,6 @@ public:
           height_(config.height),
           context_(std::move(context)),
           egl_(*context_),
-          videoProgram_("video", egl::shaders::kVideoVertex, egl::shaders::kVideoFragment),
           meshProgram_("mesh", egl::shaders::kMeshVertex, egl::shaders::kMeshFragment),
           rectProgram_("overlay", egl::shaders::kRectVertex, egl::shaders::kRectFragment),
           presentProgram_("present", egl::shaders::kPresentVertex, egl::shaders::kPresentFragment),
@@ -140,7 +187,7 @@ public:
             glDeleteBuffers(1, &gl.indices);
         }
         for (auto& [id, texture] : textures_) glDeleteTextures(1, &texture.id);
-        glDeleteTextures(1, &videoTexture_);
+        for (PlaneTexture& plane : planes_) glDeleteTextures(1, &plane.id);
         glDeleteTextures(1, &colorTexture_);
         glDeleteRenderbuffers(1, &depthBuffer_);
         glDeleteFramebuffers(1, &framebuffer_);
@@ -150,15 +197,21 @@ public:
     void drawVideo(const capture::Frame& frame) override {
         raster::checkVideoFrame(frame, width_, height_);
         egl_.beginFrame();
-        GLuint texture = importer_.textureFor(frame);
-        if (texture != 0) {
+        // The importer gives the first plane: all of grey and YUYV, the Y
+        // plane of NV12 and I420 (their chroma is uploaded beside it). An
+        // odd-width YUYV image would lack its last Cr texel; packed RGB is
+        // never imported.
+        const bool importable =
+            !capture::isPackedRgb(frame.format) &&
+            !(frame.format == capture::PixelFormat::Yuyv && frame.width % 2 != 0);
+        const GLuint imported = importable ? importer_.textureFor(frame) : 0;
+        if (imported != 0) {
             ++counters_.imported;
         } else {
-            uploadVideo(frame);
-            texture = videoTexture_;
             ++counters_.uploaded;
         }
-        logVideoPath(frame, texture != videoTexture_);
+        logVideoPath(frame, imported != 0);
+        const VideoLayout layout = uploadVideo(frame, imported);
         glBindFramebuffer(GL_FRAMEBUFFER, framebuffer_);
         glViewport(0, 0, width_, height_);
         glDepthMask(GL_TRUE);
@@ -166,7 +219,7 @@ public:
         glDisable(GL_DEPTH_TEST);
         glDisable(GL_BLEND);
         glDisable(GL_CULL_FACE);
-        drawTexturedQuad(videoProgram_, "luma", texture);
+        drawVideoQuad(layout, imported != 0 ? imported : planes_[0].id);
     }
 
     GlesVideoCounters videoCounters() const override {
@@ -282,13 +335,17 @@ private:
         logged = true;
         if (imported) {
             MARQ_LOG(Info) << "egl compositor: video imported from the capture's dma-buf "
-                              "(EGLImage per buffer, no copy)";
+                              "(EGLImage per buffer, no copy"
+                           << (frame.planeCount > 1 ? "; the chroma planes are uploaded" : "")
+                           << ")";
             return;
         }
         const char* why = !importer_.available() ? importer_.unavailableReason().c_str()
-                          : capture::isPackedRgb(frame.format) ? "packed RGB frames are converted"
-                          : frame.luma().dmabufFd < 0          ? "the frame has no dma-buf"
-                                                               : "the driver refused the buffer";
+                          : capture::isPackedRgb(frame.format) ? "packed RGB is not imported"
+                          : frame.format == capture::PixelFormat::Yuyv && frame.width % 2 != 0
+                              ? "odd-width YUYV is not imported"
+                          : frame.luma().dmabufFd < 0 ? "the frame has no dma-buf"
+                                                      : "the driver refused the buffer";
         MARQ_LOG(Info) << "egl compositor: video uploaded per frame (" << why << ")";
     }
 
@@ -309,12 +366,50 @@ private:
     }
 
     /// The full-viewport quad with `texture` bound to `program`'s sampler:
-    /// the video background and the window's copy of the picture.
+    /// the window's copy of the picture.
     void drawTexturedQuad(const egl::GlProgram& program, const char* sampler, GLuint texture) {
         glUseProgram(program.id());
         glActiveTexture(GL_TEXTURE0);
         glBindTexture(GL_TEXTURE_2D, texture);
         glUniform1i(program.uniform(sampler), 0);
+        const auto position = static_cast<GLuint>(program.attribute("position"));
+        glBindBuffer(GL_ARRAY_BUFFER, quad_);
+        glEnableVertexAttribArray(position);
+        glVertexAttribPointer(position, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
+        glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
+        glDisableVertexAttribArray(position);
+        glBindBuffer(GL_ARRAY_BUFFER, 0);
+    }
+
+    /// The program of `layout`, compiled the first time a frame needs it.
+    const egl::GlProgram& videoProgram(VideoLayout layout) {
+        std::optional<egl::GlProgram>& program = videoPrograms_[static_cast<std::size_t>(layout)];
+        if (!program) {
+            const std::string fragment = videoFragmentSource(layout);
+            program.emplace("video", egl::shaders::kVideoVertex, fragment.c_str());
+        }
+        return *program;
+    }
+
+    /// The full-viewport video quad: `first` on unit 0 (the uploaded or the
+    /// imported first plane), the chroma planes on units 1 and 2.
+    void drawVideoQuad(VideoLayout layout, GLuint first) {
+        const egl::GlProgram& program = videoProgram(layout);
+        glUseProgram(program.id());
+        const int chromaWidth = (width_ + 1) / 2;
+        const int chromaHeight = (height_ + 1) / 2;
+        glUniform2f(program.uniform("chromaScale"),
+                    static_cast<float>(width_) / static_cast<float>(2 * chromaWidth),
+                    static_cast<float>(height_) / static_cast<float>(2 * chromaHeight));
+        glUniform2f(program.uniform("yuyvWidths"), static_cast<float>(width_),
+                    static_cast<float>(2 * chromaWidth));
+        const int planes = layout == VideoLayout::Nv12 ? 2 : layout == VideoLayout::I420 ? 3 : 1;
+        static constexpr std::array<const char*, 3> kSamplers = {"plane0", "plane1", "plane2"};
+        for (int p = planes - 1; p >= 0; --p) {
+            glActiveTexture(static_cast<GLenum>(GL_TEXTURE0 + p));
+            glBindTexture(GL_TEXTURE_2D, p == 0 ? first : planes_[static_cast<std::size_t>(p)].id);
+            glUniform1i(program.uniform(kSamplers[static_cast<std::size_t>(p)]), p);
+        }
         const auto position = static_cast<GLuint>(program.attribute("position"));
         glBindBuffer(GL_ARRAY_BUFFER, quad_);
         glEnableVertexAttribArray(position);
@@ -348,7 +443,7 @@ private:
             throw Error("GLES2: the " + std::to_string(width_) + "x" + std::to_string(height_) +
                         " render target is incomplete (status " + std::to_string(status) + ")");
         }
-        glGenTextures(1, &videoTexture_);
+        for (PlaneTexture& plane : planes_) glGenTextures(1, &plane.id);
         const std::array<float, 8> quad = {-1, -1, 1, -1, -1, 1, 1, 1};
         glGenBuffers(1, &quad_);
         glBindBuffer(GL_ARRAY_BUFFER, quad_);
@@ -358,35 +453,86 @@ private:
         glPixelStorei(GL_PACK_ALIGNMENT, 1);
     }
 
-    void uploadVideo(const capture::Frame& frame) {
-        const capture::Plane& luma = frame.luma();
-        // YUYV: two bytes per pixel, Y first: a luminance-alpha texel each.
-        const bool packed = luma.pixelStep == 2;
-        const GLenum format = packed ? GL_LUMINANCE_ALPHA : GL_LUMINANCE;
-        const int bytesPerTexel = packed ? 2 : 1;
+    /// Uploads the planes the layout needs (all but the first when it was
+    /// imported) and says which layout the textures hold.
+    VideoLayout uploadVideo(const capture::Frame& frame, bool firstImported) {
+        using capture::PixelFormat;
+        const int chromaWidth = (width_ + 1) / 2;
+        const int chromaHeight = (height_ + 1) / 2;
+        const capture::Plane& first = frame.planes[0];
+        const auto upload = [&](std::size_t plane, GLenum format, GLenum type, int w, int h,
+                                int bytesPerTexel, const capture::Plane& source) {
+            uploadPlane(planes_[plane], format, type, w, h, bytesPerTexel, source);
+        };
+        switch (frame.format) {
+            case PixelFormat::Grey:
+                // Any luminance view: YUYV memory labelled grey has Y in .r of
+                // a luminance-alpha texel, as an uploaded YUYV frame.
+                if (!firstImported) {
+                    const bool pairs = first.pixelStep == 2;
+                    upload(0, pairs ? GL_LUMINANCE_ALPHA : GL_LUMINANCE, GL_UNSIGNED_BYTE, width_,
+                           height_, pairs ? 2 : 1, first);
+                }
+                return VideoLayout::Grey;
+            case PixelFormat::Nv12:
+                if (!firstImported)
+                    upload(0, GL_LUMINANCE, GL_UNSIGNED_BYTE, width_, height_, 1, first);
+                upload(1, GL_LUMINANCE_ALPHA, GL_UNSIGNED_BYTE, chromaWidth, chromaHeight, 2,
+                       frame.planes[1]);
+                return VideoLayout::Nv12;
+            case PixelFormat::Yuv420:
+                if (!firstImported)
+                    upload(0, GL_LUMINANCE, GL_UNSIGNED_BYTE, width_, height_, 1, first);
+                upload(1, GL_LUMINANCE, GL_UNSIGNED_BYTE, chromaWidth, chromaHeight, 1,
+                       frame.planes[1]);
+                upload(2, GL_LUMINANCE, GL_UNSIGNED_BYTE, chromaWidth, chromaHeight, 1,
+                       frame.planes[2]);
+                return VideoLayout::I420;
+            case PixelFormat::Yuyv:
+                if (firstImported) return VideoLayout::YuyvGr88;
+                // An odd width's last pair is whole in memory (checkVideoFrame).
+                upload(0, GL_LUMINANCE_ALPHA, GL_UNSIGNED_BYTE, 2 * chromaWidth, height_, 2, first);
+                return VideoLayout::Yuyv;
+            case PixelFormat::Rgb24:
+            case PixelFormat::Bgr24:
+                upload(0, GL_RGB, GL_UNSIGNED_BYTE, width_, height_, 3, first);
+                return frame.format == PixelFormat::Rgb24 ? VideoLayout::Rgb : VideoLayout::Bgr;
+            case PixelFormat::Rgb565:
+                upload(0, GL_RGB, GL_UNSIGNED_SHORT_5_6_5, width_, height_, 2, first);
+                return VideoLayout::Rgb565;
+        }
+        return VideoLayout::Grey;
+    }
+
+    /// One plane into its texture: in one call when the rows are contiguous
+    /// or GL_EXT_unpack_subimage can skip the padding, else row by row.
+    void uploadPlane(PlaneTexture& texture, GLenum format, GLenum type, int w, int h,
+                     int bytesPerTexel, const capture::Plane& plane) {
         glActiveTexture(GL_TEXTURE0);
-        glBindTexture(GL_TEXTURE_2D, videoTexture_);
-        if (videoFormat_ != format) {
-            glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(format), width_, height_, 0, format,
-                         GL_UNSIGNED_BYTE, nullptr);
+        glBindTexture(GL_TEXTURE_2D, texture.id);
+        if (texture.format != format || texture.type != type || texture.width != w ||
+            texture.height != h) {
+            glTexImage2D(GL_TEXTURE_2D, 0, static_cast<GLint>(format), w, h, 0, format, type,
+                         nullptr);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
             glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
-            videoFormat_ = format;
+            texture.format = format;
+            texture.type = type;
+            texture.width = w;
+            texture.height = h;
         }
-        if (luma.stride == width_ * bytesPerTexel) {
-            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, width_, height_, format, GL_UNSIGNED_BYTE,
-                            luma.data);
-        } else if (unpackSubimage_ && luma.stride % bytesPerTexel == 0) {
-            glPixelStorei(GL_UNPACK_ROW_LENGTH_EXT, luma.stride / bytesPerTexel);
-            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, width_, height_, format, GL_UNSIGNED_BYTE,
-                            luma.data);
+        if (plane.stride == w * bytesPerTexel) {
+            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, format, type, plane.data);
+        } else if (unpackSubimage_ && plane.stride % bytesPerTexel == 0) {
+            glPixelStorei(GL_UNPACK_ROW_LENGTH_EXT, plane.stride / bytesPerTexel);
+            glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h, format, type, plane.data);
             glPixelStorei(GL_UNPACK_ROW_LENGTH_EXT, 0);
         } else {
-            for (int y = 0; y < height_; ++y) {
-                glTexSubImage2D(GL_TEXTURE_2D, 0, 0, y, width_, 1, format, GL_UNSIGNED_BYTE,
-                                luma.data + static_cast<std::ptrdiff_t>(y) * luma.stride);
+            for (int y = 0; y < h; ++y) {
+                glTexSubImage2D(GL_TEXTURE_2D, 0, 0, y, w, 1, format, type,
+                                plane.data + static_cast<std::ptrdiff_t>(y) * plane.stride);
             }
         }
     }
@@ -503,7 +649,8 @@ private:
     int width_, height_;
     std::unique_ptr<egl::EglContext> context_;
     egl::EglContext& egl_;
-    egl::GlProgram videoProgram_, meshProgram_, rectProgram_, presentProgram_;
+    egl::GlProgram meshProgram_, rectProgram_, presentProgram_;
+    std::array<std::optional<egl::GlProgram>, kVideoLayouts> videoPrograms_;
     RectBatch rects_;
     egl::GlLayer layer_;
     MarkerScene markers_;
@@ -511,8 +658,8 @@ private:
     std::optional<Mat4f> projection_;
     MemoryFramebuffer picture_;
     std::vector<std::uint8_t> readback_;
-    GLuint framebuffer_ = 0, colorTexture_ = 0, depthBuffer_ = 0, videoTexture_ = 0, quad_ = 0;
-    GLenum videoFormat_ = 0;
+    GLuint framebuffer_ = 0, colorTexture_ = 0, depthBuffer_ = 0, quad_ = 0;
+    std::array<PlaneTexture, 3> planes_;  ///< the video's uploaded planes
     bool elementIndexUint_ = false;
     bool unpackSubimage_ = false;
     std::unordered_map<std::uint64_t, GlMesh> meshes_;       ///< by Mesh::stamp.id()

@@ -1,8 +1,10 @@
 #pragma once
 /// \file
 /// The "egl" backend: OpenGL ES 2 on a headless EGL context, rendering into
-/// a framebuffer object that finish() reads back into memory. Video is a
-/// luminance texture: the capture buffer's dma-buf imported as an EGLImage
+/// a framebuffer object that finish() reads back into memory. Video is drawn
+/// in colour from the frame's own planes (one texture per plane, converted
+/// by the fragment shader with the CPU's BT.601 integers, docs/gfx.md); the
+/// luminance plane is the capture buffer's dma-buf imported as an EGLImage
 /// where the display offers EGL_EXT_image_dma_buf_import and GL
 /// GL_OES_EGL_image on a GPU (egl/dmabuf_import.h, once per buffer),
 /// uploaded per frame otherwise (llvmpipe/kms_swrast, a file source without

@@ -10,11 +10,13 @@
 #include <array>
 #include <cerrno>
 #include <cstdint>
+#include <cstring>
 #include <memory>
 #include <optional>
 #include <sstream>
 #include <string>
 
+#include "kms/capture_framebuffers.h"
 #include "kms/dumb_buffer.h"
 #include "kms/kms_device.h"
 #include "kms/page_flip.h"
@@ -48,6 +50,14 @@ std::string formatList(const kms::Plane& plane) {
     return list;
 }
 
+/// What the video plane scans out for one commit: a dumb buffer the CPU drew
+/// into (no owner) or a capture buffer, held by `owner` while the display
+/// may read it.
+struct VideoScanout {
+    std::uint32_t framebuffer = 0;
+    capture::FrameRef owner;
+};
+
 /// One plane's scanout: two buffers and where they go on the CRTC.
 struct Layer {
     const kms::Plane* plane = nullptr;
@@ -58,7 +68,8 @@ struct Layer {
 class KmsBackend final : public KmsCompositor {
 public:
     explicit KmsBackend(const CompositorConfig& config)
-        : device_(config.device),
+        : device_(config.device, config.width, config.height),
+          captureFramebuffers_(device_.fd()),
           renderer_(config),
           flips_(device_.fd(), device_.framePeriodNs(), device_.path()) {
         const drmModeModeInfo& mode = device_.mode();
@@ -73,6 +84,7 @@ public:
         width_ = config.width;
         height_ = config.height;
         const std::string why = config.planes == "one" ? "compositor.planes: one" : chooseOverlay();
+        if (!twoPlanes()) noZeroCopy_ = "everything is drawn into one plane (" + why + ")";
         makeLayer(video_, &device_.planes().front(), DRM_FORMAT_XRGB8888, 0, 0, mode.hdisplay,
                   mode.vdisplay, 0);
         if (scene_.plane != nullptr) {
@@ -84,9 +96,10 @@ public:
         modeset();
         MARQ_LOG(Notice) << "kms: " << device_.path() << " (" << device_.driver() << ") "
                          << device_.connectorName() << " " << mode.hdisplay << "x" << mode.vdisplay
-                         << "@" << mode.vrefresh << " set, picture " << width_ << "x" << height_
-                         << " at " << left_ << "," << top_ << ", " << device_.overlayPlaneCount()
-                         << " overlay plane(s)";
+                         << "@" << mode.vrefresh
+                         << (device_.modeFitsPicture() ? " (the picture's size)" : " (preferred)")
+                         << " set, picture " << width_ << "x" << height_ << " at " << left_ << ","
+                         << top_ << ", " << device_.overlayPlaneCount() << " overlay plane(s)";
         for (const kms::Plane& plane : device_.planes()) {
             MARQ_LOG(Info) << "kms: plane " << plane.id << " ("
                            << (plane.type == DRM_PLANE_TYPE_PRIMARY   ? "primary"
@@ -96,10 +109,11 @@ public:
                            << "): " << formatList(plane);
         }
         if (twoPlanes()) {
-            MARQ_LOG(Notice) << "kms: two planes: video on primary plane " << video_.plane->id
-                             << " (XRGB8888 from the luma), scene and overlay on overlay plane "
-                             << scene_.plane->id << " (ARGB8888 " << width_ << "x" << height_
-                             << " at " << left_ << "," << top_ << ", blended by the display)";
+            MARQ_LOG(Notice)
+                << "kms: two planes: video on primary plane " << video_.plane->id
+                << " (XRGB8888 drawn from the frame), scene and overlay on overlay plane "
+                << scene_.plane->id << " (ARGB8888 " << width_ << "x" << height_ << " at " << left_
+                << "," << top_ << ", blended by the display)";
         } else {
             MARQ_LOG(Notice) << "kms: one plane: everything drawn into primary plane "
                              << video_.plane->id << " (" << why << ")";
@@ -108,10 +122,25 @@ public:
 
     ~KmsBackend() override {
         try {
-            flips_.wait();
+            waitForFlip();
+            // The display must stop reading a capture buffer before it goes
+            // back to its source: a blocking commit of a dumb buffer returns
+            // once the capture buffer is off the plane.
+            if (shownVideo_.owner) {
+                drmModeAtomicSetCursor(request_, 0);
+                addLayers(video_.buffers[static_cast<std::size_t>(back_)]->framebufferId(), back_);
+                const int result = drmModeAtomicCommit(device_.fd(), request_, 0, nullptr);
+                if (result != 0) {
+                    MARQ_LOG(Warning) << "kms: taking the capture buffer off the video plane: "
+                                      << std::strerror(-result);
+                }
+            }
         } catch (const Error& e) {
             MARQ_LOG(Warning) << e.what();
         }
+        shownVideo_ = {};
+        queuedVideo_ = {};
+        nextVideo_ = {};
         if (const std::string summary = flips_.summary(); !summary.empty()) {
             MARQ_LOG(Notice) << "kms: " << summary;
         }
@@ -120,13 +149,43 @@ public:
     }
 
     bool twoPlanes() const override { return scene_.plane != nullptr; }
+    KmsVideoCounters videoCounters() const override {
+        KmsVideoCounters counters = counters_;
+        counters.framebuffersAdded = captureFramebuffers_.added();
+        counters.buffersHeld =
+            (shownVideo_.owner ? 1 : 0) + (queuedVideo_.owner ? 1 : 0) + (nextVideo_.owner ? 1 : 0);
+        return counters;
+    }
+    const std::string& videoPath() const override { return videoPath_; }
 
-    void drawVideo(const capture::Frame& frame) override {
+    void drawVideo(const capture::Frame& frame) override { startFrame(frame, nullptr); }
+    void drawVideo(const capture::Frame& frame, const capture::FrameRef& owner) override {
+        startFrame(frame, &owner);
+    }
+
+    void startFrame(const capture::Frame& frame, const capture::FrameRef* owner) {
         // Never draw into a buffer being scanned out: the ones committed
         // last become front only after their flip, the others stay front
         // until then.
-        flips_.wait();
-        renderer_.drawVideo(videoPicture(back_), frame);
+        waitForFlip();
+        const std::uint32_t captured = owner != nullptr && *owner ? captureFramebuffer(frame) : 0;
+        if (captured != 0) {
+            nextVideo_.framebuffer = captured;
+            nextVideo_.owner = *owner;
+            ++counters_.scannedOut;
+            renderer_.beginFrame();
+        } else {
+            if (videoPath_.empty()) {
+                choosePath(noZeroCopy_.empty() ? "the caller hands over no FrameRef (the frame's "
+                                                 "owner), so its buffer cannot be held"
+                                               : noZeroCopy_);
+            }
+            nextVideo_.framebuffer =
+                video_.buffers[static_cast<std::size_t>(back_)]->framebufferId();
+            nextVideo_.owner.reset();
+            ++counters_.drawn;
+            renderer_.drawVideo(videoPicture(back_), frame);
+        }
         if (twoPlanes()) {
             const FramebufferView scene = scenePicture(back_);
             for (int y = 0; y < scene.height; ++y) {
@@ -167,15 +226,29 @@ public:
 
     FramebufferView finish() override {
         // Callers may finish() without drawing; the flip must be done first.
-        flips_.wait();
+        waitForFlip();
+        if (nextVideo_.framebuffer == 0) {
+            nextVideo_.framebuffer =
+                video_.buffers[static_cast<std::size_t>(back_)]->framebufferId();
+        }
         FramebufferView picture = videoPicture(back_);
         if (twoPlanes()) {
             if (!resolved_) resolveScene(back_);
-            picture = composeShown(back_);
+            // A scanned-out capture buffer is never read by the CPU: the
+            // picture is then the scene plane alone (transparent black where
+            // the video shows); readWriteback() has the display's blend.
+            picture = nextVideo_.owner ? scenePicture(back_) : composeShown(back_);
             resolved_ = false;
         }
-        commit(back_, DRM_MODE_ATOMIC_NONBLOCK | DRM_MODE_PAGE_FLIP_EVENT);
+        drmModeAtomicSetCursor(request_, 0);
+        addLayers(nextVideo_.framebuffer, back_);
+        const int result = drmModeAtomicCommit(device_.fd(), request_,
+                                               DRM_MODE_ATOMIC_NONBLOCK | DRM_MODE_PAGE_FLIP_EVENT,
+                                               flips_.userData());
+        if (result != 0) throw Error::fromErrno("kms: the page-flip commit", -result);
         flips_.queued();
+        queuedVideo_ = std::move(nextVideo_);
+        nextVideo_ = {};
         shown_ = back_;
         back_ = 1 - back_;
         return picture;
@@ -189,7 +262,7 @@ public:
                         std::to_string(device_.crtcId()));
         }
         if (shown_ < 0) throw Error("kms: readWriteback() before the first finish()");
-        flips_.wait();
+        waitForFlip();
         const drmModeModeInfo& mode = device_.mode();
         if (!writebackBuffer_) {
             // The writeback encoder takes only a buffer of the mode's size
@@ -204,7 +277,7 @@ public:
         }
         std::int32_t fence = -1;
         drmModeAtomicSetCursor(request_, 0);
-        addLayers(shown_);
+        addLayers(shownVideo_.framebuffer, shown_);
         if (!writeback->clonesDisplay) {
             drmModeAtomicAddProperty(request_, device_.connectorId(),
                                      device_.connectorCrtcProperty(), 0);
@@ -229,7 +302,7 @@ public:
         // The display back on the CRTC and the writeback connector off it,
         // as the page flips expect, before any error is reported.
         drmModeAtomicSetCursor(request_, 0);
-        addLayers(shown_);
+        addLayers(shownVideo_.framebuffer, shown_);
         drmModeAtomicAddProperty(request_, writeback->connectorId, writeback->crtcIdProperty, 0);
         if (!writeback->clonesDisplay) {
             drmModeAtomicAddProperty(request_, device_.connectorId(),
@@ -342,14 +415,98 @@ private:
         return out;
     }
 
-    void addPlane(const Layer& layer, int index) {
-        kms::addPlane(request_, *layer.plane, device_.crtcId(),
-                      layer.buffers[static_cast<std::size_t>(index)]->framebufferId(), layer.x,
-                      layer.y, layer.width, layer.height);
+    // The video plane scans out `videoFramebuffer` (a dumb buffer of the
+    // mode's size, or a capture buffer over the picture), the scene plane
+    // its buffer `sceneIndex`.
+    void addLayers(std::uint32_t videoFramebuffer, int sceneIndex) {
+        const bool dumb = videoFramebuffer == video_.buffers[0]->framebufferId() ||
+                          videoFramebuffer == video_.buffers[1]->framebufferId();
+        if (dumb) {
+            kms::addPlane(request_, *video_.plane, device_.crtcId(), videoFramebuffer, video_.x,
+                          video_.y, video_.width, video_.height);
+        } else {
+            kms::addPlane(request_, *video_.plane, device_.crtcId(), videoFramebuffer, left_, top_,
+                          width_, height_);
+        }
+        if (twoPlanes()) {
+            kms::addPlane(request_, *scene_.plane, device_.crtcId(),
+                          scene_.buffers[static_cast<std::size_t>(sceneIndex)]->framebufferId(),
+                          scene_.x, scene_.y, scene_.width, scene_.height);
+        }
     }
-    void addLayers(int index) {
-        addPlane(video_, index);
-        if (twoPlanes()) addPlane(scene_, index);
+
+    // Waits for the flip in flight; once it is done the display reads the
+    // buffers it queued, and the capture buffer shown before goes back to
+    // its source.
+    void waitForFlip() {
+        const bool pending = flips_.pending();
+        flips_.wait();
+        if (pending) shownVideo_ = std::move(queuedVideo_);
+    }
+
+    void choosePath(const std::string& why) {
+        videoPath_ = "video drawn by the CPU into primary plane " +
+                     std::to_string(video_.plane->id) + ": " + why;
+        MARQ_LOG(Info) << "kms: " << videoPath_;
+    }
+
+    // The framebuffer over the frame's capture buffer, 0 when the video is
+    // drawn by the CPU. The first frame decides (and the log says) whether
+    // capture buffers are scanned out at all.
+    std::uint32_t captureFramebuffer(const capture::Frame& frame) {
+        if (!videoPath_.empty() && !zeroCopy_) return 0;
+        const std::uint32_t format = kms::drmFormatOf(frame.format);
+        const std::string name(capture::pixelFormatName(frame.format));
+        if (!zeroCopy_) {
+            if (!noZeroCopy_.empty()) {
+                choosePath(noZeroCopy_);
+            } else if (format == 0) {
+                choosePath(name + " frames: no display format shows them as the CPU draws them");
+            } else if (frame.planes[0].dmabufFd < 0) {
+                choosePath("the " + name + " frames carry no dma-buf (the source exports none)");
+            } else if (!video_.plane->supports(format)) {
+                choosePath("primary plane " + std::to_string(video_.plane->id) + " takes no " +
+                           name + " (" + formatList(*video_.plane) + ")");
+            }
+            if (!videoPath_.empty()) return 0;
+        }
+        std::string whyNot;
+        const std::uint32_t framebuffer = captureFramebuffers_.framebufferFor(
+            frame, shownVideo_.framebuffer, queuedVideo_.framebuffer, whyNot);
+        if (zeroCopy_) {
+            if (framebuffer == 0 && !warnedFallback_) {
+                warnedFallback_ = true;
+                MARQ_LOG(Warning) << "kms: frame " << frame.sequence
+                                  << " drawn by the CPU: its capture buffer cannot be scanned out ("
+                                  << whyNot << ")";
+            }
+            return framebuffer;
+        }
+        if (framebuffer == 0) {
+            choosePath("the " + name + " capture buffer cannot be scanned out: " + whyNot);
+            return 0;
+        }
+        // The driver's own verdict on this layout before the first flip.
+        drmModeAtomicSetCursor(request_, 0);
+        addLayers(framebuffer, back_);
+        const int result = drmModeAtomicCommit(
+            device_.fd(), request_, DRM_MODE_ATOMIC_TEST_ONLY | DRM_MODE_ATOMIC_NONBLOCK, nullptr);
+        if (result != 0) {
+            choosePath("the atomic check refuses " + name + " " + std::to_string(frame.width) +
+                       "x" + std::to_string(frame.height) + " capture buffers on primary plane " +
+                       std::to_string(video_.plane->id) + " at " + std::to_string(left_) + "," +
+                       std::to_string(top_) + ": " + std::strerror(-result) + " (errno " +
+                       std::to_string(-result) + "; drm.debug bit 0x01 logs the reason)");
+            return 0;
+        }
+        zeroCopy_ = true;
+        videoPath_ = "video zero-copy: " + name + " " + std::to_string(frame.width) + "x" +
+                     std::to_string(frame.height) +
+                     " capture buffers (dma-buf) scanned out on primary plane " +
+                     std::to_string(video_.plane->id) + ", scene and overlay on overlay plane " +
+                     std::to_string(scene_.plane->id) + "; no CPU pass over the video";
+        MARQ_LOG(Info) << "kms: " << videoPath_;
+        return framebuffer;
     }
 
     void modeset() {
@@ -359,7 +516,7 @@ private:
         }
         drmModeAtomicSetCursor(request_, 0);
         kms::addModeset(request_, device_, modeBlob_);
-        addLayers(1);
+        addLayers(video_.buffers[1]->framebufferId(), 1);
         const int result =
             drmModeAtomicCommit(device_.fd(), request_, DRM_MODE_ATOMIC_ALLOW_MODESET, nullptr);
         if (result != 0) {
@@ -371,14 +528,8 @@ private:
         back_ = 0;
     }
 
-    void commit(int index, std::uint32_t flags) {
-        drmModeAtomicSetCursor(request_, 0);
-        addLayers(index);
-        const int result = drmModeAtomicCommit(device_.fd(), request_, flags, flips_.userData());
-        if (result != 0) throw Error::fromErrno("kms: the page-flip commit", -result);
-    }
-
     kms::KmsDevice device_;
+    kms::CaptureFramebuffers captureFramebuffers_;  ///< after device_: removed before it closes
     SoftwareRenderer renderer_;
     Layer video_;  ///< the primary plane, the whole mode
     Layer scene_;  ///< the overlay plane over the picture; no plane: one-plane path
@@ -389,6 +540,14 @@ private:
     int back_ = 0;
     int shown_ = -1;
     bool resolved_ = false;  ///< the back scene buffer holds ARGB already (after a layer)
+    /// The video plane: on screen, queued by the last finish(), and what the
+    /// frame being drawn will put there.
+    VideoScanout shownVideo_, queuedVideo_, nextVideo_;
+    std::string noZeroCopy_;  ///< set when the layout rules zero-copy out
+    std::string videoPath_;   ///< decided by the first drawVideo(), logged once
+    bool zeroCopy_ = false;
+    bool warnedFallback_ = false;
+    KmsVideoCounters counters_;
     int left_ = 0, top_ = 0, width_ = 0, height_ = 0;
     kms::PageFlips flips_;
 };

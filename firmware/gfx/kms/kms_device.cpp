@@ -6,6 +6,7 @@
 #include <xf86drm.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <string_view>
 #include <utility>
@@ -56,7 +57,8 @@ bool Plane::supports(std::uint32_t format) const {
     return false;
 }
 
-KmsDevice::KmsDevice(const std::string& path) {
+KmsDevice::KmsDevice(const std::string& path, int pictureWidth, int pictureHeight)
+    : pictureWidth_(pictureWidth), pictureHeight_(pictureHeight) {
     std::string reasons;
     if (!path.empty()) {
         std::string whyNot;
@@ -136,6 +138,31 @@ bool KmsDevice::choosePipe(std::string& whyNot) {
                     mode_ = connector->modes[m];
                     break;
                 }
+            }
+            modeFitsPicture_ = false;
+            if (pictureWidth_ > 0 &&
+                (mode_.hdisplay != pictureWidth_ || mode_.vdisplay != pictureHeight_)) {
+                // The picture's own size, at the refresh nearest the
+                // preferred mode's (vkms lists 640x480 at 85 Hz first).
+                const drmModeModeInfo preferred = mode_;
+                for (int m = 0; m < connector->count_modes; ++m) {
+                    const drmModeModeInfo& candidate = connector->modes[m];
+                    if (candidate.hdisplay != pictureWidth_ ||
+                        candidate.vdisplay != pictureHeight_ ||
+                        (candidate.flags & DRM_MODE_FLAG_INTERLACE) != 0) {
+                        continue;
+                    }
+                    const auto distance = [&](const drmModeModeInfo& mode) {
+                        return std::abs(static_cast<int>(mode.vrefresh) -
+                                        static_cast<int>(preferred.vrefresh));
+                    };
+                    if (!modeFitsPicture_ || distance(candidate) < distance(mode_)) {
+                        mode_ = candidate;
+                        modeFitsPicture_ = true;
+                    }
+                }
+            } else if (pictureWidth_ > 0) {
+                modeFitsPicture_ = true;
             }
             for (int e = 0; e < connector->count_encoders && crtcIndex < 0; ++e) {
                 drmModeEncoder* encoder = drmModeGetEncoder(fd_, connector->encoders[e]);

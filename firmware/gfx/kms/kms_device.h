@@ -1,7 +1,8 @@
 #pragma once
 /// \file
 /// One DRM device opened for atomic modesetting: the first connected
-/// connector, its preferred mode, a CRTC that can drive it, that CRTC's
+/// connector, the mode of the picture's size where it offers one (else its
+/// preferred mode), a CRTC that can drive it, that CRTC's
 /// primary plane and every other plane it can use (with their formats and
 /// zpos), a writeback connector where the driver has one, with every
 /// property id resolved once (as kmscube does).
@@ -47,9 +48,13 @@ struct Writeback {
 class KmsDevice {
 public:
     /// `path` empty: the first /dev/dri/cardN with a connected display.
-    /// Throws marq::Error saying what is missing (no device, no atomic
-    /// support, no connected connector, no usable plane).
-    explicit KmsDevice(const std::string& path);
+    /// `pictureWidth` x `pictureHeight` (0: none): a mode of exactly that
+    /// size is taken when the connector offers one (the one whose refresh is
+    /// nearest the preferred mode's), so the picture fills the display and a
+    /// capture buffer of that size can be its primary plane; else the
+    /// preferred mode. Throws marq::Error saying what is missing (no device,
+    /// no atomic support, no connected connector, no usable plane).
+    explicit KmsDevice(const std::string& path, int pictureWidth = 0, int pictureHeight = 0);
     ~KmsDevice();
     KmsDevice(const KmsDevice&) = delete;
     KmsDevice& operator=(const KmsDevice&) = delete;
@@ -59,6 +64,8 @@ public:
     const std::string& driver() const { return driver_; }
     const std::string& connectorName() const { return connectorName_; }
     const drmModeModeInfo& mode() const { return mode_; }
+    /// Whether mode() has the picture's size.
+    bool modeFitsPicture() const { return modeFitsPicture_; }
     /// Nominal refresh period of the mode, nanoseconds.
     double framePeriodNs() const;
 
@@ -84,6 +91,8 @@ private:
     int fd_ = -1;
     std::string path_, driver_, connectorName_;
     drmModeModeInfo mode_{};
+    int pictureWidth_ = 0, pictureHeight_ = 0;
+    bool modeFitsPicture_ = false;
     std::uint32_t connectorId_ = 0, crtcId_ = 0, planeId_ = 0;
     std::uint32_t connectorCrtcProperty_ = 0, crtcModeProperty_ = 0, crtcActiveProperty_ = 0;
     PlaneProperties planeProperties_;

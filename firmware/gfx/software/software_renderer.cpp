@@ -12,8 +12,8 @@ SoftwareRenderer::SoftwareRenderer(const CompositorConfig& config)
 }
 
 void SoftwareRenderer::drawVideo(const FramebufferView& target, const capture::Frame& frame) {
-    raster::drawLumaAsGray(target, frame);
-    meshes_.beginFrame();
+    raster::drawVideo(target, frame);
+    beginFrame();
 }
 
 void SoftwareRenderer::drawScene(const FramebufferView& target,

@@ -17,7 +17,12 @@ class SoftwareRenderer {
 public:
     explicit SoftwareRenderer(const CompositorConfig& config);
 
+    /// The video background, then beginFrame().
     void drawVideo(const FramebufferView& target, const capture::Frame& frame);
+    /// Starts a frame without drawing the video (a display scanning the
+    /// capture buffer out shows it): the depth buffer is cleared by the
+    /// frame's first 3D draw.
+    void beginFrame() { meshes_.beginFrame(); }
     void drawScene(const FramebufferView& target, std::span<const track::Detection> detections);
     void drawMeshes(const FramebufferView& target, const DrawList& list);
     void drawOverlay(const FramebufferView& target, std::span<const track::Detection> detections);

@@ -153,6 +153,42 @@ BoardLayout defaultBoardLayout(double markerSizeM) {
     return layout;
 }
 
+BoardLayout mixedBoardLayout(double markerSizeM, const std::vector<int>& tagIds,
+                             const std::vector<std::string>& patternFiles) {
+    const std::size_t count = tagIds.size() + patternFiles.size();
+    if (count == 0) throw Error("a board needs at least one marker");
+    for (std::size_t i = 0; i < tagIds.size(); ++i) {
+        if (std::find(tagIds.begin(), tagIds.begin() + static_cast<std::ptrdiff_t>(i), tagIds[i]) !=
+            tagIds.begin() + static_cast<std::ptrdiff_t>(i))
+            throw Error("tag36h11 marker " + std::to_string(tagIds[i]) + " is given twice");
+    }
+    for (std::size_t i = 0; i < patternFiles.size(); ++i) {
+        if (std::find(patternFiles.begin(), patternFiles.begin() + static_cast<std::ptrdiff_t>(i),
+                      patternFiles[i]) != patternFiles.begin() + static_cast<std::ptrdiff_t>(i))
+            throw Error("template pattern " + patternFiles[i] + " is given twice");
+    }
+    BoardLayout layout;
+    layout.markerSizeM = markerSizeM;
+    layout.markers.reserve(count);
+    const double pitch = markerSizeM * 1.6;
+    const auto columns = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(count))));
+    const auto rows = static_cast<int>((count + columns - 1) / columns);
+    for (std::size_t i = 0; i < count; ++i) {
+        const int column = static_cast<int>(i) % columns, line = static_cast<int>(i) / columns;
+        const Vec3 centre{(column - (columns - 1) / 2.0) * pitch, ((rows - 1) / 2.0 - line) * pitch,
+                          0.0};
+        if (i < tagIds.size()) {
+            layout.markers.push_back({tagIds[i], centre});
+        } else {
+            const std::size_t pattern = i - tagIds.size();
+            layout.markers.push_back({static_cast<int>(pattern), centre, patternFiles[pattern]});
+        }
+    }
+    layout.paperWidthM = columns * pitch + markerSizeM * 1.8;
+    layout.paperHeightM = rows * pitch + markerSizeM * 1.8;
+    return layout;
+}
+
 BoardTexture::BoardTexture(const BoardLayout& layout) : layout_(layout) {
     apriltag_family_t* family = tag36h11_create();
     const int tagSide = family->total_width;

@@ -94,7 +94,8 @@ SynthOutputs recordSynthetic(const SynthOptions& options, const std::filesystem:
     if (video.has_parent_path()) std::filesystem::create_directories(video.parent_path());
 
     const CameraModel camera = synthCamera(options);
-    const BoardLayout layout = defaultBoardLayout(options.markerSizeM);
+    const BoardLayout layout =
+        mixedBoardLayout(options.markerSizeM, options.tagIds, options.templateFiles);
     const BoardTexture texture(layout);
 
     const auto format = options.mono ? capture::PixelFormat::Grey : capture::PixelFormat::Yuv420;
@@ -195,7 +196,9 @@ SynthOutputs recordSynthetic(const SynthOptions& options, const std::filesystem:
     truth["frame_stamp"] = options.stampFrameNumber;
     truth["board"] = Json::array();
     for (const BoardMarker& marker : layout.markers) {
-        Json entry{{"id", marker.id}, {"centre", {marker.centre.x(), marker.centre.y(), 0.0}}};
+        Json entry{{"family", marker.patternFile.empty() ? "tag36h11" : "template"},
+                   {"id", marker.id},
+                   {"centre", {marker.centre.x(), marker.centre.y(), 0.0}}};
         if (!marker.patternFile.empty()) entry["pattern"] = marker.patternFile;
         truth["board"].push_back(std::move(entry));
     }

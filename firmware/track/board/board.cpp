@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "marq/base/error.h"
+#include "marq/track/template_pattern.h"
 #include "marq/track/undistortion_map.h"
 #include "pose/fixed_pose.h"
 #include "pose/point_pose.h"
@@ -59,6 +60,31 @@ Tokens tokenize(const std::filesystem::path& file) {
 }
 
 using detail::orthonormalized;
+
+/// A pattern file named on `line` of a board file, relative to it, checked
+/// to load so a broken one is reported where the board names it.
+std::string patternPath(const std::filesystem::path& boardFile, const std::string& name, int line) {
+    const std::filesystem::path given(name);
+    const std::filesystem::path path =
+        given.is_absolute() ? given : boardFile.parent_path() / given;
+    try {
+        loadTemplatePattern(path.string());
+    } catch (const Error& e) {
+        throw Error::atLine(
+            boardFile, line,
+            "expected a marker id or a pattern file, got '" + name + "': " + e.what());
+    }
+    return path.string();
+}
+
+/// The key a pattern file is known by: the same file reached by another
+/// relative path is the same pattern.
+std::filesystem::path patternKey(const std::string& file) {
+    std::error_code failed;
+    std::filesystem::path key = std::filesystem::weakly_canonical(file, failed);
+    if (failed) key = std::filesystem::path(file).lexically_normal();
+    return key;
+}
 
 /// The double reference: the square's Gauss-Newton (point_pose.h) over every
 /// used corner, in metres. Returns the squared error or -1.
@@ -128,23 +154,33 @@ Board loadArtkMultiMarkerConfig(const std::filesystem::path& file, double metres
                             "expected the marker count (1..1024), got '" + countText + "'");
     board.markers.reserve(static_cast<std::size_t>(count));
     for (int m = 0; m < count; ++m) {
-        const auto& [idText, idLine] = tokens.take("a marker id");
+        const auto& [idText, idLine] = tokens.take("a marker id or pattern file");
         BoardMarker marker;
+        bool isNumber = false;
         try {
             std::size_t used = 0;
             marker.id = std::stoi(idText, &used);
-            if (used != idText.size()) marker.id = -1;
+            isNumber = used == idText.size();
         } catch (const std::exception&) {
-            marker.id = -1;
+            isNumber = false;
         }
-        if (marker.id < 0) {
+        if (isNumber && marker.id < 0) {
             throw Error::atLine(
                 file, idLine,
-                "expected a marker id (pattern files are not supported), got '" + idText + "'");
+                "expected a marker id (0 or more) or a pattern file, got '" + idText + "'");
+        }
+        if (!isNumber) {
+            // ARToolKit names a template marker by its pattern file.
+            marker.id = -1;
+            marker.family = MarkerFamily::Template;
+            marker.patternFile = patternPath(file, idText, idLine);
         }
         for (const BoardMarker& other : board.markers) {
-            if (other.id == marker.id)
+            if (isNumber && other.patternFile.empty() && other.id == marker.id)
                 throw Error::atLine(file, idLine, "marker id " + idText + " appears twice");
+            if (!isNumber && !other.patternFile.empty() &&
+                patternKey(other.patternFile) == patternKey(marker.patternFile))
+                throw Error::atLine(file, idLine, "pattern " + idText + " appears twice");
         }
         const double width = tokens.number("the marker width");
         if (!(width > 0)) throw Error::atLine(file, idLine, "marker width must be positive");
@@ -171,12 +207,58 @@ Board loadArtkMultiMarkerConfig(const std::filesystem::path& file, double metres
     return board;
 }
 
+void assignPatternIds(std::vector<Board>& boards, std::vector<std::string>& templateFiles) {
+    std::vector<std::filesystem::path> known;
+    known.reserve(templateFiles.size());
+    for (const std::string& file : templateFiles) known.push_back(patternKey(file));
+    for (Board& board : boards) {
+        for (BoardMarker& m : board.markers) {
+            if (m.patternFile.empty()) continue;
+            const std::filesystem::path key = patternKey(m.patternFile);
+            auto found = std::find(known.begin(), known.end(), key);
+            if (found == known.end()) {
+                templateFiles.push_back(m.patternFile);
+                known.push_back(key);
+                found = known.end() - 1;
+            }
+            m.id = static_cast<int>(found - known.begin());
+            m.family = MarkerFamily::Template;
+        }
+    }
+    // Checked once every board added its patterns: a later board may supply
+    // the pattern an earlier one names by id.
+    for (const Board& board : boards) {
+        for (std::size_t i = 0; i < board.markers.size(); ++i) {
+            const BoardMarker& m = board.markers[i];
+            if (m.family != MarkerFamily::Template) continue;
+            if (m.id < 0 || static_cast<std::size_t>(m.id) >= templateFiles.size()) {
+                throw Error("board '" + board.name + "': template marker " + std::to_string(m.id) +
+                            " has no pattern (the tracker has " +
+                            std::to_string(templateFiles.size()) +
+                            " template files, tracker.templates)");
+            }
+            for (std::size_t j = 0; j < i; ++j) {
+                if (board.markers[j].family == MarkerFamily::Template &&
+                    board.markers[j].id == m.id) {
+                    throw Error("board '" + board.name + "': template marker " +
+                                std::to_string(m.id) + " (" +
+                                templateFiles[static_cast<std::size_t>(m.id)] + ") appears twice");
+                }
+            }
+        }
+    }
+}
+
 BoardEstimator::BoardEstimator(Board board) : board_(std::move(board)) {
     if (board_.markers.empty()) throw Error("board '" + board_.name + "' has no markers");
     if (board_.markers.size() > 256)
         throw Error("board '" + board_.name + "' has more than 256 markers");
     double largest = 0;
     for (const BoardMarker& m : board_.markers) {
+        if (m.id < 0) {
+            throw Error("board '" + board_.name + "': marker " + m.patternFile +
+                        " has no id (assignPatternIds gives pattern markers theirs)");
+        }
         const auto& c = m.corners;
         const Vec3 x = (c[1] - c[0]) + (c[2] - c[3]);
         const Vec3 y = (c[3] - c[0]) + (c[2] - c[1]);
@@ -206,6 +288,9 @@ BoardPose BoardEstimator::estimate(std::span<const Detection> detections, const 
         for (std::size_t m = 0; m < board_.markers.size(); ++m) {
             if (board_.markers[m].id != d.id) continue;
             if (board_.markers[m].family && d.family != *board_.markers[m].family) continue;
+            // A template's id is its pattern's index, no code: only a marker
+            // of the template family is one.
+            if (!board_.markers[m].family && d.family == MarkerFamily::Template) continue;
             ++out.markersUsed;
             for (int c = 0; c < 4; ++c) {
                 model_.push_back(board_.markers[m].corners[c]);

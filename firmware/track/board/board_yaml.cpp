@@ -1,5 +1,6 @@
 // Board files in YAML (board.h): markers by centre and size in the board
-// plane, or by their four corners anywhere in space, in millimetres.
+// plane, or by their four corners anywhere in space, in millimetres; id
+// markers by family and id, template markers by id or by pattern file.
 
 #include <array>
 #include <cmath>
@@ -7,6 +8,7 @@
 
 #include "marq/base/yaml_reader.h"
 #include "marq/track/board.h"
+#include "marq/track/template_pattern.h"
 
 namespace marq::track {
 namespace {
@@ -39,15 +41,32 @@ MarkerFamily family(const YamlReader& r, const YAML::Node& node, const std::stri
 
 BoardMarker marker(const YamlReader& r, const YAML::Node& node, const std::string& where,
                    const std::optional<MarkerFamily>& boardFamily) {
-    r.onlyKeys(node, where, {"id", "family", "size_mm", "center", "corners"});
+    r.onlyKeys(node, where, {"id", "pattern", "family", "size_mm", "center", "corners"});
     BoardMarker m;
-    m.id = static_cast<int>(r.integer(r.required(node, "id", where), where + ".id", 0, 1 << 20));
-    if (node["family"]) {
-        m.family = family(r, node["family"], where + ".family");
-    } else if (boardFamily) {
-        m.family = boardFamily;
+    if (const YAML::Node pattern = node["pattern"]) {
+        // A template marker by its .patt file; the tracker gives it its id.
+        if (node["id"]) r.fail(node["id"], where + " has both 'id' and 'pattern'; give one");
+        if (node["family"] &&
+            family(r, node["family"], where + ".family") != MarkerFamily::Template)
+            r.fail(node["family"], where + " has a 'pattern', so its family is 'template'");
+        const std::filesystem::path path = r.path(pattern, where + ".pattern");
+        try {
+            loadTemplatePattern(path.string());
+        } catch (const Error& e) {
+            r.fail(pattern, "'" + where + ".pattern': " + e.what());
+        }
+        m.patternFile = path.string();
+        m.family = MarkerFamily::Template;
     } else {
-        r.fail(node, where + " needs 'family' (or the board a default 'family')");
+        m.id =
+            static_cast<int>(r.integer(r.required(node, "id", where), where + ".id", 0, 1 << 20));
+        if (node["family"]) {
+            m.family = family(r, node["family"], where + ".family");
+        } else if (boardFamily) {
+            m.family = boardFamily;
+        } else {
+            r.fail(node, where + " needs 'family' (or the board a default 'family')");
+        }
     }
     const YAML::Node center = node["center"];
     const YAML::Node corners = node["corners"];
@@ -118,13 +137,20 @@ Board loadYamlBoard(const std::filesystem::path& file) {
         const YAML::Node node = markers[i];
         BoardMarker m = marker(r, node, "markers[" + std::to_string(i) + "]", boardFamily);
         for (std::size_t j = 0; j < board.markers.size(); ++j) {
-            if (board.markers[j].id == m.id && board.markers[j].family == m.family) {
+            const BoardMarker& other = board.markers[j];
+            const std::string firstLine = std::to_string(idNodes[j].Mark().line + 1);
+            if (!m.patternFile.empty() && other.patternFile == m.patternFile) {
+                r.fail(node["pattern"], "pattern " + node["pattern"].as<std::string>() +
+                                            " appears twice (first on line " + firstLine + ")");
+            }
+            if (m.patternFile.empty() && other.patternFile.empty() && other.id == m.id &&
+                other.family == m.family) {
                 r.fail(node["id"], "marker " + std::string(familyName(*m.family)) + " " +
                                        std::to_string(m.id) + " appears twice (first on line " +
-                                       std::to_string(idNodes[j].Mark().line + 1) + ")");
+                                       firstLine + ")");
             }
         }
-        idNodes.push_back(node["id"]);
+        idNodes.push_back(m.patternFile.empty() ? node["id"] : node["pattern"]);
         board.markers.push_back(m);
     }
     // One family for the whole board lets the estimator skip the others quickly.

@@ -24,8 +24,8 @@ constexpr int kOne = 256;  // 1.0 in Q8
 
 /// kNextMove[back][neighbourhood]: the contour follower's next direction,
 /// the first dark neighbour clockwise after `back` (8: none), for every 3x3
-/// neighbourhood (QuadDetector::neighbourhoodAt), so a step is one lookup
-/// instead of a branch per neighbour.
+/// neighbourhood (bit 3 * row + column, rows y-1..y+1, columns x-1..x+1),
+/// so a step is one lookup instead of a branch per neighbour.
 constexpr auto kNextMove = [] {
     std::array<std::array<std::uint8_t, 512>, 8> table{};
     for (int back = 0; back < 8; ++back) {
@@ -52,6 +52,13 @@ inline std::uint8_t darkLanes(std::uint64_t pixels, int t) {
     const std::uint64_t lowNotBelow = (pixels | kHigh) - (level & ~kHigh);
     const std::uint64_t below = ((~pixels & level) | (~(pixels ^ level) & ~lowNotBelow)) & kHigh;
     return static_cast<std::uint8_t>(((below >> 7) * 0x0102040810204080ULL) >> 56);
+}
+
+inline int load16(const std::uint8_t* bytes) {
+    std::uint16_t word = 0;
+    std::memcpy(&word, bytes, sizeof word);
+    if constexpr (std::endian::native == std::endian::big) word = __builtin_bswap16(word);
+    return word;
 }
 
 inline std::uint64_t load64(const std::uint8_t* bytes) {
@@ -166,18 +173,21 @@ bool squareToQuad(const std::array<PointQ8, 4>& q, HomographyQ& H) {
 bool flatInside(const LumaView& view, const std::array<PointQ8, 4>& quad, int low, int high,
                 int spread) {
     constexpr int kGrid = 16;
+    std::int64_t grid[kGrid];  // Q8 of the sides, the same across and down
+    for (int i = 0; i < kGrid; ++i) grid[i] = low + (high - low) * (2 * i + 1) / (2 * kGrid);
     int lo = 255, hi = 0;
     for (int j = 0; j < kGrid; ++j) {
-        const std::int64_t v = low + (high - low) * (2 * j + 1) / (2 * kGrid);  // Q8
+        const std::int64_t v = grid[j];
         // Quad order: corners 0, 1, 2, 3 at (0,0), (1,0), (1,1), (0,1).
         const std::int64_t leftX = quad[0].x + (quad[3].x - quad[0].x) * v / kOne;
         const std::int64_t leftY = quad[0].y + (quad[3].y - quad[0].y) * v / kOne;
         const std::int64_t rightX = quad[1].x + (quad[2].x - quad[1].x) * v / kOne;
         const std::int64_t rightY = quad[1].y + (quad[2].y - quad[1].y) * v / kOne;
+        const std::int64_t acrossX = rightX - leftX, acrossY = rightY - leftY;
         for (int i = 0; i < kGrid; ++i) {
-            const std::int64_t u = low + (high - low) * (2 * i + 1) / (2 * kGrid);
-            const auto x = static_cast<int>((leftX + (rightX - leftX) * u / kOne + kOne / 2) >> 8);
-            const auto y = static_cast<int>((leftY + (rightY - leftY) * u / kOne + kOne / 2) >> 8);
+            const std::int64_t u = grid[i];
+            const auto x = static_cast<int>((leftX + acrossX * u / kOne + kOne / 2) >> 8);
+            const auto y = static_cast<int>((leftY + acrossY * u / kOne + kOne / 2) >> 8);
             const int level = lumaAt(view, x, y);
             lo = std::min(lo, level);
             hi = std::max(hi, level);
@@ -279,6 +289,21 @@ void QuadDetector::prepare(int width, int height) {
     visitedBits_.assign(darkBits_.size(), 0);
     columnMin_.assign(static_cast<std::size_t>(width), 0);
     columnMax_.assign(static_cast<std::size_t>(width), 0);
+    // The contour follower's steps for this row length: per direction of
+    // the light neighbour behind and 3x3 neighbourhood, the offset of the
+    // next pixel's bit (a multiple of 64 above the move and the new
+    // direction behind, 3 bits each), 0 when no neighbour is dark.
+    stepTable_.assign(kNextMove.size() * kNextMove[0].size(), 0);
+    const int rowBits = darkBitsStride_ * 8;
+    for (std::size_t back = 0; back < kNextMove.size(); ++back) {
+        for (std::size_t around = 0; around < kNextMove[back].size(); ++around) {
+            const int move = kNextMove[back][around];
+            if (move == 8) continue;
+            const int nextBack = (move & 1) == 0 ? (move + 6) & 7 : (move + 5) & 7;
+            const int offset = kDirX[move] + kDirY[move] * rowBits;
+            stepTable_[(back << 9) | around] = offset * 64 + move * 8 + nextBack;
+        }
+    }
     const std::size_t longest = 4 * static_cast<std::size_t>(width + height) + 16;
     contourX_.resize(longest);
     contourY_.resize(longest);
@@ -395,16 +420,21 @@ void QuadDetector::binarizeWindow(const LumaView& view, const Window& window) {
         const std::uint8_t* thresholds = &threshold_[tileRow];
         const std::uint8_t* mins = &tileMin_[tileRow];
         std::uint8_t* bits = &darkBits_[static_cast<std::size_t>(y + 1) * darkBitsStride_ + 1];
-        for (int b = byteBegin; b < byteEnd; ++b) {
-            const int x = b * 8;
-            if (shift >= 3 && view.pixelStep == 1 && x + 8 <= width_) {
-                const int tile = x >> shift;
+        int b = byteBegin;
+        if (shift >= 3 && view.pixelStep == 1) {
+            // Whole bytes inside one tile each: one compare of eight pixels.
+            const int wholeEnd = std::min(byteEnd, width_ >> 3);
+            const int bytesPerTileShift = shift - 3;
+            for (; b < wholeEnd; ++b) {
+                const int tile = b >> bytesPerTileShift;
                 const int t = thresholds[tile];
                 // A tile whose darkest pixel is not below its threshold has no
                 // dark pixel (adaptive mode knows the minimum).
-                bits[b] = knowsMinimum && mins[tile] >= t ? 0 : darkLanes(load64(row + x), t);
-                continue;
+                bits[b] = knowsMinimum && mins[tile] >= t ? 0 : darkLanes(load64(row + b * 8), t);
             }
+        }
+        for (; b < byteEnd; ++b) {
+            const int x = b * 8;
             std::uint8_t byte = 0;
             for (int k = 0; k < 8 && x + k < width_; ++k) {
                 byte |= static_cast<std::uint8_t>(
@@ -413,16 +443,6 @@ void QuadDetector::binarizeWindow(const LumaView& view, const Window& window) {
             bits[b] = byte;
         }
     }
-}
-
-inline int QuadDetector::neighbourhoodAt(int x, int y) const {
-    // Columns x-1..x+1 are bits x+7..x+9 of the rows: within two bytes.
-    const std::uint8_t* above =
-        &darkBits_[static_cast<std::size_t>(y) * darkBitsStride_ + ((x + 7) >> 3)];
-    const int offset = (x + 7) & 7;
-    auto three = [offset](const std::uint8_t* p) { return ((p[0] | (p[1] << 8)) >> offset) & 7; };
-    return three(above) | three(above + darkBitsStride_) << 3 |
-           three(above + 2 * darkBitsStride_) << 6;
 }
 
 void QuadDetector::startPass() {
@@ -560,11 +580,15 @@ void QuadDetector::scanWindow(const LumaView& view, const Window& window) {
             std::uint64_t starts =
                 dark & ~((dark << 1) | carry) & bitRange(startBegin - base, end - base);
             carry = dark >> 63;
+            // Starts on boundaries traced before are skipped a word at a
+            // time (and again after each trace, which may pass later ones).
+            const std::uint8_t* visitedWord = visitedRow + static_cast<std::ptrdiff_t>(word) * 8;
+            starts &= ~load64(visitedWord);
             while (starts != 0) {
                 const int x = base + __builtin_ctzll(starts) - 8;
                 starts &= starts - 1;
-                if ((visitedRow[(x + 8) >> 3] >> ((x + 8) & 7)) & 1) continue;
                 const int length = traceContour(x, y);
+                starts &= ~load64(visitedWord);
                 if (length <= 0) continue;
                 std::array<PointQ8, 4> corners;
                 if (!fitQuad(length, corners)) continue;
@@ -619,22 +643,52 @@ int QuadDetector::traceContour(int startX, int startY) {
         return ((darkBits_[bitByteOf(x, y)] >> ((x + 8) & 7)) & 1) != 0;
     };
     const int capacity = static_cast<int>(contourX_.size()) - 1;
+    const std::uint8_t* dark = darkBits_.data();
+    const std::uint8_t* visited = visitedBits_.data();
+    const std::int32_t* steps = stepTable_.data();
+    const std::ptrdiff_t rowBytes = darkBitsStride_;
+    const std::ptrdiff_t rowBits = rowBytes * 8;
+    // The pixel as a bit position in darkBits_ rows, so that a step is one
+    // add of the table entry's offset (see stepTable_).
+    auto bitOf = [rowBits](int px, int py) {
+        return static_cast<std::ptrdiff_t>(py + 1) * rowBits + px + 8;
+    };
     int length = 0;
     int x = startX, y = startY;
+    std::ptrdiff_t bit = bitOf(x, y);
+    const std::ptrdiff_t startBit = bit;
     int back = 4;  // the light neighbour to the west
     int firstMove = -1;
     std::int64_t twiceArea = 0;
+    std::int64_t farthest = 0;  // squared distance from the start (fitQuad's first vertex)
+    int farthestIndex = 0;
     bool closed = false;
     contourX_[length] = static_cast<std::int16_t>(x);
     contourY_[length] = static_cast<std::int16_t>(y);
     ++length;
+    // Away from the clip rectangle's edge the neighbourhood is read without
+    // bounds checks (x0 < x < x1 - 1, same for y).
+    const auto innerWidth = static_cast<unsigned>(std::max(0, clip_.x1 - clip_.x0 - 2));
+    const auto innerHeight = static_cast<unsigned>(std::max(0, clip_.y1 - clip_.y0 - 2));
     while (length < capacity) {
         int move = -1;
-        if (x > clip_.x0 && y > clip_.y0 && x + 1 < clip_.x1 && y + 1 < clip_.y1) {
-            // Away from the clip rectangle's edge: no bounds to check.
-            const int next = kNextMove[static_cast<std::size_t>(back)]
-                                      [static_cast<std::size_t>(neighbourhoodAt(x, y))];
-            move = next < 8 ? next : -1;
+        int nextBack = 0;
+        std::ptrdiff_t nextBit = 0;
+        if (static_cast<unsigned>(x - clip_.x0 - 1) < innerWidth &&
+            static_cast<unsigned>(y - clip_.y0 - 1) < innerHeight) {
+            // Columns x-1..x+1 are bits bit-1..bit+1: within two bytes of
+            // each row.
+            const std::uint8_t* above = dark + ((bit - 1) >> 3) - rowBytes;
+            const int offset = static_cast<int>((bit - 1) & 7);
+            auto three = [offset](const std::uint8_t* p) { return (load16(p) >> offset) & 7; };
+            const int around =
+                three(above) | three(above + rowBytes) << 3 | three(above + 2 * rowBytes) << 6;
+            const std::int32_t step = steps[(back << 9) | around];
+            if (step != 0) {
+                move = (step >> 3) & 7;
+                nextBack = step & 7;
+                nextBit = bit + (step >> 6);
+            }
         } else {
             for (int i = 1; i < 8; ++i) {
                 const int d = (back + i) & 7;
@@ -643,27 +697,39 @@ int QuadDetector::traceContour(int startX, int startY) {
                     break;
                 }
             }
+            if (move >= 0) {
+                nextBack = (move & 1) == 0 ? (move + 6) & 7 : (move + 5) & 7;
+                nextBit = bitOf(x + kDirX[move], y + kDirY[move]);
+            }
         }
         if (move < 0) break;  // a lone pixel
-        if (x == startX && y == startY && move == firstMove) {
+        if (bit == startBit && move == firstMove) {
             closed = true;
             --length;  // the start point was stored again on arrival
             break;
         }
         if (firstMove < 0) firstMove = move;
-        back = (move & 1) == 0 ? (move + 6) & 7 : (move + 5) & 7;
-        const int nx = x + kDirX[move], ny = y + kDirY[move];
+        back = nextBack;
         // A boundary traced before in this frame (a long or rejected one, met
         // from another start) is not traced again: keeps the work linear in
         // the number of boundary pixels.
-        if ((visitedBits_[bitByteOf(nx, ny)] >> ((nx + 8) & 7)) & 1) break;
+        if ((visited[nextBit >> 3] >> (nextBit & 7)) & 1) break;
+        const int nx = x + kDirX[move], ny = y + kDirY[move];
         twiceArea += static_cast<std::int64_t>(x) * ny - static_cast<std::int64_t>(nx) * y;
         x = nx;
         y = ny;
+        bit = nextBit;
+        const std::int64_t fromStartX = x - startX, fromStartY = y - startY;
+        const std::int64_t distance = fromStartX * fromStartX + fromStartY * fromStartY;
+        if (distance > farthest) {
+            farthest = distance;
+            farthestIndex = length;
+        }
         contourX_[length] = static_cast<std::int16_t>(x);
         contourY_[length] = static_cast<std::int16_t>(y);
         ++length;
     }
+    farthestFromStart_ = farthestIndex;
     for (int i = 0; i < length; ++i)
         visitedBits_[bitByteOf(contourX_[i], contourY_[i])] |=
             static_cast<std::uint8_t>(1 << ((contourX_[i] + 8) & 7));
@@ -672,6 +738,7 @@ int QuadDetector::traceContour(int startX, int startY) {
     if (twiceArea > 0) return length;
     if (!anyReversedBorder_) return 0;
     // A light square inside a dark ring (reversed borders): walk it clockwise.
+    farthestFromStart_ = -1;  // the start is no longer point 0
     std::reverse(contourX_.begin(), contourX_.begin() + length);
     std::reverse(contourY_.begin(), contourY_.begin() + length);
     return length;
@@ -696,20 +763,33 @@ bool QuadDetector::fitQuad(int length, std::array<PointQ8, 4>& corners) const {
         }
         return best;
     };
-    const int a = farthestFrom(0);
+    const int a = farthestFromStart_ >= 0 ? farthestFromStart_ : farthestFrom(0);
     const int b = farthestFrom(a);
     if (a == b) return false;
     // Farthest from the diagonal a-b on each of the two arcs.
+    // The arc from `from` up to `to` (excluded) as at most two runs of
+    // indices, so the loops over it need no wrap-around test per point.
+    struct Arc {
+        int begin[2], end[2];
+    };
+    auto arcOf = [length](int from, int to) {
+        if (from <= to) return Arc{{from, 0}, {to, 0}};
+        return Arc{{from, 0}, {length, to}};
+    };
     auto farthestFromChord = [&](int from, int to) {
         const std::int64_t ux = cx[to] - cx[from], uy = cy[to] - cy[from];
+        const std::int64_t fx = cx[from], fy = cy[from];
         int best = -1;
         std::int64_t bestD = -1;
-        for (int i = from; i != to; i = i + 1 == length ? 0 : i + 1) {
-            std::int64_t d = cross(cx[i] - cx[from], cy[i] - cy[from], ux, uy);
-            d = d < 0 ? -d : d;
-            if (d > bestD) {
-                bestD = d;
-                best = i;
+        const Arc arc = arcOf(from, to);
+        for (int run = 0; run < 2; ++run) {
+            for (int i = arc.begin[run]; i < arc.end[run]; ++i) {
+                std::int64_t d = cross(cx[i] - fx, cy[i] - fy, ux, uy);
+                d = d < 0 ? -d : d;
+                if (d > bestD) {
+                    bestD = d;
+                    best = i;
+                }
             }
         }
         return best;
@@ -731,17 +811,46 @@ bool QuadDetector::fitQuad(int length, std::array<PointQ8, 4>& corners) const {
     constexpr int kMaxVertices = 8;
     int index[kMaxVertices];
     int count = 0;
-    auto split = [&](auto& self, int from, int to) -> bool {
-        const int m = farthestFromChord(from, to);
-        if (m < 0 || m == from || !bows(from, to, m)) return true;
-        if (!self(self, from, m) || count >= kMaxVertices) return false;
-        index[count++] = m;
-        return self(self, m, to);
+    // No point of the arc from-to bows from its chord.
+    auto straight = [&](int from, int to) {
+        const std::int64_t ux = cx[to] - cx[from], uy = cy[to] - cy[from];
+        const std::int64_t len2 = ux * ux + uy * uy;
+        const std::int64_t limit = len2 >= 324 ? len2 * len2 : 4 * 81 * len2;  // x81
+        const std::int64_t fx = cx[from], fy = cy[from];
+        const Arc arc = arcOf(from, to);
+        for (int run = 0; run < 2; ++run) {
+            for (int i = arc.begin[run]; i < arc.end[run]; ++i) {
+                const std::int64_t e = cross(cx[i] - fx, cy[i] - fy, ux, uy);
+                if (e * e * 81 > limit) return false;
+            }
+        }
+        return true;
     };
-    index[count++] = a;
-    if (!split(split, a, b) || count >= kMaxVertices) return false;
-    index[count++] = b;
-    if (!split(split, b, a)) return false;
+    // m: the arc's farthest point when already known (-2: not yet).
+    auto split = [&](auto& self, int from, int to, int m) -> bool {
+        if (m == -2) m = farthestFromChord(from, to);
+        if (m < 0 || m == from || !bows(from, to, m)) return true;
+        if (!self(self, from, m, -2) || count >= kMaxVertices) return false;
+        index[count++] = m;
+        return self(self, m, to, -2);
+    };
+    const int c = farthestFromChord(a, b), d = farthestFromChord(b, a);
+    // Most quads: a and b are opposite corners, c and d the other two, and
+    // the four arcs between them are straight, which is where
+    // Douglas-Peucker would stop too; the sides' straightness is then known.
+    bool sidesStraight = c >= 0 && d >= 0 && bows(a, b, c) && bows(b, a, d) && straight(a, c) &&
+                         straight(c, b) && straight(b, d) && straight(d, a);
+    if (sidesStraight) {
+        index[count++] = a;
+        index[count++] = c;
+        index[count++] = b;
+        index[count++] = d;
+    } else {
+        index[count++] = a;
+        if (!split(split, a, b, c) || count >= kMaxVertices) return false;
+        index[count++] = b;
+        if (!split(split, b, a, d)) return false;
+    }
     // Drop the vertex that bows least from the chord of its neighbours while
     // it is within the straightness allowance.
     while (count > 4) {
@@ -769,16 +878,9 @@ bool QuadDetector::fitQuad(int length, std::array<PointQ8, 4>& corners) const {
     for (int k = 0; k < 4; ++k) {
         const int from = index[k], to = index[(k + 1) & 3];
         const std::int64_t ux = cx[to] - cx[from], uy = cy[to] - cy[from];
-        const std::int64_t len2 = ux * ux + uy * uy;
-        if (len2 < 9) return false;  // sides of at least 3 px
-        const std::int64_t limit = len2 >= 324 ? len2 * len2 : 4 * 81 * len2;  // x81
-        int points = 0;
-        for (int i = from; i != to; i = i + 1 == length ? 0 : i + 1) {
-            const std::int64_t e = cross(cx[i] - cx[from], cy[i] - cy[from], ux, uy);
-            if (e * e * 81 > limit) return false;
-            ++points;
-        }
-        if (points < 2) return false;
+        if (ux * ux + uy * uy < 9) return false;  // sides of at least 3 px
+        if ((to - from + length) % length < 2) return false;
+        if (!sidesStraight && !straight(from, to)) return false;
     }
     std::int64_t longest = 0, shortest = INT64_MAX;
     for (int k = 0; k < 4; ++k) {

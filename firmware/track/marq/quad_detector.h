@@ -99,9 +99,6 @@ private:
     void computeTileThresholds(const LumaView& view, const Window& window);
     /// Dark-pixel bits of the window's pixels (darkBits_), from its tile thresholds.
     void binarizeWindow(const LumaView& view, const Window& window);
-    /// The 3x3 neighbourhood of (x, y) from darkBits_: bit 3 * row + column,
-    /// rows y-1..y+1, columns x-1..x+1 (outside the picture reads light).
-    int neighbourhoodAt(int x, int y) const;
     void scanWindow(const LumaView& view, const Window& window);
     void removeDuplicates();
     bool searchWindows(const LumaView& view);
@@ -161,6 +158,10 @@ private:
                static_cast<std::size_t>((x + 8) >> 3);
     }
     std::vector<std::int16_t> contourX_, contourY_;
+    /// The contour follower's step per (direction behind, neighbourhood),
+    /// for this frame width's rows (prepare()).
+    std::vector<std::int32_t> stepTable_;
+    int farthestFromStart_ = -1;  // last traced contour's point farthest from point 0 (-1: unknown)
     std::vector<std::int32_t> sampleLevels_;  // decoder: grey of every sampled cell
     std::vector<QuadDetection> detections_;
     std::vector<Seen> seen_;       // markers of the last frame

@@ -30,6 +30,10 @@ public:
     std::optional<std::string> value(const std::string& name) const;
     double number(const std::string& name, double fallback) const;
     long integer(const std::string& name, long fallback) const;
+    /// `--name a,b,c` as {"a", "b", "c"} (empty when not given). The parser
+    /// keeps only the last of a repeated option, so lists are comma-joined;
+    /// an empty item is an error naming the option and `item`.
+    std::vector<std::string> list(const std::string& name, const std::string& item) const;
     const std::vector<std::string>& positionals() const { return positionals_; }
     std::string help() const;
 

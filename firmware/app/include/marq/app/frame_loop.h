@@ -35,8 +35,8 @@ class FrameLuma {
 public:
     /// `frame` itself when its luminance is read in place; for packed RGB a
     /// Grey frame (same sequence, timestamps and size) over the converted
-    /// plane, valid until the next call. This is also the picture the
-    /// compositor draws as the (grey) video background.
+    /// plane, valid until the next call. The compositor draws the original
+    /// frame, in colour.
     const capture::Frame& luminanceOf(const capture::Frame& frame);
     /// The tracker's view of luminanceOf(frame).
     track::LumaView view(const capture::Frame& frame) { return lumaViewOf(luminanceOf(frame)); }

@@ -20,6 +20,7 @@
 
 #include "marq/base/camera_model.h"
 #include "marq/capture/frame.h"
+#include "marq/capture/frame_pool.h"
 #include "marq/gfx/canvas.h"
 #include "marq/gfx/draw_list.h"
 #include "marq/gfx/framebuffer.h"
@@ -47,8 +48,19 @@ struct CompositorConfig {
 class Compositor {
 public:
     virtual ~Compositor() = default;
-    /// Video background from the frame's luminance plane.
+    /// Video background in colour from the frame's own format (grey, NV12,
+    /// I420, YUYV as BT.601 limited range; packed RGB as it is).
     virtual void drawVideo(const capture::Frame& frame) = 0;
+    /// The same, for a frame the backend may go on reading after finish():
+    /// `owner` is the FrameRef holding the buffer `frame` describes. A
+    /// backend that scans the capture buffer out as it is ("kms" with a
+    /// plane that takes its format) keeps a copy of `owner` until the
+    /// display no longer reads the buffer; the others draw the frame and
+    /// keep nothing. The owner's FramePool must outlive the compositor.
+    virtual void drawVideo(const capture::Frame& frame, const capture::FrameRef& owner) {
+        static_cast<void>(owner);
+        drawVideo(frame);
+    }
     /// A lit, textured cube standing on each posed marker.
     virtual void drawScene(std::span<const track::Detection> detections) = 0;
     /// Any 3D content (a scene graph's draw list), depth-tested against what

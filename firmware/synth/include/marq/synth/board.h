@@ -1,7 +1,8 @@
 #pragma once
 /// \file
-/// A printed board of AprilTag markers, rendered as a camera would see it.
-/// Marker bit patterns come from libapriltag's family tables at run time.
+/// A printed board of AprilTag markers and classic ARToolKit template
+/// markers, rendered as a camera would see it. Marker bit patterns come from
+/// libapriltag's family tables at run time, templates from .patt files.
 
 #include <cstdint>
 #include <memory>
@@ -42,6 +43,15 @@ BoardLayout gridBoardLayout(double markerSizeM, const std::vector<int>& ids, int
 
 /// 2 x 2 markers, ids 0, 7, 42, 123 (ids far apart in the code table).
 BoardLayout defaultBoardLayout(double markerSizeM);
+
+/// The tag36h11 markers `tagIds`, then one template marker per pattern file
+/// with ids 0, 1, ... in the order given (the ids a tracker given the same
+/// files in the same order reports), row by row from the top left on a grid
+/// of ceil(sqrt(n)) columns, pitch 1.6 x the marker size, with 0.9 marker
+/// sizes of paper around. defaultBoardLayout is this with its four ids.
+/// Throws marq::Error when there is no marker, an id or a file repeats.
+BoardLayout mixedBoardLayout(double markerSizeM, const std::vector<int>& tagIds,
+                             const std::vector<std::string>& patternFiles);
 
 /// Reflectance of the scene at a board-plane point, 0..255: marker cells,
 /// white paper, and a textured table around the paper.

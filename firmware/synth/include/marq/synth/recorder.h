@@ -1,7 +1,7 @@
 #pragma once
 /// \file
-/// `marq synth`: renders a video of a marker board seen by a moving camera and
-/// writes the ground truth beside it.
+/// `marq synth`: renders a video of a marker board (tag36h11 and template
+/// markers) seen by a moving camera and writes the ground truth beside it.
 ///
 /// For OUT.y4m it writes OUT.json (per frame: ids, image corners, marker
 /// poses, visibility; the camera) and OUT.calib.yaml (the intrinsics, in
@@ -11,6 +11,8 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <string>
+#include <vector>
 
 #include "marq/base/camera_model.h"
 #include "marq/synth/board.h"
@@ -30,6 +32,12 @@ struct SynthOptions {
     std::uint64_t seed = 1;
     Effects effects;
     bool stampFrameNumber = false;  ///< draw the frame number (frame_stamp.h) top left
+    /// The board (mixedBoardLayout): tag36h11 markers, then classic ARToolKit
+    /// template markers from these .patt files, ids 0.. in this order (a
+    /// tracker given the same list as TrackerConfig::templateFiles, the
+    /// config's `tracker.templates`, reports the same ids).
+    std::vector<int> tagIds{0, 7, 42, 123};
+    std::vector<std::string> templateFiles;
 };
 
 struct SynthOutputs {

@@ -21,6 +21,8 @@
 namespace marq::track {
 
 struct BoardMarker {
+    /// The detection id; for a template marker named by `patternFile`, -1
+    /// until assignPatternIds gives it the tracker's id for that pattern.
     int id = -1;
     /// Corners in the board frame, metres, in marq's corner order
     /// (bottom-left, bottom-right, top-right, top-left of the marker).
@@ -28,6 +30,10 @@ struct BoardMarker {
     /// When set, only detections of this family are this marker (YAML board
     /// files name one per marker; ARToolKit's name none).
     std::optional<MarkerFamily> family{};
+    /// A classic ARToolKit template marker named by its .patt file (family
+    /// Template), as ARToolKit's multi-marker files name them; empty for id
+    /// markers and for template markers given by id.
+    std::string patternFile{};
 };
 
 struct Board {
@@ -42,23 +48,37 @@ struct Board {
 /// markerboard_480-499.cfg): `#` comments, the marker count, then per
 /// marker its id, width, centre (x y) and a 3x4 marker-to-board transform,
 /// in file units; `metresPerUnit` scales them (0.001 for millimetres).
-/// Pattern names instead of ids are refused. Throws marq::Error with the
-/// file, line and what was expected.
+/// A marker named by a pattern file instead of an id (ARToolKit's template
+/// markers, e.g. `patt.hiro`, relative to the board file) is a template
+/// marker whose id assignPatternIds sets. Throws marq::Error with the file,
+/// line and what was expected (a pattern file that does not load included).
 Board loadArtkMultiMarkerConfig(const std::filesystem::path& file, double metresPerUnit);
 
 /// Reads a YAML board file (docs/tracker.md, "Board files"): an optional
 /// `name` and default `family`, then `markers`, each with `id`, `family`
 /// (unless the board has one), and either `center` ([x, y] or [x, y, z])
 /// with `size_mm` (a marker in the board plane, edges along its axes) or
-/// `corners` (four [x, y, z] in marq's corner order), in millimetres.
+/// `corners` (four [x, y, z] in marq's corner order), in millimetres. A
+/// template marker has family `template` and either `id` (its index in the
+/// tracker's template list) or `pattern` (its .patt file, relative to the
+/// board file; the id then comes from assignPatternIds).
 /// Throws marq::Error with the file, line and what was expected (missing or
-/// unknown key, wrong type, unknown family, an id twice in one family).
+/// unknown key, wrong type, unknown family, an id or pattern twice, a
+/// pattern file that does not load).
 Board loadYamlBoard(const std::filesystem::path& file);
 
 /// A board file by its extension: `.yaml` / `.yml` are YAML board files
 /// (millimetres), anything else ARToolKit's format scaled by
 /// `artkMetresPerUnit`.
 Board loadMarkerBoard(const std::filesystem::path& file, double artkMetresPerUnit);
+
+/// Gives every board marker named by a pattern file the id the tracker
+/// reports for that pattern: its index in `templateFiles` (the same file,
+/// compared by canonical path), after appending the boards' patterns not
+/// listed yet, in board order. createTracker calls it, so a board can bring
+/// its own patterns. Throws marq::Error when a template marker given by id
+/// has no pattern in the list, or one board holds a pattern twice.
+void assignPatternIds(std::vector<Board>& boards, std::vector<std::string>& templateFiles);
 
 /// The pose of one board in one frame.
 struct BoardPose {

@@ -19,12 +19,14 @@ enum class MarkerFamily {
     ArtkSimpleThin,
     ArtkBch,
     /// Classic ARToolKit template (.patt) markers, matched by correlation;
-    /// the id is the pattern's index in TrackerConfig::templateFiles.
+    /// the id is the pattern's index in TrackerConfig::templateFiles (after
+    /// the patterns boards name are appended, board.h assignPatternIds).
     Template
 };
 
 std::string_view familyName(MarkerFamily family);
-/// "tag36h11" -> Tag36h11; throws marq::Error naming the known families otherwise.
+/// "tag36h11" -> Tag36h11, "template" -> Template; throws marq::Error naming
+/// the known families otherwise.
 MarkerFamily parseFamily(std::string_view name);
 
 }  // namespace marq::track
