@@ -372,6 +372,12 @@ private:
         glActiveTexture(GL_TEXTURE0);
         glBindTexture(GL_TEXTURE_2D, texture);
         glUniform1i(program.uniform(sampler), 0);
+        drawViewportQuad(program);
+    }
+
+    /// The full-viewport quad (quad_) with `program` in use and its textures
+    /// bound.
+    void drawViewportQuad(const egl::GlProgram& program) {
         const auto position = static_cast<GLuint>(program.attribute("position"));
         glBindBuffer(GL_ARRAY_BUFFER, quad_);
         glEnableVertexAttribArray(position);
@@ -410,13 +416,7 @@ private:
             glBindTexture(GL_TEXTURE_2D, p == 0 ? first : planes_[static_cast<std::size_t>(p)].id);
             glUniform1i(program.uniform(kSamplers[static_cast<std::size_t>(p)]), p);
         }
-        const auto position = static_cast<GLuint>(program.attribute("position"));
-        glBindBuffer(GL_ARRAY_BUFFER, quad_);
-        glEnableVertexAttribArray(position);
-        glVertexAttribPointer(position, 2, GL_FLOAT, GL_FALSE, 0, nullptr);
-        glDrawArrays(GL_TRIANGLE_STRIP, 0, 4);
-        glDisableVertexAttribArray(position);
-        glBindBuffer(GL_ARRAY_BUFFER, 0);
+        drawViewportQuad(program);
     }
 
     void createTarget() {
