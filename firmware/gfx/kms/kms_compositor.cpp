@@ -454,26 +454,10 @@ private:
     // drawn by the CPU. The first frame decides (and the log says) whether
     // capture buffers are scanned out at all.
     std::uint32_t captureFramebuffer(const capture::Frame& frame) {
-        if (!videoPath_.empty() && !zeroCopy_) return 0;
-        const std::uint32_t format = kms::drmFormatOf(frame.format);
-        const std::string name(capture::pixelFormatName(frame.format));
-        if (!zeroCopy_) {
-            if (!noZeroCopy_.empty()) {
-                choosePath(noZeroCopy_);
-            } else if (format == 0) {
-                choosePath(name + " frames: no display format shows them as the CPU draws them");
-            } else if (frame.planes[0].dmabufFd < 0) {
-                choosePath("the " + name + " frames carry no dma-buf (the source exports none)");
-            } else if (!video_.plane->supports(format)) {
-                choosePath("primary plane " + std::to_string(video_.plane->id) + " takes no " +
-                           name + " (" + formatList(*video_.plane) + ")");
-            }
-            if (!videoPath_.empty()) return 0;
-        }
         std::string whyNot;
-        const std::uint32_t framebuffer = captureFramebuffers_.framebufferFor(
-            frame, shownVideo_.framebuffer, queuedVideo_.framebuffer, whyNot);
         if (zeroCopy_) {
+            const std::uint32_t framebuffer = captureFramebuffers_.framebufferFor(
+                frame, shownVideo_.framebuffer, queuedVideo_.framebuffer, whyNot);
             if (framebuffer == 0 && !warnedFallback_) {
                 warnedFallback_ = true;
                 MARQ_LOG(Warning) << "kms: frame " << frame.sequence
@@ -482,6 +466,23 @@ private:
             }
             return framebuffer;
         }
+        if (!videoPath_.empty()) return 0;
+        // The first frame decides the path.
+        const std::uint32_t format = kms::drmFormatOf(frame.format);
+        const std::string name(capture::pixelFormatName(frame.format));
+        if (!noZeroCopy_.empty()) {
+            choosePath(noZeroCopy_);
+        } else if (format == 0) {
+            choosePath(name + " frames: no display format shows them as the CPU draws them");
+        } else if (frame.planes[0].dmabufFd < 0) {
+            choosePath("the " + name + " frames carry no dma-buf (the source exports none)");
+        } else if (!video_.plane->supports(format)) {
+            choosePath("primary plane " + std::to_string(video_.plane->id) + " takes no " + name +
+                       " (" + formatList(*video_.plane) + ")");
+        }
+        if (!videoPath_.empty()) return 0;
+        const std::uint32_t framebuffer = captureFramebuffers_.framebufferFor(
+            frame, shownVideo_.framebuffer, queuedVideo_.framebuffer, whyNot);
         if (framebuffer == 0) {
             choosePath("the " + name + " capture buffer cannot be scanned out: " + whyNot);
             return 0;
