@@ -64,3 +64,36 @@ resolve_kernel() {
 
 # Hash of the contents of files, for cache keys.
 hash_files() { sha256sum "$@" | cut -d' ' -f1 | sha256sum | cut -c1-16; }
+
+# Hash of standard input, for cache keys made of text (versions, lists).
+hash_text() { sha256sum | cut -c1-16; }
+
+# "PACKAGE VERSION" lines: the candidate version of each arm64 package in the
+# host's apt lists (the suites the board's root filesystem comes from). Kept
+# in the cache until the lists change, like apt_facts: one apt-cache call
+# takes seconds with two architectures.
+apt_candidates() {
+    local f
+    f=$cache_root/apt-candidates-$(printf '%s\n' "$@" | hash_text).txt
+    if [ ! -f "$f" ] || [ -n "$(find /var/lib/apt/lists -maxdepth 1 -newer "$f" -print -quit)" ]; then
+        mkdir -p "$cache_root"
+        apt-cache policy "${@/%/:arm64}" 2>/dev/null | awk '
+            /^[^ ].*:$/ { sub(/:arm64:$|:$/, ""); name = $0 }
+            /^ *Candidate: / { print name, $2 }' >"$f.tmp.$$"
+        [ "$(wc -l <"$f.tmp.$$")" -eq $# ] ||
+            { rm -f "$f.tmp.$$"; die "apt knows no candidate for some of: $* (arm64; is apt-get update run?)"; }
+        ! grep -q ' (none)$' "$f.tmp.$$" ||
+            { rm -f "$f.tmp.$$"; die "apt has no arm64 candidate for: $(grep ' (none)$' "$f.tmp.$$" | cut -d' ' -f1 | tr '\n' ' ')"; }
+        mv "$f.tmp.$$" "$f"
+    fi
+    cat "$f"
+}
+
+# Runs the rest of the calling script under an exclusive lock of one cache
+# step, so that two runs of a step never build into the same files and a
+# step may sweep its own stale partial files. Released at exit.
+lock_step() {
+    mkdir -p "$cache_root"
+    exec {lock_fd}>"$cache_root/.lock-$1"
+    flock "$lock_fd"
+}
