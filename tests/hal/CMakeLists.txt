@@ -30,7 +30,12 @@ add_dependencies(test_watchdog marqd)
 # Both libgpiod APIs build: the v2 backend is compiled against Debian 13's
 # v2 header (scripts/fetch-libgpiod2; scripts/test fetches it).
 if(NOT CMAKE_CROSSCOMPILING)
-  set(MARQ_GPIOD2_INCLUDE "$ENV{HOME}/.cache/marq/deps/libgpiod2/usr/include" CACHE PATH
+  # The same directory scripts/fetch-libgpiod2 writes to.
+  set(_marq_deps_cache "$ENV{HOME}/.cache/marq/deps")
+  if(DEFINED ENV{MARQ_DEPS_CACHE} AND NOT "$ENV{MARQ_DEPS_CACHE}" STREQUAL "")
+    set(_marq_deps_cache "$ENV{MARQ_DEPS_CACHE}")
+  endif()
+  set(MARQ_GPIOD2_INCLUDE "${_marq_deps_cache}/libgpiod2/usr/include" CACHE PATH
       "libgpiod v2 headers for the v2 backend's compile check (scripts/fetch-libgpiod2)")
   add_test(NAME lint_gpiod_v2_backend_compiles
     COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER} -DINCLUDE=${MARQ_GPIOD2_INCLUDE}
