@@ -7,6 +7,14 @@ top=$(cd "$hil_dir/.." && pwd)
 cache_root=${MARQ_HIL_CACHE:-$HOME/.cache/marq/hil}
 build_aarch64=${MARQ_BUILD_AARCH64:-$top/build-aarch64}
 build_host=${MARQ_BUILD_HOST:-$top/build}
+# apt's package lists: answers taken from apt are cached until they change.
+apt_lists=${MARQ_APT_LISTS:-/var/lib/apt/lists}
+# Where the arm64 multiarch files the board copies in come from: the host's
+# own root (Debian multiarch, scripts/setup-cross), a stand-in tree in the
+# cache steps' tests.
+arm64_sysroot=${MARQ_ARM64_SYSROOT:-}
+arm64_libdirs=("$top/build-aarch64-deps/usr/lib/aarch64-linux-gnu"
+    "$arm64_sysroot/usr/lib/aarch64-linux-gnu" "$arm64_sysroot/lib/aarch64-linux-gnu")
 
 # Tag messages with the running script's name.
 hil_prog=$(basename "$0")
@@ -36,7 +44,7 @@ apt_facts() {
     local f=$cache_root/apt-facts.env
     if [ -n "${HIL_KABI:-}" ] && [ -n "${HIL_KVER:-}" ] && [ -n "${HIL_BBVER:-}" ]; then
         :
-    elif [ -f "$f" ] && [ -z "$(find /var/lib/apt/lists -maxdepth 1 -newer "$f" -print -quit)" ]; then
+    elif [ -f "$f" ] && [ -z "$(find "$apt_lists" -maxdepth 1 -newer "$f" -print -quit)" ]; then
         # shellcheck disable=SC1090 # written by the branch below
         . "$f"
     else
@@ -75,7 +83,7 @@ hash_text() { sha256sum | cut -c1-16; }
 apt_candidates() {
     local f
     f=$cache_root/apt-candidates-$(printf '%s\n' "$@" | hash_text).txt
-    if [ ! -f "$f" ] || [ -n "$(find /var/lib/apt/lists -maxdepth 1 -newer "$f" -print -quit)" ]; then
+    if [ ! -f "$f" ] || [ -n "$(find "$apt_lists" -maxdepth 1 -newer "$f" -print -quit)" ]; then
         mkdir -p "$cache_root"
         apt-cache policy "${@/%/:arm64}" 2>/dev/null | awk '
             /^[^ ].*:$/ { sub(/:arm64:$|:$/, ""); name = $0 }
@@ -87,6 +95,38 @@ apt_candidates() {
         mv "$f.tmp.$$" "$f"
     fi
     cat "$f"
+}
+
+# "SONAME PATH" lines: the shared-library closure of the given arm64 ELF
+# files, each NEEDED entry resolved like the guest's loader would, from
+# arm64_libdirs. Both the board's images copy from it and key on it, so a
+# library updated on the host rebuilds them.
+lib_closure() {
+    local -A seen=()
+    local queue=("$@") f soname dir found
+    while [ ${#queue[@]} -gt 0 ]; do
+        f=${queue[0]}
+        queue=("${queue[@]:1}")
+        for soname in $(aarch64-linux-gnu-readelf -d "$f" | sed -n 's/.*(NEEDED).*\[\(.*\)\]$/\1/p'); do
+            [ -z "${seen[$soname]:-}" ] || continue
+            seen[$soname]=1
+            found=
+            for dir in "${arm64_libdirs[@]}"; do
+                if [ -e "$dir/$soname" ]; then found=$dir/$soname; break; fi
+            done
+            [ -n "$found" ] || die "$f needs $soname, which is in none of: ${arm64_libdirs[*]}"
+            printf '%s %s\n' "$soname" "$found"
+            queue+=("$found")
+        done
+    done
+}
+
+# Whether a file is an ELF object (programs and libraries, not scripts).
+is_elf() { [ "$(head -c 4 "$1" | od -An -tx1 | tr -d ' ')" = 7f454c46 ]; }
+
+# Hash of a directory tree: names, modes, link targets and contents.
+hash_tree() {
+    tar --sort=name --mtime=@0 --owner=0 --group=0 --numeric-owner -cf - -C "$1" . | hash_text
 }
 
 # Runs the rest of the calling script under an exclusive lock of one cache

@@ -45,9 +45,20 @@ test_clip() {
     local clip=$dir/synth-$key-${w}x${h}x$n-stamped.y4m
     if [ ! -f "$clip" ]; then
         mkdir -p "$dir"
-        find "$dir" -name 'synth-*' ! -name "synth-$key-*" -delete
-        "$marq" synth --stamp --out "$clip" --width "$w" --height "$h" --frames "$n" >/dev/null 2>&1 ||
-            die "marq synth --out $clip failed"
+        find "$dir" -maxdepth 1 \( -name 'synth-*' ! -name "synth-$key-*" -o -name '.partial-*' \) \
+            -exec rm -rf {} +
+        # Rendered in a directory of its own and moved into place whole with its
+        # ground truth and calibration, the video last: an interrupted render
+        # is never taken for a finished clip.
+        local tmp=$dir/.partial-$$ name=${clip##*/}
+        rm -rf "$tmp"
+        mkdir -p "$tmp"
+        "$marq" synth --stamp --out "$tmp/$name" --width "$w" --height "$h" --frames "$n" \
+            >/dev/null 2>&1 || { rm -rf "$tmp"; die "marq synth --out $tmp/$name failed"; }
+        mv "$tmp/${name%.y4m}.json" "${clip%.y4m}.json"
+        mv "$tmp/${name%.y4m}.calib.yaml" "${clip%.y4m}.calib.yaml"
+        mv "$tmp/$name" "$clip"
+        rm -rf "$tmp"
     fi
     printf '%s\n' "$clip"
 }
