@@ -56,6 +56,7 @@ add_subdirectory(synth)
 add_subdirectory(app)
 add_subdirectory(net)
 add_subdirectory(hal)
+add_subdirectory(hil)
 
 # Lint: the code passes the repository's .clang-format and .clang-tidy.
 if(NOT CMAKE_CROSSCOMPILING)
