@@ -21,8 +21,8 @@ if(MARQ_WERROR)
   add_compile_options(-Werror)
 endif()
 
-set(MARQ_SYSTEMD_UNITDIR "${CMAKE_INSTALL_PREFIX}/lib/systemd/system"
-    CACHE PATH "Where systemd units are installed (Yocto: \${systemd_system_unitdir})")
+include(MarqInstallDirs)
+marq_refuse_install_prefix_change()
 
 add_subdirectory(firmware)
 add_subdirectory(services)

@@ -2,8 +2,8 @@
 # Yocto and Debian, /usr/local by default).
 configure_file(marqd.service.in ${CMAKE_CURRENT_BINARY_DIR}/marqd.service @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/marqd.service DESTINATION ${MARQ_SYSTEMD_UNITDIR})
-install(FILES marq.sysusers DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d RENAME marq.conf)
-install(FILES marqd.yaml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/marq)
+install(FILES marq.sysusers DESTINATION ${MARQ_SYSUSERSDIR} RENAME marq.conf)
+install(FILES marqd.yaml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/marq)
 # marq-stated, the shared game state server (only with MARQ_WITH_DDS).
 add_subdirectory(state)
 # marq-exhibitd, the exhibit controller (switches, hands-on exhibit modes).

@@ -14,10 +14,10 @@ install(TARGETS marq-exhibitd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 configure_file(marq-exhibitd.service.in ${CMAKE_CURRENT_BINARY_DIR}/marq-exhibitd.service @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/marq-exhibitd.service DESTINATION ${MARQ_SYSTEMD_UNITDIR})
-install(FILES marq-exhibitd.yaml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/marq)
-install(FILES marq-exhibitd.sysusers DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/sysusers.d
+install(FILES marq-exhibitd.yaml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/marq)
+install(FILES marq-exhibitd.sysusers DESTINATION ${MARQ_SYSUSERSDIR}
         RENAME marq-exhibitd.conf)
-install(FILES 60-marq-gpio.rules DESTINATION ${CMAKE_INSTALL_PREFIX}/lib/udev/rules.d)
+install(FILES 60-marq-gpio.rules DESTINATION ${MARQ_UDEVRULESDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/bsp/boards/ DESTINATION ${CMAKE_INSTALL_DATADIR}/marq/boards
         FILES_MATCHING PATTERN "*.yaml")
 

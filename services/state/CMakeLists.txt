@@ -9,7 +9,7 @@ install(TARGETS marq-stated RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 configure_file(marq-stated.service.in ${CMAKE_CURRENT_BINARY_DIR}/marq-stated.service @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/marq-stated.service DESTINATION ${MARQ_SYSTEMD_UNITDIR})
-install(FILES marq-stated.yaml DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/marq)
+install(FILES marq-stated.yaml DESTINATION ${CMAKE_INSTALL_FULL_SYSCONFDIR}/marq)
 
 if(BUILD_TESTING)
   find_program(MARQ_SYSTEMD_ANALYZE systemd-analyze)
