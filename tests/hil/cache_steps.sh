@@ -66,6 +66,8 @@ head -c 4096 /dev/urandom >"$out"
 hang
 r=$(mktemp -d)
 mkdir -p "$r/etc" "$r/usr/lib/aarch64-linux-gnu" "$r/usr/lib/modules"
+# Debian 12 is merged-/usr: /lib is a link.
+ln -s usr/lib "$r/lib"
 echo marq-board >"$r/etc/hostname"
 # The rootfs has one of the programs' libraries of its own.
 printf 'rootfs copy of libmarqfake-b\n' >"$r/usr/lib/aarch64-linux-gnu/libmarqfake-b.so.1"
@@ -290,13 +292,14 @@ make_builds() {
     elf "$b/firmware/app/marq" libmarqfake-a.so.1 libcamera.so.0.0
     elf "$b/firmware/app/marqd" libmarqfake-a.so.1 libddsc.so.0debian
     elf "$b/services/state/marq-stated" libddsc.so.0debian
-    local i=$b/install-tree/usr/local
-    mkdir -p "$i/bin" "$i/lib/systemd/system" "$i/etc/marq"
-    cp "$b/firmware/app/marq" "$b/firmware/app/marqd" "$b/services/state/marq-stated" "$i/bin/"
+    # The product's layout (prefix /usr, Debian's systemd directories).
+    local i=$b/install-tree
+    mkdir -p "$i/usr/bin" "$i/lib/systemd/system" "$i/etc/marq"
+    cp "$b/firmware/app/marq" "$b/firmware/app/marqd" "$b/services/state/marq-stated" "$i/usr/bin/"
     echo '[Service]' >"$i/lib/systemd/system/marqd.service"
     echo 'source: demo' >"$i/etc/marq/marqd.yaml"
-    printf '#!/bin/sh\necho helper\n' >"$i/bin/marq-helper.sh"
-    chmod +x "$i/bin/marq-helper.sh"
+    printf '#!/bin/sh\necho helper\n' >"$i/usr/bin/marq-helper.sh"
+    chmod +x "$i/usr/bin/marq-helper.sh"
     mkdir -p "$T/build/firmware/app"
     cp "$bin/marq" "$T/build/firmware/app/marq"
 }
@@ -478,8 +481,12 @@ image)
     make_sysroot
     make_builds
     run_step "$board/fetch-kernel" >/dev/null
-    valid_image() { tar -xOf "$1" ./usr/local/etc/marq/marqd.yaml >/dev/null 2>&1 &&
-        tar -tf "$1" | grep -qx ./usr/local/libexec/hil-scenario; }
+    valid_image() { tar -xOf "$1" ./etc/marq/marqd.yaml >/dev/null 2>&1 &&
+        tar -tf "$1" | grep -qx ./usr/local/libexec/hil-scenario &&
+        tar -tf "$1" | grep -qx ./usr/lib/systemd/system/marqd.service &&
+        [ "$(tar -tvf "$1" ./lib | awk '{print $NF}')" = usr/lib ] &&
+        tar -tvf "$1" ./etc/systemd/system/multi-user.target.wants/marqd.service |
+            grep -q -- '-> /lib/systemd/system/marqd.service$'; }
     first=$(run_step "$board/make-image")
     check "cold: produces the image" valid_image "$first"
     check "cold: a library the rootfs lacks is copied in" sh -c "tar -tf '$first' | grep -qx ./usr/lib/aarch64-linux-gnu/libmarqfake-a.so.1"
@@ -500,8 +507,8 @@ image)
         prev=$next
     }
     change "hil/board/full/hil-scenario" sh -c "echo '# changed' >>'$board/full/hil-scenario'"
-    change "an installed configuration file" sh -c "echo 'x: 1' >>'$T/build-aarch64/install-tree/usr/local/etc/marq/marqd.yaml'"
-    change "an installed unit" sh -c "echo '# changed' >>'$T/build-aarch64/install-tree/usr/local/lib/systemd/system/marqd.service'"
+    change "an installed configuration file" sh -c "echo 'x: 1' >>'$T/build-aarch64/install-tree/etc/marq/marqd.yaml'"
+    change "an installed unit" sh -c "echo '# changed' >>'$T/build-aarch64/install-tree/lib/systemd/system/marqd.service'"
     change "a copied library" sh -c "echo changed >>'$T/sysroot/usr/lib/aarch64-linux-gnu/libmarqfake-a.so.1'"
     change "a DDS plugin" sh -c "echo changed >>'$T/sysroot/usr/lib/aarch64-linux-gnu/libddsc0debian/libdds_security_auth.so'"
     change "the host marq" sh -c "echo '# changed' >>'$T/build/firmware/app/marq'"
