@@ -57,6 +57,7 @@ add_subdirectory(app)
 add_subdirectory(net)
 add_subdirectory(hal)
 add_subdirectory(hil)
+add_subdirectory(install)
 
 # Lint: the code passes the repository's .clang-format and .clang-tidy.
 if(NOT CMAKE_CROSSCOMPILING)
