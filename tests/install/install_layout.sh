@@ -30,7 +30,8 @@ check "nothing under $prefix/etc" test ! -e "$dest$prefix/etc"
 [ "$prefix" = /usr/local ] || check "nothing under /usr/local" test ! -e "$dest/usr/local"
 check "the configuration is in $sysconfdir/marq" test -f "$dest$sysconfdir/marq/marqd.yaml"
 check "the sysusers file is in $sysusersdir" test -f "$dest$sysusersdir/marq.conf"
-check "the udev rules are in $udevrulesdir" compgen -G "$dest$udevrulesdir/*.rules"
+has_rules() { compgen -G "$dest$udevrulesdir/*.rules" >/dev/null; }
+check "the udev rules are in $udevrulesdir" has_rules
 
 mapfile -t units < <(find "$dest$unitdir" -maxdepth 1 -name '*.service' | LC_ALL=C sort)
 check "units are installed in $unitdir" test ${#units[@]} -gt 0
