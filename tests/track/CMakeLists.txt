@@ -21,7 +21,7 @@ endif()
 add_test(NAME lint_track_fixed_point_without_float
   COMMAND ${CMAKE_COMMAND} "-DCOMPILER=${MARQ_AARCH64_CXX}" -DTOP=${PROJECT_SOURCE_DIR}
           -DOUT=${CMAKE_CURRENT_BINARY_DIR}
-          "-DSOURCES=firmware/track/marq/quad_detector.cpp|firmware/track/marq/edge_refine.cpp|firmware/track/marq/template_matcher.cpp|firmware/track/pose/fixed_pose.cpp|firmware/track/luma/luma_convert.cpp|firmware/track/pose/undistortion_lookup.cpp"
+          "-DSOURCES=firmware/track/marq/quad_detector.cpp|firmware/track/marq/threshold.cpp|firmware/track/marq/contour.cpp|firmware/track/marq/quad_fit.cpp|firmware/track/marq/corner_refine.cpp|firmware/track/marq/marker_decode.cpp|firmware/track/marq/roi.cpp|firmware/track/marq/detector_scratch.cpp|firmware/track/marq/edge_refine.cpp|firmware/track/marq/template_matcher.cpp|firmware/track/pose/fixed_pose.cpp|firmware/track/luma/luma_convert.cpp|firmware/track/pose/undistortion_lookup.cpp"
           -P ${CMAKE_CURRENT_SOURCE_DIR}/no_float_check.cmake)
 set_tests_properties(lint_track_fixed_point_without_float PROPERTIES LABELS lint
   SKIP_REGULAR_EXPRESSION "skipped")

@@ -1,4 +1,4 @@
-// Sub-pixel edge location for QuadDetector::refineCorners: the grey levels
+// Sub-pixel edge location for refineCorners (corner_refine.h): the grey levels
 // on the two sides of one side of a quad, and the crossing of a level along
 // a profile sampled across the edge. Integer only (see quad_detector.cpp).
 #pragma once

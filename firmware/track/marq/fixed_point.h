@@ -8,6 +8,8 @@
 
 namespace marq::track::fixed {
 
+constexpr int kOne = 256;  ///< 1.0 in Q8
+
 /// A pixel position with 8 fractional bits (1/256 px), marq's pixel convention.
 struct PointQ8 {
     std::int32_t x = 0;
@@ -48,6 +50,11 @@ constexpr std::int64_t divRound(std::int64_t num, std::int64_t den) {
         den = -den;
     }
     return num >= 0 ? (num + den / 2) / den : -((-num + den / 2) / den);
+}
+
+/// The z component of the cross product of (ax, ay) and (bx, by).
+constexpr std::int64_t cross(std::int64_t ax, std::int64_t ay, std::int64_t bx, std::int64_t by) {
+    return ax * by - ay * bx;
 }
 
 /// Bits needed to hold |v|.
