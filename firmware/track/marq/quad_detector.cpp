@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "corner_refine.h"
+#include "marq/base/clock.h"
 #include "quad_fit.h"
 
 namespace marq::track {
@@ -24,6 +25,14 @@ inline std::uint64_t bitRange(int lo, int hi) {
     if (lo >= hi) return 0;
     const std::uint64_t upTo = hi == 64 ? ~std::uint64_t{0} : (std::uint64_t{1} << hi) - 1;
     return upTo & ~((std::uint64_t{1} << lo) - 1);
+}
+
+/// Adds the time since `clock` to `stage` and moves the clock on: one
+/// monotonic clock read (vDSO, ~25 ns) per stage and window.
+void lap(std::int64_t& clock, std::int64_t& stage) {
+    const std::int64_t now = monotonicNs();
+    stage += now - clock;
+    clock = now;
 }
 
 QuadDetectorConfig withTileShiftInRange(QuadDetectorConfig config) {
@@ -67,44 +76,63 @@ void QuadDetector::startPass() {
 }
 
 std::span<const QuadDetection> QuadDetector::detect(const LumaView& view) {
+    const std::int64_t start = monotonicNs();
+    std::int64_t clock = start;
     prepare(view.width, view.height);
     counters_ = {};
+    StageTimes& time = counters_.time;
     thresholdParams_.globalThreshold = globalThreshold_.level();
     const bool windowsFirst = config_.fullFrameInterval > 1 && !seen_.empty() &&
                               framesSinceFullPass_ + 1 < config_.fullFrameInterval;
-    if (windowsFirst && searchWindows(view)) {
+    if (windowsFirst && searchWindows(view, clock)) {
         ++framesSinceFullPass_;
     } else {
+        lap(clock, time.bookkeepingNs);
         startPass();
-        searchWindow(view, {0, 0, scratch_.width, scratch_.height});
+        lap(clock, time.contoursNs);
+        searchWindow(view, {0, 0, scratch_.width, scratch_.height}, clock);
         removeDuplicates(detections_);
+        lap(clock, time.decodeNs);
         counters_.fullPass = true;
         framesSinceFullPass_ = 0;
     }
     rememberMarkers(detections_, seen_);
     globalThreshold_.afterFrame(config_.threshold, config_.fixedThreshold, detections_);
+    lap(clock, time.bookkeepingNs);
+    time.totalNs = clock - start;
     return detections_;
 }
 
-bool QuadDetector::searchWindows(const LumaView& view) {
+bool QuadDetector::searchWindows(const LumaView& view, std::int64_t& clock) {
+    StageTimes& time = counters_.time;
     planWindows(seen_, config_.roiMarginPx, config_.tileShift, scratch_.width, scratch_.height,
                 windows_);
+    lap(clock, time.bookkeepingNs);
     startPass();
+    lap(clock, time.contoursNs);
     counters_.windows = static_cast<int>(windows_.size());
-    for (const PixelWindow& w : windows_) searchWindow(view, w);
+    for (const PixelWindow& w : windows_) searchWindow(view, w, clock);
     removeDuplicates(detections_);
+    lap(clock, time.decodeNs);
     const bool complete = allFoundAgain(seen_, detections_);
+    lap(clock, time.bookkeepingNs);
     return complete;
 }
 
-void QuadDetector::searchWindow(const LumaView& view, const PixelWindow& window) {
+void QuadDetector::searchWindow(const LumaView& view, const PixelWindow& window,
+                                std::int64_t& clock) {
+    StageTimes& time = counters_.time;
     computeTileThresholds(view, window, thresholdParams_, scratch_);
+    lap(clock, time.thresholdNs);
     binarizeWindow(view, window, thresholdParams_, scratch_);
-    findQuads(view, window);
+    lap(clock, time.binarizeNs);
+    findQuads(view, window, clock);
+    lap(clock, time.contoursNs);
     decodeCandidates(view);
+    lap(clock, time.decodeNs);
 }
 
-void QuadDetector::findQuads(const LumaView& view, const PixelWindow& window) {
+void QuadDetector::findQuads(const LumaView& view, const PixelWindow& window, std::int64_t& clock) {
     const int width = scratch_.width, height = scratch_.height;
     const int yBegin = std::max(1, window.y0), yEnd = std::min(height - 1, window.y1);
     const int xBegin = std::max(1, window.x0), xLimit = std::min(width - 1, window.x1);
@@ -143,8 +171,11 @@ void QuadDetector::findQuads(const LumaView& view, const PixelWindow& window) {
                              traced.farthestFromStart, quad.corners))
                     continue;
                 ++counters_.quads;
-                if (scratch_.candidates.size() == DetectorScratch::kCandidateCapacity)
+                if (scratch_.candidates.size() == DetectorScratch::kCandidateCapacity) {
+                    lap(clock, counters_.time.contoursNs);
                     decodeCandidates(view);
+                    lap(clock, counters_.time.decodeNs);
+                }
                 scratch_.candidates.push_back(quad);
             }
         }

@@ -39,6 +39,21 @@ public:
     /// (non-null, positive size, stride and pixel step that fit).
     std::span<const QuadDetection> detect(const LumaView& view);
 
+    /// Where the last detect()'s time went, nanoseconds of the monotonic
+    /// clock, summed over its windows and passes (a window search that
+    /// lost a marker is followed by a full pass on the same frame). One
+    /// clock read per stage per window: the contour stage includes the
+    /// quad fit, since the two alternate per contour over one buffer.
+    struct StageTimes {
+        /// Region-of-interest windows, the markers kept for the next frame,
+        /// the next frame's threshold.
+        std::int64_t bookkeepingNs = 0;
+        std::int64_t thresholdNs = 0;  ///< tile minimum, maximum and thresholds
+        std::int64_t binarizeNs = 0;   ///< dark-pixel bits
+        std::int64_t contoursNs = 0;   ///< row scan, contour following, quad fit
+        std::int64_t decodeNs = 0;     ///< flat test, refinement, decoding, duplicates
+        std::int64_t totalNs = 0;      ///< the whole detect()
+    };
     /// Work counters of the last detect(), for tests and benchmarks.
     struct Counters {
         int contours = 0;
@@ -46,6 +61,7 @@ public:
         int decoded = 0;
         int windows = 0;        ///< region-of-interest windows searched (0: none)
         bool fullPass = false;  ///< the whole frame was searched
+        StageTimes time;
     };
     const Counters& counters() const { return counters_; }
     /// The grey level the next frame thresholds at (Fixed and Automatic).
@@ -56,14 +72,14 @@ private:
     void startPass();
     /// Thresholds, binarizes and searches one window (the whole frame on a
     /// full pass); contours leaving it are dropped.
-    void searchWindow(const LumaView& view, const PixelWindow& window);
+    void searchWindow(const LumaView& view, const PixelWindow& window, std::int64_t& clock);
     /// The row scan: contours, their quads into scratch_.candidates
     /// (decoded whenever the buffer fills up).
-    void findQuads(const LumaView& view, const PixelWindow& window);
+    void findQuads(const LumaView& view, const PixelWindow& window, std::int64_t& clock);
     /// Flat test, refinement and decoding of scratch_.candidates, in order.
     void decodeCandidates(const LumaView& view);
     /// True when a window search found every marker of the last frame.
-    bool searchWindows(const LumaView& view);
+    bool searchWindows(const LumaView& view, std::int64_t& clock);
     /// Refines the corners at the marker's own grey levels and stores the
     /// detection.
     void addDetection(const LumaView& view, DecodedQuad& decoded,
