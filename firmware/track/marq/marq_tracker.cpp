@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/track/pose.h"
 
@@ -82,6 +83,7 @@ std::span<const Detection> MarqTracker::detect(const LumaView& view) {
                     " pixel step " + std::to_string(view.pixelStep));
     }
     const auto found = detector_.detect(view);
+    const std::int64_t posesStart = monotonicNs();
     detections_.clear();
     for (const QuadDetection& q : found) {
         Detection d;
@@ -107,6 +109,13 @@ std::span<const Detection> MarqTracker::detect(const LumaView& view) {
     std::sort(detections_.begin(), detections_.end(), [](const Detection& a, const Detection& b) {
         return a.family != b.family ? a.family < b.family : a.id < b.id;
     });
+    const QuadDetector::StageTimes& time = detector_.counters().time;
+    stageTimes_[0].ns = time.bookkeepingNs;
+    stageTimes_[1].ns = time.thresholdNs;
+    stageTimes_[2].ns = time.binarizeNs;
+    stageTimes_[3].ns = time.contoursNs;
+    stageTimes_[4].ns = time.decodeNs;
+    stageTimes_[5].ns = monotonicNs() - posesStart;
     return detections_;
 }
 

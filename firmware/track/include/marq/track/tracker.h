@@ -4,6 +4,7 @@
 /// Backends are chosen by name: "apriltag" wraps libapriltag, "marq" is the
 /// project's own luminance-only, fixed-point tracker.
 
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -66,6 +67,12 @@ struct TrackerConfig {
     std::string undistortionCacheDirectory;
 };
 
+/// Time one stage of a backend's detect() took, on the monotonic clock.
+struct StageTime {
+    std::string_view stage;  ///< a name that lives as long as the program
+    std::int64_t ns = 0;
+};
+
 class Tracker {
 public:
     virtual ~Tracker() = default;
@@ -76,6 +83,11 @@ public:
     /// One entry per TrackerConfig::boards, in order, for the last detect()
     /// (invalid where the board was not seen); valid until the next call.
     virtual std::span<const BoardPose> boardPoses() const { return {}; }
+    /// Where the last detect()'s time went, stage by stage in the order they
+    /// run (together nearly the whole call); valid until the next call, reading
+    /// it allocates nothing. Empty for backends that do not measure it
+    /// (apriltag); the marq backend's stages: docs/tracker.md.
+    virtual std::span<const StageTime> stageTimes() const { return {}; }
 };
 
 /// Throws marq::Error for an unknown backend or invalid configuration.
