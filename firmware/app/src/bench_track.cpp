@@ -42,6 +42,9 @@ struct Score {
     double squaredCornerError = 0;
     int corners = 0;
     std::vector<double> ms;
+    /// Per stage (Tracker::stageTimes), per picture: ms of its best run.
+    std::vector<std::string_view> stages;
+    std::vector<std::vector<double>> stageMs;
     /// Per expected marker, in picture order: the sum of its four squared
     /// corner errors, or -1 when it was not found.
     std::vector<double> markerSquaredError;
@@ -85,6 +88,34 @@ void scorePicture(const synth::BenchPicture& picture, std::span<const track::Det
             break;
         }
     }
+}
+
+/// The stage table's header: one column per stage the tracker reports
+/// (none: no table).
+std::string stageHeaderOf(const Score& score) {
+    if (score.stages.empty()) return {};
+    std::string names = "| set | size |", rule = "|---|---|";
+    for (const std::string_view stage : score.stages) {
+        names += " " + std::string(stage) + " |";
+        rule += "---:|";
+    }
+    return names + " sum |\n" + rule + "---:|\n";
+}
+
+/// One row of the stage table: the median of each stage over the pictures.
+std::string stageRowOf(synth::BenchCondition condition, int width, int height, Score& score) {
+    if (score.stageMs.empty()) return {};
+    std::string row = "| " + std::string(synth::benchConditionName(condition)) + " | " +
+                      std::to_string(width) + "x" + std::to_string(height) + " |";
+    std::vector<double> sums(score.stageMs[0].size(), 0.0);
+    char cell[32];
+    for (std::vector<double>& perPicture : score.stageMs) {
+        for (std::size_t i = 0; i < perPicture.size(); ++i) sums[i] += perPicture[i];
+        std::snprintf(cell, sizeof cell, " %.3f |", percentileOf(perPicture, 0.5));
+        row += cell;
+    }
+    std::snprintf(cell, sizeof cell, " %.3f |\n", percentileOf(sums, 0.5));
+    return row + cell;
 }
 
 std::vector<std::string> splitList(const std::string& list) {
@@ -377,6 +408,7 @@ int benchTrack(int argc, char** argv) {
         "| set | size | tracker | recall | FP | corner RMSE px | RMSE on common px | median ms "
         "| p95 ms |\n");
     std::printf("|---|---|---|---:|---:|---:|---:|---:|---:|\n");
+    std::string stageHeader, stageRows;
     for (const auto condition : sets) {
         for (const auto& [width, height] : sizes) {
             std::vector<synth::BenchPicture> pictures;
@@ -391,12 +423,24 @@ int benchTrack(int argc, char** argv) {
                     const track::LumaView view{picture.luma.data(), width, height, width, 1};
                     tracker->detect(view);  // warm-up: buffers sized for this picture
                     double best = 1e30;
+                    std::vector<double> bestStages;
                     for (long r = 0; r < repeats; ++r) {
                         const std::int64_t start = monotonicNs();
                         tracker->detect(view);
-                        best = std::min(best, static_cast<double>(monotonicNs() - start) * 1e-6);
+                        const double ms = static_cast<double>(monotonicNs() - start) * 1e-6;
+                        if (ms >= best) continue;
+                        best = ms;
+                        bestStages.clear();
+                        score.stages.clear();
+                        for (const track::StageTime& stage : tracker->stageTimes()) {
+                            bestStages.push_back(static_cast<double>(stage.ns) * 1e-6);
+                            score.stages.push_back(stage.stage);
+                        }
                     }
                     score.ms.push_back(best);
+                    score.stageMs.resize(bestStages.size());
+                    for (std::size_t k = 0; k < bestStages.size(); ++k)
+                        score.stageMs[k].push_back(bestStages[k]);
                     scorePicture(picture, tracker->detect(view), score);
                 }
             }
@@ -431,7 +475,15 @@ int benchTrack(int argc, char** argv) {
                     score.falsePositives, rmse, commonRmse, common, median, p95);
                 std::fflush(stdout);
             }
+            if (stageHeader.empty()) stageHeader = stageHeaderOf(scores[0]);
+            stageRows += stageRowOf(condition, width, height, scores[0]);
         }
+    }
+    if (!stageRows.empty()) {
+        std::printf(
+            "\n# marq's stages (docs/tracker.md, 'Stage timings'): median ms per picture, each\n"
+            "# picture's best run; 'sum' is the median of the stages' sum\n%s%s",
+            stageHeader.c_str(), stageRows.c_str());
     }
     if (sequenceFrames > 0) {
         std::printf(
