@@ -42,7 +42,7 @@ if(MARQ_WITH_EGL)
 endif()
 marq_add_room(gfx
   SOURCES ${_gfx_sources}
-  PUBLIC_DEPS marq::base marq::capture marq::track
+  PUBLIC_DEPS marq::base marq::capture
   PRIVATE_DEPS ${_gfx_private_deps})
 target_compile_definitions(marq_gfx PRIVATE $<$<BOOL:${MARQ_WITH_KMS}>:MARQ_WITH_KMS>
                                             $<$<BOOL:${MARQ_WITH_EGL}>:MARQ_WITH_EGL>)

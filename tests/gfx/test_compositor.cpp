@@ -108,8 +108,8 @@ std::unique_ptr<Compositor> makeCompositor(int w, int h,
     return createCompositor(config);
 }
 
-track::Detection squareDetection(int id, const Vec2& bottomLeft, double edge) {
-    track::Detection d;
+Detection squareDetection(int id, const Vec2& bottomLeft, double edge) {
+    Detection d;
     d.id = id;
     // Image y grows downwards, so the marker's top edge has the smaller y.
     d.corners = {bottomLeft, bottomLeft + Vec2(edge, 0), bottomLeft + Vec2(edge, -edge),
@@ -186,7 +186,7 @@ TEST(Compositor, OverlayCornersOutlineAndOrientation) {
     GrayVideo video(160, 120, 8);
     video.fill(100);
     auto compositor = makeCompositor(160, 120);
-    track::Detection d = squareDetection(7, {20, 80}, 60);
+    Detection d = squareDetection(7, {20, 80}, 60);
     d.corners[2] = {80.4, 19.6};  // rounds to (80, 20)
     compositor->drawVideo(video.frame());
     compositor->drawOverlay({&d, 1});
@@ -217,7 +217,7 @@ TEST(Compositor, OverlayLabelIsTheIdInWhiteWithShadow) {
     GrayVideo video(160, 120, 0);
     video.fill(100);
     auto compositor = makeCompositor(160, 120);
-    const track::Detection d = squareDetection(7, {20, 80}, 60);
+    const Detection d = squareDetection(7, {20, 80}, 60);
     compositor->drawVideo(video.frame());
     compositor->drawOverlay({&d, 1});
     const FramebufferView fb = compositor->finish();
@@ -249,7 +249,7 @@ TEST(Compositor, CornersFarOutsideAreClipped) {
     GrayVideo video(320, 240, 0);
     video.fill(100);
     auto compositor = makeCompositor(320, 240);
-    std::array<track::Detection, 2> ds;
+    std::array<Detection, 2> ds;
     ds[0].id = 1;
     ds[0].corners = {Vec2(-1e6, -1e6), Vec2(1e6, 1e6), Vec2(1e6, -1e6), Vec2(-1e6, 1e6)};
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -273,7 +273,7 @@ TEST(Compositor, CubeStandsOnTheMarkerTowardsTheCamera) {
     GrayVideo video(640, 480, 0);
     video.fill(50);
     auto compositor = makeCompositor(640, 480, camera, size);
-    track::Detection d;
+    Detection d;
     d.id = 3;
     d.hasPose = true;
     d.markerToCamera = facingPose(0.5);
@@ -309,7 +309,7 @@ TEST(Compositor, NearerCubeHidesFartherWhateverTheOrder) {
     GrayVideo video(320, 240, 0);
     video.fill(50);
     CameraModel camera = testCamera().scaledTo(320, 240);
-    std::array<track::Detection, 2> ds;
+    std::array<Detection, 2> ds;
     ds[0].id = 0;
     ds[0].hasPose = true;
     ds[0].markerToCamera = facingPose(0.6);
@@ -319,7 +319,7 @@ TEST(Compositor, NearerCubeHidesFartherWhateverTheOrder) {
     ds[1].markerToCamera.t.x() = 0.03;
     auto forward = makeCompositor(320, 240, camera, 0.08);
     auto backward = makeCompositor(320, 240, camera, 0.08);
-    std::array<track::Detection, 2> reversed{ds[1], ds[0]};
+    std::array<Detection, 2> reversed{ds[1], ds[0]};
     forward->drawVideo(video.frame());
     forward->drawScene(ds);
     backward->drawVideo(video.frame());
@@ -333,17 +333,17 @@ TEST(Compositor, NearerCubeHidesFartherWhateverTheOrder) {
 TEST(Compositor, SceneNeedsCameraSizeAndPose) {
     GrayVideo video(640, 480, 0);
     video.fill(50);
-    track::Detection posed;
+    Detection posed;
     posed.hasPose = true;
     posed.markerToCamera = facingPose(0.5);
-    track::Detection unposed = posed;
+    Detection unposed = posed;
     unposed.hasPose = false;
-    track::Detection behind = posed;
+    Detection behind = posed;
     behind.markerToCamera.t = Vec3(0, 0, -0.5);
-    track::Detection straddling = posed;  // the top face is behind the camera
+    Detection straddling = posed;  // the top face is behind the camera
     straddling.markerToCamera.t = Vec3(0, 0, 0.08);
 
-    const auto drawn = [&](std::unique_ptr<Compositor> c, const track::Detection& d) {
+    const auto drawn = [&](std::unique_ptr<Compositor> c, const Detection& d) {
         c->drawVideo(video.frame());
         c->drawScene({&d, 1});
         return 640L * 480L - countColor(c->finish(), gray(50));
@@ -369,7 +369,7 @@ TEST(Compositor, CameraCalibratedAtOtherSizeIsScaledToOutput) {
     big.cy = 479.5;
     GrayVideo video(640, 480, 0);
     video.fill(50);
-    track::Detection d;
+    Detection d;
     d.hasPose = true;
     d.markerToCamera = facingPose(0.5);
     auto a = makeCompositor(640, 480, big, 0.1);
@@ -387,9 +387,9 @@ TEST(Compositor, FramesDoNotAllocate) {
     GrayVideo video(640, 480, 32);
     video.fill(80);
     auto compositor = makeCompositor(640, 480, testCamera(), 0.1);
-    std::vector<track::Detection> detections;
+    std::vector<Detection> detections;
     for (int i = 0; i < 3; ++i) {
-        track::Detection d = squareDetection(100 + i, {100.0 + 150 * i, 300}, 90);
+        Detection d = squareDetection(100 + i, {100.0 + 150 * i, 300}, 90);
         d.hasPose = true;
         d.markerToCamera = facingPose(0.5 + 0.2 * i);
         detections.push_back(d);

@@ -46,7 +46,7 @@ Pose tiltedPose(double x, double y, double z, double angle) {
 
 struct Scene {
     std::vector<std::uint8_t> luma;
-    std::vector<track::Detection> detections;
+    std::vector<Detection> detections;
     capture::Frame frame;
 
     explicit Scene(int stridePadding) {
@@ -64,7 +64,7 @@ struct Scene {
         frame.planeCount = 1;
         const CameraModel camera = smallCamera();
         for (int i = 0; i < 2; ++i) {
-            track::Detection d;
+            Detection d;
             d.id = 4 + i;
             d.hasPose = true;
             d.markerToCamera = tiltedPose(-0.05 + 0.1 * i, 0.01, 0.45 + 0.1 * i, 0.5 + 0.3 * i);
@@ -78,7 +78,7 @@ struct Scene {
 };
 
 std::vector<Xrgb> render(Compositor& compositor, const capture::Frame& frame,
-                         const std::vector<track::Detection>& detections) {
+                         const std::vector<Detection>& detections) {
     compositor.drawVideo(frame);
     compositor.drawScene(detections);
     compositor.drawOverlay(detections);

@@ -68,8 +68,8 @@ CameraModel camera(int width = kWidth, int height = kHeight) {
 }
 
 /// A marker tilted towards the camera, drifting across the picture.
-track::Detection marker(int index, int id, double x, int width = kWidth, int height = kHeight) {
-    track::Detection d;
+Detection marker(int index, int id, double x, int width = kWidth, int height = kHeight) {
+    Detection d;
     d.id = id;
     d.hasPose = true;
     const double a = 0.5;
@@ -127,7 +127,7 @@ TEST_P(KmsBoard, DisplayShowsWhatTheSoftwareBackendDraws) {
     FramebufferView shown{};
     for (int i = 0; i < kFrames; ++i) {
         const capture::Frame frame = video.frame(i);
-        const std::vector<track::Detection> detections = {marker(i, 3, -0.06), marker(i, 17, 0.05)};
+        const std::vector<Detection> detections = {marker(i, 3, -0.06), marker(i, 17, 0.05)};
         for (Compositor* c : {static_cast<Compositor*>(kms.get()), reference.get()}) {
             c->drawVideo(frame);
             c->drawScene(detections);
@@ -249,7 +249,7 @@ TEST(KmsZeroCopy, CaptureBuffersScannedOutAsTheyAre) {
     long allocations = 0;
     int mostHeld = 0;
     bool everyFrameHasDmabuf = true;
-    std::vector<track::Detection> detections;
+    std::vector<Detection> detections;
     for (int i = 0; i < kStreamedFrames; ++i) {
         ASSERT_TRUE(source->next(frame)) << "frame " << i << ": the source gave no frame";
         everyFrameHasDmabuf = everyFrameHasDmabuf && frame->planes[0].dmabufFd >= 0;

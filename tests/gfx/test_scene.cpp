@@ -35,8 +35,8 @@ SceneContext context160() { return {camera160(), 160, 120}; }
 Vec3f translationOf(const Mat4f& m) { return m.col(3).head<3>(); }
 Eigen::Matrix3f linearOf(const Mat4f& m) { return m.block(0, 0, 3, 3); }
 
-track::Detection detection(int id, const Vec3& t) {
-    track::Detection d;
+Detection detection(int id, const Vec3& t) {
+    Detection d;
     d.id = id;
     d.hasPose = true;
     // Facing the camera: marker z towards the viewer.
@@ -45,7 +45,7 @@ track::Detection detection(int id, const Vec3& t) {
     return d;
 }
 
-Mat4f poseMatrix(const track::Detection& d) {
+Mat4f poseMatrix(const Detection& d) {
     Mat4f m = Mat4f::Identity();
     m.block(0, 0, 3, 3) = d.markerToCamera.R.cast<float>();
     m.block(0, 3, 3, 1) = d.markerToCamera.t.cast<float>();
@@ -332,8 +332,8 @@ TEST(SceneConnections, MarkerPoseStreamsIntoATransformAndVisibilityIntoASwitch) 
     scene.render(list);
     EXPECT_TRUE(list.items.empty()) << "marker 4 not seen yet";
 
-    const std::vector<track::Detection> seen{detection(7, Vec3(0, 0, 1)),
-                                             detection(4, Vec3(0.1, 0.02, 0.5))};
+    const std::vector<Detection> seen{detection(7, Vec3(0, 0, 1)),
+                                      detection(4, Vec3(0.1, 0.02, 0.5))};
     scene.update({seen, 0.0});
     scene.render(list);
     ASSERT_EQ(list.items.size(), 1U);
@@ -439,8 +439,8 @@ TEST(SceneFile, TheExampleLoadsAndDrawsWhatTheMarkersShow) {
     EXPECT_TRUE(list.items.empty());
     EXPECT_TRUE(texts.empty());
 
-    const std::vector<track::Detection> both{detection(4, Vec3(-0.05, 0, 0.5)),
-                                             detection(5, Vec3(0.06, 0, 0.5))};
+    const std::vector<Detection> both{detection(4, Vec3(-0.05, 0, 0.5)),
+                                      detection(5, Vec3(0.06, 0, 0.5))};
     scene->update({both, 0.5});
     scene->render(list, &texts);
     ASSERT_EQ(list.items.size(), 2U);  // the cube, the glTF box
@@ -458,8 +458,8 @@ TEST(SceneFile, TheExampleLoadsAndDrawsWhatTheMarkersShow) {
 TEST(SceneFile, NothingIsAllocatedPerFrame) {
     if (!hasGltf()) GTEST_SKIP() << "built without MARQ_WITH_GLTF";
     const auto scene = loadSceneFile(kScenes / "markers.xml", context160());
-    std::vector<track::Detection> both{detection(4, Vec3(-0.05, 0, 0.5)),
-                                       detection(5, Vec3(0.06, 0, 0.5))};
+    std::vector<Detection> both{detection(4, Vec3(-0.05, 0, 0.5)),
+                                detection(5, Vec3(0.06, 0, 0.5))};
     DrawList list;
     std::vector<SceneText> texts;
     texts.reserve(8);
@@ -469,8 +469,8 @@ TEST(SceneFile, NothingIsAllocatedPerFrame) {
     for (int frame = 1; frame <= 50; ++frame) {
         both[frame % 2].markerToCamera.t.x() += 0.001;
         // Every third frame marker 5 is lost, so switches flip too.
-        const std::span<const track::Detection> seen =
-            frame % 3 == 0 ? std::span<const track::Detection>(both).first(1) : both;
+        const std::span<const Detection> seen =
+            frame % 3 == 0 ? std::span<const Detection>(both).first(1) : both;
         scene->update({seen, frame / 30.0});
         scene->render(list, &texts);
     }

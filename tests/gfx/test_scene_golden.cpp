@@ -32,8 +32,8 @@ CameraModel camera() {
     return c;
 }
 
-track::Detection tilted(int id, const Vec3& t, double angle) {
-    track::Detection d;
+Detection tilted(int id, const Vec3& t, double angle) {
+    Detection d;
     d.id = id;
     d.hasPose = true;
     const Mat3 facing = Vec3(1, -1, -1).asDiagonal();
@@ -92,8 +92,8 @@ TEST(SceneGolden, SoftwareAndGlesDrawTheSameSceneFile) {
     frame.height = kHeight;
     frame.planes[0] = {luma.data(), kWidth};
     frame.planeCount = 1;
-    const std::vector<track::Detection> markers{tilted(4, Vec3(-0.05, 0.01, 0.42), 0.5),
-                                                tilted(5, Vec3(0.06, -0.01, 0.40), -0.6)};
+    const std::vector<Detection> markers{tilted(4, Vec3(-0.05, 0.01, 0.42), 0.5),
+                                         tilted(5, Vec3(0.06, -0.01, 0.40), -0.6)};
     DrawList list;
     // Three moments of the glTF box's "spin": rest, mid-turn, scaled up.
     for (const double timeS : {0.0, 0.7, 1.4}) {

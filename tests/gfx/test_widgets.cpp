@@ -31,8 +31,8 @@ std::unique_ptr<Screen> load(int width, int height, bool profiling = false) {
     return Screen::load(kUi, options);
 }
 
-track::Detection marker(int id) {
-    track::Detection d;
+Detection marker(int id) {
+    Detection d;
     d.id = id;
     d.corners = {Vec2(100, 100), Vec2(140, 100), Vec2(140, 60), Vec2(100, 60)};
     return d;
@@ -67,11 +67,11 @@ TEST(UiLayout, TheFilesLayoutIsPickedForTheOutput) {
 
 TEST(UiWidgets, TheRedFrameIsShownExactlyWhileAMarkerIsSeen) {
     auto screen = load(320, 240);
-    const std::vector<track::Detection> none;
-    const std::vector<track::Detection> one{marker(3)};
+    const std::vector<Detection> none;
+    const std::vector<Detection> one{marker(3)};
     for (int frame = 0; frame < 6; ++frame) {
         const bool seen = frame % 3 == 1;
-        screen->update(seen ? std::span<const track::Detection>(one) : none);
+        screen->update(seen ? std::span<const Detection>(one) : none);
         screen->draw();
         const Layer& layer = screen->layer();
         // 4 px thick on every side, and not further in.
@@ -94,8 +94,8 @@ TEST(UiWidgets, AMarkerFrameCanWaitForGivenMarkers) {
     options.width = 64;
     options.height = 48;
     auto screen = Screen::load(dir / "ui.xml", options);
-    const std::vector<track::Detection> other{marker(3)};
-    const std::vector<track::Detection> wanted{marker(3), marker(9)};
+    const std::vector<Detection> other{marker(3)};
+    const std::vector<Detection> wanted{marker(3), marker(9)};
     screen->update(other);
     screen->draw();
     EXPECT_EQ(screen->layer().pixel(0, 0), 0U);
@@ -416,12 +416,12 @@ TEST(UiWidgets, FramesAllocateNothing) {
     frame.height = 240;
     frame.planes[0] = {luma.data(), 320};
     frame.planeCount = 1;
-    const std::vector<track::Detection> none;
-    const std::vector<track::Detection> one{marker(3)};
+    const std::vector<Detection> none;
+    const std::vector<Detection> one{marker(3)};
     std::array<StageTime, 3> stages{StageTime{"video", 0}, StageTime{"tracking", 0},
                                     StageTime{"render", 0}};
     const auto runFrame = [&](int i) {
-        screen->update(i % 7 < 3 ? std::span<const track::Detection>(one) : none);
+        screen->update(i % 7 < 3 ? std::span<const Detection>(one) : none);
         screen->setProgress("progress", (i % 10) / 10.0);
         if (i % 5 == 0) screen->rotateRing("inventory", 1);
         screen->setText("hotspot", i % 2 == 0 ? "Mandora" : "Hotspot 4");

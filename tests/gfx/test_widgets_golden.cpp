@@ -51,10 +51,10 @@ TEST(UiGolden, SoftwareAndGlesBlendTheSameWidgetScreen) {
     frame.height = kHeight;
     frame.planes[0] = {luma.data(), kWidth};
     frame.planeCount = 1;
-    track::Detection seen;
+    Detection seen;
     seen.id = 1;
     seen.corners = {Vec2(60, 60), Vec2(80, 60), Vec2(80, 40), Vec2(60, 40)};
-    const std::vector<track::Detection> markers{seen};
+    const std::vector<Detection> markers{seen};
     using V = std::pair<std::string_view, std::string_view>;
     const std::vector<V> values{{"title", "Hotspot 4"},
                                 {"body", "Which initials are on the belt? \xC3\x84 \xE2\x82\xAC"},

@@ -21,6 +21,7 @@
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/primitives.h"
+#include "marq/track/detection.h"
 
 namespace marq::app {
 namespace {

@@ -228,7 +228,7 @@ public:
         return counters;
     }
 
-    void drawScene(std::span<const track::Detection> detections) override {
+    void drawScene(std::span<const Detection> detections) override {
         if (!projection_) return;
         markers_.build(detections, markerList_);
         drawMeshes(markerList_);
@@ -297,7 +297,7 @@ public:
         glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
     }
 
-    void drawOverlay(std::span<const track::Detection> detections) override {
+    void drawOverlay(std::span<const Detection> detections) override {
         glDisable(GL_DEPTH_TEST);
         glDisable(GL_CULL_FACE);
         glDisable(GL_BLEND);

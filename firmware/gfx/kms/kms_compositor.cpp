@@ -193,11 +193,11 @@ public:
             }
         }
     }
-    void drawScene(std::span<const track::Detection> detections) override {
+    void drawScene(std::span<const Detection> detections) override {
         renderer_.drawScene(drawTarget(), detections);
     }
     void drawMeshes(const DrawList& list) override { renderer_.drawMeshes(drawTarget(), list); }
-    void drawOverlay(std::span<const track::Detection> detections) override {
+    void drawOverlay(std::span<const Detection> detections) override {
         renderer_.drawOverlay(drawTarget(), detections);
     }
     void drawLayer(const LayerView& layer) override {

@@ -17,8 +17,8 @@ constexpr double kMaxLabelDistance = 1e7;
 
 // "36h11:7": the family without the common "tag" prefix keeps labels short
 // enough to fit inside small markers.
-std::string_view formatLabel(const track::Detection& detection, std::span<char> buffer) {
-    std::string_view family = track::familyName(detection.family);
+std::string_view formatLabel(const Detection& detection, std::span<char> buffer) {
+    std::string_view family = familyName(detection.family);
     if (family.starts_with("tag")) family.remove_prefix(3);
     const std::size_t familyLength = std::min(family.size(), buffer.size() / 2);
     char* out = std::copy_n(family.data(), familyLength, buffer.data());
@@ -27,7 +27,7 @@ std::string_view formatLabel(const track::Detection& detection, std::span<char> 
     return {buffer.data(), static_cast<std::size_t>(result.ptr - buffer.data())};
 }
 
-void drawLabel(Canvas& canvas, const track::Detection& detection) {
+void drawLabel(Canvas& canvas, const Detection& detection) {
     Vec2 centre = Vec2::Zero();
     double perimeter = 0;
     for (std::size_t i = 0; i < detection.corners.size(); ++i) {
@@ -51,8 +51,8 @@ void drawLabel(Canvas& canvas, const track::Detection& detection) {
 
 }  // namespace
 
-void drawMarkerOverlay(Canvas& canvas, std::span<const track::Detection> detections) {
-    for (const track::Detection& detection : detections) {
+void drawMarkerOverlay(Canvas& canvas, std::span<const Detection> detections) {
+    for (const Detection& detection : detections) {
         raster::drawClosedPolygon(canvas, detection.corners.data(),
                                   static_cast<int>(detection.corners.size()), palette::kOutline,
                                   kLineThickness);

@@ -5,8 +5,8 @@
 
 #include <span>
 
+#include "marq/base/detection.h"
 #include "marq/gfx/canvas.h"
-#include "marq/track/detection.h"
 
 namespace marq::gfx {
 
@@ -23,6 +23,6 @@ constexpr int kLineThickness = 2;
 constexpr int kCornerDotSize = 5;
 
 /// Does not allocate.
-void drawMarkerOverlay(Canvas& canvas, std::span<const track::Detection> detections);
+void drawMarkerOverlay(Canvas& canvas, std::span<const Detection> detections);
 
 }  // namespace marq::gfx

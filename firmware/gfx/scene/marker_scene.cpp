@@ -23,7 +23,7 @@ MarkerScene::MarkerScene(double markerSizeM, std::size_t capacity)
       cube_(unitCube()),
       texture_(checkerTexture(64)) {}
 
-void MarkerScene::build(std::span<const track::Detection> detections, DrawList& list) const {
+void MarkerScene::build(std::span<const Detection> detections, DrawList& list) const {
     list.items.clear();
     if (list.items.capacity() < capacity_) list.items.reserve(capacity_);
     if (!(markerSizeM_ > 0)) return;
@@ -33,7 +33,7 @@ void MarkerScene::build(std::span<const track::Detection> detections, DrawList& 
     Mat4f cubeInMarker = Mat4f::Identity();
     cubeInMarker.topLeftCorner<3, 3>() *= s;
     cubeInMarker(2, 3) = s / 2;
-    for (const track::Detection& detection : detections) {
+    for (const Detection& detection : detections) {
         if (!detection.hasPose || list.items.size() >= capacity_) continue;
         Mat4f markerToCamera = Mat4f::Identity();
         markerToCamera.topLeftCorner<3, 3>() = detection.markerToCamera.R.cast<float>();

@@ -5,8 +5,8 @@
 
 #include <span>
 
+#include "marq/base/detection.h"
 #include "marq/gfx/draw_list.h"
-#include "marq/track/detection.h"
 
 namespace marq::gfx {
 
@@ -17,7 +17,7 @@ public:
 
     /// Replaces list.items by one cube per posed detection. Does not
     /// allocate.
-    void build(std::span<const track::Detection> detections, DrawList& list) const;
+    void build(std::span<const Detection> detections, DrawList& list) const;
 
     const Mesh& cube() const { return cube_; }
     const Texture& texture() const { return texture_; }

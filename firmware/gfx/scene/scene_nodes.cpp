@@ -193,11 +193,11 @@ void TextNode::render(RenderState& state) const {
 
 void MarkerNode::prepare(const PrepareContext& /*context*/) {
     family_.reset();
-    if (!family.get().empty()) family_ = track::parseFamily(family.get());
+    if (!family.get().empty()) family_ = parseFamily(family.get());
 }
 
 void MarkerNode::update(const FrameInput& frame) {
-    for (const track::Detection& d : frame.detections) {
+    for (const Detection& d : frame.detections) {
         if (d.id != id.get() || !d.hasPose || (family_ && d.family != *family_)) continue;
         Mat4f m = Mat4f::Identity();
         m.topLeftCorner<3, 3>() = d.markerToCamera.R.cast<float>();

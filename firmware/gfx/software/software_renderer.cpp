@@ -17,7 +17,7 @@ void SoftwareRenderer::drawVideo(const FramebufferView& target, const capture::F
 }
 
 void SoftwareRenderer::drawScene(const FramebufferView& target,
-                                 std::span<const track::Detection> detections) {
+                                 std::span<const Detection> detections) {
     if (!projection_) return;
     markers_.build(detections, markerList_);
     meshes_.draw(target, markerList_, *projection_);
@@ -32,7 +32,7 @@ void SoftwareRenderer::drawMeshes(const FramebufferView& target, const DrawList&
 }
 
 void SoftwareRenderer::drawOverlay(const FramebufferView& target,
-                                   std::span<const track::Detection> detections) {
+                                   std::span<const Detection> detections) {
     FramebufferCanvas canvas(target);
     drawMarkerOverlay(canvas, detections);
 }

@@ -23,9 +23,9 @@ public:
     /// capture buffer out shows it): the depth buffer is cleared by the
     /// frame's first 3D draw.
     void beginFrame() { meshes_.beginFrame(); }
-    void drawScene(const FramebufferView& target, std::span<const track::Detection> detections);
+    void drawScene(const FramebufferView& target, std::span<const Detection> detections);
     void drawMeshes(const FramebufferView& target, const DrawList& list);
-    void drawOverlay(const FramebufferView& target, std::span<const track::Detection> detections);
+    void drawOverlay(const FramebufferView& target, std::span<const Detection> detections);
     void drawLayer(const FramebufferView& target, const LayerView& layer) {
         blendLayer(target, layer);
     }

@@ -1056,7 +1056,7 @@ void Screen::closeDialog() { impl_->closeDialog(); }
 
 bool Screen::dialogOpen() const { return !impl_->dialog.empty(); }
 
-void Screen::update(std::span<const track::Detection> detections) {
+void Screen::update(std::span<const Detection> detections) {
     for (MarkerFrame* frame : impl_->frames) frame->update(detections);
 }
 

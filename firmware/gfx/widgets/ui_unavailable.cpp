@@ -42,7 +42,7 @@ void Screen::showDialog(std::string_view /*name*/,
 }
 void Screen::closeDialog() { unavailable(); }
 bool Screen::dialogOpen() const { unavailable(); }
-void Screen::update(std::span<const track::Detection> /*detections*/) { unavailable(); }
+void Screen::update(std::span<const Detection> /*detections*/) { unavailable(); }
 void Screen::addProfile(std::int64_t /*nowNs*/, std::span<const StageTime> /*stages*/) {
     unavailable();
 }

@@ -162,9 +162,9 @@ void ImageWidget::draw(Layer& layer) {
                              image_->width);
 }
 
-void MarkerFrame::update(std::span<const track::Detection> detections) {
+void MarkerFrame::update(std::span<const Detection> detections) {
     bool seen = false;
-    for (const track::Detection& d : detections) {
+    for (const Detection& d : detections) {
         if (markers.empty() || std::find(markers.begin(), markers.end(), d.id) != markers.end()) {
             seen = true;
             break;

@@ -14,10 +14,10 @@
 #include <utility>
 #include <vector>
 
+#include "marq/base/detection.h"
 #include "marq/gfx/canvas.h"
 #include "marq/gfx/scene_graph.h"
 #include "marq/gfx/ui.h"
-#include "marq/track/detection.h"
 #include "widgets/image.h"
 #include "widgets/text.h"
 
@@ -170,7 +170,7 @@ private:
 class MarkerFrame final : public Widget {
 public:
     explicit MarkerFrame(Rect area) : area_(area) {}
-    void update(std::span<const track::Detection> detections);
+    void update(std::span<const Detection> detections);
     bool seen() const { return seen_; }
 
     int thickness = 4;

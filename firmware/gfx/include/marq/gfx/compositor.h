@@ -19,12 +19,12 @@
 #include <vector>
 
 #include "marq/base/camera_model.h"
+#include "marq/base/detection.h"
 #include "marq/capture/frame.h"
 #include "marq/capture/frame_pool.h"
 #include "marq/gfx/canvas.h"
 #include "marq/gfx/draw_list.h"
 #include "marq/gfx/framebuffer.h"
-#include "marq/track/detection.h"
 
 namespace marq::gfx {
 
@@ -62,13 +62,13 @@ public:
         drawVideo(frame);
     }
     /// A lit, textured cube standing on each posed marker.
-    virtual void drawScene(std::span<const track::Detection> detections) = 0;
+    virtual void drawScene(std::span<const Detection> detections) = 0;
     /// Any 3D content (a scene graph's draw list), depth-tested against what
     /// drawScene drew this frame. Needs the camera or list.projection (no-op
     /// without either).
     virtual void drawMeshes(const DrawList& list) = 0;
     /// Marker outlines, corner dots and ids.
-    virtual void drawOverlay(std::span<const track::Detection> detections) = 0;
+    virtual void drawOverlay(std::span<const Detection> detections) = 0;
     /// The widget layer (marq/gfx/ui.h, docs/widgets.md) blended over
     /// everything drawn so far: premultiplied source-over, only the rows'
     /// ink spans; GL re-uploads only `layer.changed`.

@@ -25,9 +25,9 @@
 #include <vector>
 
 #include "marq/base/camera_model.h"
+#include "marq/base/detection.h"
 #include "marq/base/error.h"
 #include "marq/gfx/draw_list.h"
-#include "marq/track/detection.h"
 
 namespace marq::gfx::scene {
 
@@ -133,7 +133,7 @@ private:
 
 /// What update() gets each frame.
 struct FrameInput {
-    std::span<const track::Detection> detections;
+    std::span<const Detection> detections;
     double timeS = 0;  ///< frame time, seconds since the scene started
 };
 

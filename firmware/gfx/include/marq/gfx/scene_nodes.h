@@ -184,7 +184,7 @@ public:
     BoolField visible{*this, "visible", false};
 
 private:
-    std::optional<track::MarkerFamily> family_;
+    std::optional<MarkerFamily> family_;
 };
 
 /// Keyframe animation of a pose (StbSG's SgPoseAnimator): keys at `times`

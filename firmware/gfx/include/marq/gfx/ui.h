@@ -17,9 +17,9 @@
 #include <string_view>
 #include <utility>
 
+#include "marq/base/detection.h"
 #include "marq/gfx/canvas.h"
 #include "marq/gfx/scene_graph.h"
-#include "marq/track/detection.h"
 
 namespace marq::gfx::ui {
 
@@ -156,7 +156,7 @@ public:
     std::size_t droppedEvents() const;
 
     /// Per frame: the marker frames follow the detections.
-    void update(std::span<const track::Detection> detections);
+    void update(std::span<const Detection> detections);
     /// Per frame: one frame's stage durations at time nowNs (monotonic);
     /// the overlay shows the means over the refresh window.
     void addProfile(std::int64_t nowNs, std::span<const StageTime> stages);

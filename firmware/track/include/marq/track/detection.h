@@ -1,24 +1,14 @@
 #pragma once
 /// \file
-/// What tracking produces per marker and frame.
+/// What tracking produces per marker and frame, under the tracking room's
+/// names. The message itself is defined in base (marq/base/detection.h) so
+/// that gfx reads it without including track.
 
-#include "marq/base/geometry.h"
+#include "marq/base/detection.h"
 #include "marq/track/marker_family.h"
 
 namespace marq::track {
 
-struct Detection {
-    MarkerFamily family = MarkerFamily::Tag36h11;
-    int id = -1;
-    /// Image corners in marq's order and pixel convention (see geometry.h).
-    Quad corners{};
-    int bitErrors = 0;          ///< bits corrected while decoding
-    double decisionMargin = 0;  ///< decoder confidence, larger is better
-    /// Marker pose in the camera frame; valid when hasPose (a calibration and
-    /// a marker size were configured).
-    bool hasPose = false;
-    Pose markerToCamera;
-    double reprojectionErrorPx = 0;  ///< RMS over the four corners, with hasPose
-};
+using marq::Detection;
 
 }  // namespace marq::track
