@@ -1,7 +1,7 @@
 set(_gfx_sources
   compositor.cpp draw_list.cpp
   raster/triangle.cpp raster/mesh_renderer.cpp raster/video.cpp
-  scene/marker_scene.cpp scene/primitives.cpp overlay/marker_overlay.cpp
+  content/marker_scene.cpp content/marker_overlay.cpp paint/rect_list.cpp scene/primitives.cpp
   scene/fields.cpp scene/keyframes.cpp scene/scene_graph.cpp scene/scene_nodes.cpp
   scene/scene_file.cpp scene/gltf_content.cpp scene/morph_animator.cpp
   software/software_renderer.cpp software/raster.cpp software/font.cpp

@@ -9,6 +9,7 @@
 #include <limits>
 #include <new>
 #include <set>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "../../firmware/gfx/software/raster.h"
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
+#include "marq/gfx/marker_content.h"
 #include "support/alloc_counter.h"
 
 // ---- helpers ---------------------------------------------------------------
@@ -98,14 +100,28 @@ std::vector<Xrgb> snapshot(const FramebufferView& fb) {
 }
 
 std::unique_ptr<Compositor> makeCompositor(int w, int h,
-                                           std::optional<CameraModel> camera = std::nullopt,
-                                           double markerSizeM = 0) {
+                                           std::optional<CameraModel> camera = std::nullopt) {
     CompositorConfig config;
     config.width = w;
     config.height = h;
     config.camera = camera;
-    config.markerSizeM = markerSizeM;
     return createCompositor(config);
+}
+
+/// The frame loop's content steps: cubes of the marker size as a draw list,
+/// the overlay as rectangles on a picture of the frame's size.
+void drawCubes(Compositor& compositor, std::span<const Detection> detections, double markerSizeM) {
+    const MarkerScene cubes(markerSizeM);
+    DrawList list;
+    cubes.build(detections, list);
+    compositor.drawMeshes(list);
+}
+
+void drawOverlay(Compositor& compositor, const capture::Frame& frame,
+                 std::span<const Detection> detections) {
+    RectList overlay(frame.width, frame.height);
+    drawMarkerOverlay(overlay, detections);
+    compositor.drawRects(overlay);
 }
 
 Detection squareDetection(int id, const Vec2& bottomLeft, double edge) {
@@ -189,7 +205,7 @@ TEST(Compositor, OverlayCornersOutlineAndOrientation) {
     Detection d = squareDetection(7, {20, 80}, 60);
     d.corners[2] = {80.4, 19.6};  // rounds to (80, 20)
     compositor->drawVideo(video.frame());
-    compositor->drawOverlay({&d, 1});
+    drawOverlay(*compositor, video.frame(), {&d, 1});
     const FramebufferView fb = compositor->finish();
 
     EXPECT_EQ(fb.at(20, 80), kMagenta);  // corner 0, bottom-left
@@ -219,7 +235,7 @@ TEST(Compositor, OverlayLabelIsTheIdInWhiteWithShadow) {
     auto compositor = makeCompositor(160, 120);
     const Detection d = squareDetection(7, {20, 80}, 60);
     compositor->drawVideo(video.frame());
-    compositor->drawOverlay({&d, 1});
+    drawOverlay(*compositor, video.frame(), {&d, 1});
     const FramebufferView fb = compositor->finish();
 
     // The label is drawn last, so every set font pixel is white.
@@ -257,7 +273,7 @@ TEST(Compositor, CornersFarOutsideAreClipped) {
     ds[1].id = 2;
     ds[1].corners = {Vec2(nan, 10), Vec2(inf, -inf), Vec2(1e300, 5), Vec2(10, 10)};
     compositor->drawVideo(video.frame());
-    compositor->drawOverlay(ds);
+    drawOverlay(*compositor, video.frame(), ds);
     const FramebufferView fb = compositor->finish();
     // The first edge is the image diagonal y = x.
     EXPECT_EQ(fb.at(100, 100), kGreen);
@@ -272,13 +288,13 @@ TEST(Compositor, CubeStandsOnTheMarkerTowardsTheCamera) {
     const double size = 0.1;
     GrayVideo video(640, 480, 0);
     video.fill(50);
-    auto compositor = makeCompositor(640, 480, camera, size);
+    auto compositor = makeCompositor(640, 480, camera);
     Detection d;
     d.id = 3;
     d.hasPose = true;
     d.markerToCamera = facingPose(0.5);
     compositor->drawVideo(video.frame());
-    compositor->drawScene({&d, 1});
+    drawCubes(*compositor, {&d, 1}, size);
     const FramebufferView fb = compositor->finish();
 
     // Seen straight on, only the top face (0.4 m away, nearer than the
@@ -317,13 +333,13 @@ TEST(Compositor, NearerCubeHidesFartherWhateverTheOrder) {
     ds[1].hasPose = true;
     ds[1].markerToCamera = facingPose(0.4);
     ds[1].markerToCamera.t.x() = 0.03;
-    auto forward = makeCompositor(320, 240, camera, 0.08);
-    auto backward = makeCompositor(320, 240, camera, 0.08);
+    auto forward = makeCompositor(320, 240, camera);
+    auto backward = makeCompositor(320, 240, camera);
     std::array<Detection, 2> reversed{ds[1], ds[0]};
     forward->drawVideo(video.frame());
-    forward->drawScene(ds);
+    drawCubes(*forward, ds, 0.08);
     backward->drawVideo(video.frame());
-    backward->drawScene(reversed);
+    drawCubes(*backward, reversed, 0.08);
     EXPECT_EQ(snapshot(forward->finish()), snapshot(backward->finish()));
     // The centre pixel shows the nearer cube's tint (id 1: blue-ish).
     const Xrgb centre = forward->finish().at(160, 120);
@@ -343,20 +359,20 @@ TEST(Compositor, SceneNeedsCameraSizeAndPose) {
     Detection straddling = posed;  // the top face is behind the camera
     straddling.markerToCamera.t = Vec3(0, 0, 0.08);
 
-    const auto drawn = [&](std::unique_ptr<Compositor> c, const Detection& d) {
+    const auto drawn = [&](std::unique_ptr<Compositor> c, const Detection& d, double size) {
         c->drawVideo(video.frame());
-        c->drawScene({&d, 1});
+        drawCubes(*c, {&d, 1}, size);
         return 640L * 480L - countColor(c->finish(), gray(50));
     };
-    EXPECT_GT(drawn(makeCompositor(640, 480, testCamera(), 0.1), posed), 0);
-    EXPECT_EQ(drawn(makeCompositor(640, 480, std::nullopt, 0.1), posed), 0);
-    EXPECT_EQ(drawn(makeCompositor(640, 480, testCamera(), 0.0), posed), 0);
-    EXPECT_EQ(drawn(makeCompositor(640, 480, testCamera(), 0.1), unposed), 0);
-    EXPECT_EQ(drawn(makeCompositor(640, 480, testCamera(), 0.1), behind), 0);
+    EXPECT_GT(drawn(makeCompositor(640, 480, testCamera()), posed, 0.1), 0);
+    EXPECT_EQ(drawn(makeCompositor(640, 480, std::nullopt), posed, 0.1), 0);
+    EXPECT_EQ(drawn(makeCompositor(640, 480, testCamera()), posed, 0.0), 0);
+    EXPECT_EQ(drawn(makeCompositor(640, 480, testCamera()), unposed, 0.1), 0);
+    EXPECT_EQ(drawn(makeCompositor(640, 480, testCamera()), behind, 0.1), 0);
     // Clipped at the near plane: the part in front of the camera is drawn
     // (here the sides, seen from inside the cube's footprint, are culled and
     // the marker-side face is seen from inside: nothing but no crash).
-    (void)drawn(makeCompositor(640, 480, testCamera(), 0.1), straddling);
+    (void)drawn(makeCompositor(640, 480, testCamera()), straddling, 0.1);
 }
 
 TEST(Compositor, CameraCalibratedAtOtherSizeIsScaledToOutput) {
@@ -372,11 +388,11 @@ TEST(Compositor, CameraCalibratedAtOtherSizeIsScaledToOutput) {
     Detection d;
     d.hasPose = true;
     d.markerToCamera = facingPose(0.5);
-    auto a = makeCompositor(640, 480, big, 0.1);
-    auto b = makeCompositor(640, 480, big.scaledTo(640, 480), 0.1);
+    auto a = makeCompositor(640, 480, big);
+    auto b = makeCompositor(640, 480, big.scaledTo(640, 480));
     for (auto* c : {a.get(), b.get()}) {
         c->drawVideo(video.frame());
-        c->drawScene({&d, 1});
+        drawCubes(*c, {&d, 1}, 0.1);
     }
     EXPECT_EQ(snapshot(a->finish()), snapshot(b->finish()));
 }
@@ -386,7 +402,7 @@ TEST(Compositor, CameraCalibratedAtOtherSizeIsScaledToOutput) {
 TEST(Compositor, FramesDoNotAllocate) {
     GrayVideo video(640, 480, 32);
     video.fill(80);
-    auto compositor = makeCompositor(640, 480, testCamera(), 0.1);
+    auto compositor = makeCompositor(640, 480, testCamera());
     std::vector<Detection> detections;
     for (int i = 0; i < 3; ++i) {
         Detection d = squareDetection(100 + i, {100.0 + 150 * i, 300}, 90);
@@ -395,12 +411,21 @@ TEST(Compositor, FramesDoNotAllocate) {
         detections.push_back(d);
     }
     const capture::Frame frame = video.frame();
+    // The content is built every frame, as the frame loop does, into lists
+    // made once.
+    const MarkerScene cubes(0.1);
+    DrawList cubeList;
+    cubes.build(detections, cubeList);  // reserves the cubes' capacity, once
+    RectList overlay;
     long allocations = 0;
     test::startCountingAllocations();
     for (int i = 0; i < 50; ++i) {
         compositor->drawVideo(frame);
-        compositor->drawScene(detections);
-        compositor->drawOverlay(detections);
+        cubes.build(detections, cubeList);
+        compositor->drawMeshes(cubeList);
+        overlay.reset(frame.width, frame.height);
+        drawMarkerOverlay(overlay, detections);
+        compositor->drawRects(overlay);
         (void)compositor->finish();
     }
     allocations = test::stopCountingAllocations();

@@ -16,12 +16,14 @@
 #include "golden_support.h"
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
+#include "marq/gfx/marker_content.h"
 
 namespace marq::gfx {
 namespace {
 
 constexpr int kWidth = 160;
 constexpr int kHeight = 120;
+constexpr double kMarkerSizeM = 0.06;
 
 CameraModel smallCamera() {
     CameraModel camera;
@@ -79,9 +81,16 @@ struct Scene {
 
 std::vector<Xrgb> render(Compositor& compositor, const capture::Frame& frame,
                          const std::vector<Detection>& detections) {
+    // The content as the frame loop builds it: cubes (drawn only by a
+    // compositor with the calibration) and the overlay.
+    const MarkerScene cubes(kMarkerSizeM);
+    DrawList cubeList;
+    cubes.build(detections, cubeList);
+    RectList overlay(frame.width, frame.height);
+    drawMarkerOverlay(overlay, detections);
     compositor.drawVideo(frame);
-    compositor.drawScene(detections);
-    compositor.drawOverlay(detections);
+    compositor.drawMeshes(cubeList);
+    compositor.drawRects(overlay);
     const FramebufferView view = compositor.finish();
     std::vector<Xrgb> pixels;
     for (int y = 0; y < view.height; ++y) {
@@ -97,7 +106,6 @@ std::unique_ptr<Compositor> make(const std::string& backend, int width, int heig
     config.height = height;
     if (width == kWidth && height == kHeight) {
         config.camera = smallCamera();
-        config.markerSizeM = 0.06;
     }
     return createCompositor(config);
 }

@@ -19,6 +19,7 @@
 #include <cstring>
 #include <iostream>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@
 #include "marq/base/log.h"
 #include "marq/capture/v4l2_source.h"
 #include "marq/gfx/compositor.h"
+#include "marq/gfx/marker_content.h"
 #include "support/alloc_counter.h"
 
 namespace marq::gfx {
@@ -66,6 +68,23 @@ CameraModel camera(int width = kWidth, int height = kHeight) {
     c.cy = (height - 1) / 2.0;
     return c;
 }
+
+/// The frame loop's content for the markers, built into lists made once:
+/// cubes 8 cm wide and the overlay.
+struct MarkerContent {
+    MarkerScene cubes{0.08};
+    DrawList list;
+    RectList overlay;
+
+    void draw(Compositor& compositor, std::span<const Detection> detections, int width = kWidth,
+              int height = kHeight) {
+        cubes.build(detections, list);
+        compositor.drawMeshes(list);
+        overlay.reset(width, height);
+        drawMarkerOverlay(overlay, detections);
+        compositor.drawRects(overlay);
+    }
+};
 
 /// A marker tilted towards the camera, drifting across the picture.
 Detection marker(int index, int id, double x, int width = kWidth, int height = kHeight) {
@@ -112,7 +131,6 @@ TEST_P(KmsBoard, DisplayShowsWhatTheSoftwareBackendDraws) {
     config.width = kWidth;
     config.height = kHeight;
     config.camera = camera();
-    config.markerSizeM = 0.08;
     config.device = device;
     config.planes = GetParam();
     std::unique_ptr<KmsCompositor> kms = createKmsCompositor(config);
@@ -124,14 +142,14 @@ TEST_P(KmsBoard, DisplayShowsWhatTheSoftwareBackendDraws) {
     std::cout << "layout: " << (kms->twoPlanes() ? "two planes" : "one plane") << "\n";
 
     Video video;
+    MarkerContent content;
     FramebufferView shown{};
     for (int i = 0; i < kFrames; ++i) {
         const capture::Frame frame = video.frame(i);
         const std::vector<Detection> detections = {marker(i, 3, -0.06), marker(i, 17, 0.05)};
         for (Compositor* c : {static_cast<Compositor*>(kms.get()), reference.get()}) {
             c->drawVideo(frame);
-            c->drawScene(detections);
-            c->drawOverlay(detections);
+            content.draw(*c, detections);
         }
         shown = kms->finish();
         const FramebufferView expected = reference->finish();
@@ -163,7 +181,7 @@ TEST_P(KmsBoard, DisplayShowsWhatTheSoftwareBackendDraws) {
     const capture::Frame frame = video.frame(kFrames);
     for (Compositor* c : {static_cast<Compositor*>(kms.get()), reference.get()}) {
         c->drawVideo(frame);
-        c->drawOverlay({});
+        content.draw(*c, {});
     }
     shown = kms->finish();
     std::string afterFirst;
@@ -235,7 +253,6 @@ TEST(KmsZeroCopy, CaptureBuffersScannedOutAsTheyAre) {
     config.width = info.width;
     config.height = info.height;
     config.camera = camera(info.width, info.height);
-    config.markerSizeM = 0.08;
     config.device = card;
     config.planes = "auto";
     std::unique_ptr<KmsCompositor> kms = createKmsCompositor(config);
@@ -250,6 +267,7 @@ TEST(KmsZeroCopy, CaptureBuffersScannedOutAsTheyAre) {
     int mostHeld = 0;
     bool everyFrameHasDmabuf = true;
     std::vector<Detection> detections;
+    MarkerContent content;
     for (int i = 0; i < kStreamedFrames; ++i) {
         ASSERT_TRUE(source->next(frame)) << "frame " << i << ": the source gave no frame";
         everyFrameHasDmabuf = everyFrameHasDmabuf && frame->planes[0].dmabufFd >= 0;
@@ -261,8 +279,7 @@ TEST(KmsZeroCopy, CaptureBuffersScannedOutAsTheyAre) {
                       marker(i, 17, 0.05, info.width, info.height)};
         if (i >= kWarmUpFrames) test::startCountingAllocations();
         kms->drawVideo(*frame, frame);
-        kms->drawScene(detections);
-        kms->drawOverlay(detections);
+        content.draw(*kms, detections, info.width, info.height);
         kms->finish();
         if (i >= kWarmUpFrames) allocations += test::stopCountingAllocations();
         // Queued by this finish() and, until its flip, the one on screen.
@@ -298,8 +315,7 @@ TEST(KmsZeroCopy, CaptureBuffersScannedOutAsTheyAre) {
     std::vector<Xrgb> overBlack(black.size());
     for (const auto* luma : {&black, &white}) {
         reference->drawVideo(greyFrame(*luma, info.width, info.height));
-        reference->drawScene(detections);
-        reference->drawOverlay(detections);
+        content.draw(*reference, detections, info.width, info.height);
         const FramebufferView drawn = reference->finish();
         for (int y = 0; y < info.height; ++y) {
             for (int x = 0; x < info.width; ++x) {
@@ -339,8 +355,7 @@ TEST(KmsZeroCopy, CaptureBuffersScannedOutAsTheyAre) {
     // And the software backend's own drawing of the frame (its RGB565
     // conversion rounds as vkms does, raster/video.h).
     reference->drawVideo(*frame);
-    reference->drawScene(detections);
-    reference->drawOverlay(detections);
+    content.draw(*reference, detections, info.width, info.height);
     const FramebufferView drawn = reference->finish();
     std::string firstDrawn;
     const long differ = differing(written, drawn, firstDrawn);

@@ -49,7 +49,6 @@ std::unique_ptr<Compositor> make(const std::string& backend) {
     config.width = kWidth;
     config.height = kHeight;
     config.camera = camera();
-    config.markerSizeM = 0.06;
     return createCompositor(config);
 }
 

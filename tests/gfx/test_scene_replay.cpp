@@ -46,6 +46,7 @@ TEST(SceneConfig, ReplayDrawsTheConfiguredSceneInsteadOfTheCubes) {
     RunStats stats(8);
     FrameLoop loop(*pipeline.source, *pipeline.tracker, pipeline.compositor.get(), nullptr, stats);
     loop.setScene(pipeline.scene.get());
+    loop.setMarkerCubes(pipeline.markerCubes.get());
     ASSERT_TRUE(loop.runFrame());
     // "software" hands out the same picture until the next frame.
     const gfx::FramebufferView withScene = pipeline.compositor->finish();

@@ -20,6 +20,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
+#include "marq/gfx/marker_content.h"
 #include "marq/gfx/primitives.h"
 #include "marq/track/detection.h"
 
@@ -168,6 +169,10 @@ int benchGfx(int argc, char** argv) {
         const capture::Frame nv12 = benchFrame(size, capture::PixelFormat::Nv12, nv12Bytes);
         const auto markers = benchDetections(camera, 3);
         const std::span<const track::Detection> one(markers.data() + 1, 1);
+        // The content as the frame loop builds it, each frame.
+        const gfx::MarkerScene cubes(0.08);
+        gfx::DrawList cubeList;
+        gfx::RectList overlay;
         const auto modelList = [&](const gfx::Mesh& mesh) {
             gfx::DrawList list;
             gfx::DrawItem item;
@@ -191,13 +196,16 @@ int benchGfx(int argc, char** argv) {
             {"video + overlay (3 markers)",
              [&](gfx::Compositor& c) {
                  c.drawVideo(frame);
-                 c.drawOverlay(markers);
+                 overlay.reset(frame.width, frame.height);
+                 gfx::drawMarkerOverlay(overlay, markers);
+                 c.drawRects(overlay);
              },
              0},
             {"video + textured cube",
              [&](gfx::Compositor& c) {
                  c.drawVideo(frame);
-                 c.drawScene(one);
+                 cubes.build(one, cubeList);
+                 c.drawMeshes(cubeList);
              },
              12},
             {"video + 2.5k-triangle model",
@@ -219,7 +227,6 @@ int benchGfx(int argc, char** argv) {
             config.width = size.width;
             config.height = size.height;
             config.camera = camera;
-            config.markerSizeM = 0.08;
             std::unique_ptr<gfx::Compositor> compositor;
             try {
                 compositor = gfx::createCompositor(config);

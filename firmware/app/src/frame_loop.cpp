@@ -100,8 +100,9 @@ bool FrameLoop::runFrame() {
             scene_->update({detections, static_cast<double>(frame_->timestampNs) * 1e-9});
             scene_->render(sceneList_, ui_ != nullptr ? &sceneTexts_ : nullptr);
             compositor_->drawMeshes(sceneList_);
-        } else {
-            compositor_->drawScene(detections);
+        } else if (markerCubes_ != nullptr) {
+            markerCubes_->build(detections, markerList_);
+            compositor_->drawMeshes(markerList_);
         }
         now = monotonicNs();
         const std::int64_t renderNs = now - t;
@@ -110,7 +111,9 @@ bool FrameLoop::runFrame() {
 
         // 2D overlay on top of the scene, then the widgets (thesis: render
         // 2D widgets, debug information).
-        compositor_->drawOverlay(detections);
+        overlay_.reset(frame_->width, frame_->height);
+        gfx::drawMarkerOverlay(overlay_, detections);
+        compositor_->drawRects(overlay_);
         if (ui_ != nullptr) {
             // This frame's stages so far, the previous frame's for the rest.
             const std::array<gfx::ui::StageTime, 7> stages{

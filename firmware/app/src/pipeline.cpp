@@ -87,8 +87,11 @@ Pipeline buildPipeline(const PipelineConfig& config) {
         compositorConfig.width = info.width;
         compositorConfig.height = info.height;
         compositorConfig.camera = pipeline.camera;
-        compositorConfig.markerSizeM = trackerConfig.markerSizeM.value_or(0.0);
         pipeline.compositor = gfx::createCompositor(compositorConfig);
+        if (pipeline.camera && trackerConfig.markerSizeM) {
+            // Cube edge = marker edge.
+            pipeline.markerCubes = std::make_unique<gfx::MarkerScene>(*trackerConfig.markerSizeM);
+        }
         if (config.scene) {
             pipeline.scene = gfx::scene::loadSceneFile(*config.scene,
                                                        {pipeline.camera, info.width, info.height});

@@ -21,6 +21,7 @@ RunStats runPipeline(const PipelineConfig& config, const RunHooks& hooks) {
                    pipeline.sink.get(), stats);
     loop.setNetwork(hooks.network);
     loop.setScene(pipeline.scene.get());
+    loop.setMarkerCubes(pipeline.markerCubes.get());
     loop.setUi(pipeline.ui.get());
     loop.setInput(pipeline.input.get());
     if (hooks.uiEvents) loop.setUiEventObserver(hooks.uiEvents);

@@ -17,38 +17,44 @@
 #include "egl/shaders.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
-#include "overlay/marker_overlay.h"
 #include "raster/video.h"
-#include "scene/marker_scene.h"
 #include "widgets/gl_layer.h"
 
 namespace marq::gfx {
 namespace {
 
-// Rectangles per overlay draw call; more are drawn in several calls.
+// Rectangles per draw call; a longer RectList is drawn in several calls.
 constexpr std::size_t kRectBatch = 8192;
 constexpr int kFloatsPerRectVertex = 5;  // x, y, r, g, b
 constexpr int kVerticesPerRect = 6;
 
-/// Collects overlay rectangles as two triangles each, in pixel coordinates.
-class RectBatch final : public Canvas {
+/// Draws a RectList's rectangles as two triangles each, in pixel
+/// coordinates, kRectBatch per draw call.
+class RectBatch {
 public:
     RectBatch(int width, int height, const egl::GlProgram& program)
         : width_(width), height_(height), program_(program) {
         floats_.reserve(kRectBatch * kVerticesPerRect * kFloatsPerRectVertex);
     }
-    int width() const override { return width_; }
-    int height() const override { return height_; }
-    void fillRect(int x, int y, int w, int h, Xrgb color) override {
-        const int x0 = std::max(x, 0);
-        const int y0 = std::max(y, 0);
-        const int x1 = static_cast<int>(std::min<std::int64_t>(std::int64_t{x} + w, width_));
-        const int y1 = static_cast<int>(std::min<std::int64_t>(std::int64_t{y} + h, height_));
-        if (w <= 0 || h <= 0 || x0 >= x1 || y0 >= y1) return;
+    void draw(const RectList& rects) {
+        for (const SolidRect& rect : rects.rects()) add(rect);
+        flush();
+    }
+
+private:
+    // The list clipped to its own size; this clips again to the picture's.
+    void add(const SolidRect& rect) {
+        const int x0 = std::max(rect.x, 0);
+        const int y0 = std::max(rect.y, 0);
+        const int x1 =
+            static_cast<int>(std::min<std::int64_t>(std::int64_t{rect.x} + rect.w, width_));
+        const int y1 =
+            static_cast<int>(std::min<std::int64_t>(std::int64_t{rect.y} + rect.h, height_));
+        if (x0 >= x1 || y0 >= y1) return;
         if (floats_.size() + kVerticesPerRect * kFloatsPerRectVertex > floats_.capacity()) flush();
-        const float r = static_cast<float>((color >> 16) & 0xFF) / 255.0F;
-        const float g = static_cast<float>((color >> 8) & 0xFF) / 255.0F;
-        const float b = static_cast<float>(color & 0xFF) / 255.0F;
+        const float r = static_cast<float>((rect.color >> 16) & 0xFF) / 255.0F;
+        const float g = static_cast<float>((rect.color >> 8) & 0xFF) / 255.0F;
+        const float b = static_cast<float>(rect.color & 0xFF) / 255.0F;
         const auto corner = [&](int cx, int cy) {
             floats_.insert(floats_.end(),
                            {static_cast<float>(cx), static_cast<float>(cy), r, g, b});
@@ -79,7 +85,6 @@ public:
         floats_.clear();
     }
 
-private:
     int width_, height_;
     const egl::GlProgram& program_;
     std::vector<float> floats_;
@@ -164,12 +169,10 @@ public:
           presentProgram_("present", egl::shaders::kPresentVertex, egl::shaders::kPresentFragment),
           rects_(config.width, config.height, rectProgram_),
           layer_(config.width, config.height),
-          markers_(config.markerSizeM),
           picture_(config.width, config.height),
           readback_(static_cast<std::size_t>(config.width) * config.height * 4),
           importer_(egl_) {
         if (config.camera) projection_ = projectionFor(*config.camera, width_, height_);
-        markerList_.items.reserve(markers_.capacity());
         elementIndexUint_ = egl_.hasGlExtension("GL_OES_element_index_uint");
         unpackSubimage_ = egl_.hasGlExtension("GL_EXT_unpack_subimage");
         createTarget();
@@ -226,12 +229,6 @@ public:
         GlesVideoCounters counters = counters_;
         counters.importOffered = importer_.available();
         return counters;
-    }
-
-    void drawScene(std::span<const Detection> detections) override {
-        if (!projection_) return;
-        markers_.build(detections, markerList_);
-        drawMeshes(markerList_);
     }
 
     void drawMeshes(const DrawList& list) override {
@@ -297,12 +294,11 @@ public:
         glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, 0);
     }
 
-    void drawOverlay(std::span<const Detection> detections) override {
+    void drawRects(const RectList& rects) override {
         glDisable(GL_DEPTH_TEST);
         glDisable(GL_CULL_FACE);
         glDisable(GL_BLEND);
-        drawMarkerOverlay(rects_, detections);
-        rects_.flush();
+        rects_.draw(rects);
     }
 
     void drawLayer(const LayerView& layer) override { layer_.draw(layer); }
@@ -653,8 +649,6 @@ private:
     std::array<std::optional<egl::GlProgram>, kVideoLayouts> videoPrograms_;
     RectBatch rects_;
     egl::GlLayer layer_;
-    MarkerScene markers_;
-    DrawList markerList_;
     std::optional<Mat4f> projection_;
     MemoryFramebuffer picture_;
     std::vector<std::uint8_t> readback_;

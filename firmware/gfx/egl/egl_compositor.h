@@ -9,7 +9,7 @@
 /// GL_OES_EGL_image on a GPU (egl/dmabuf_import.h, once per buffer),
 /// uploaded per frame otherwise (llvmpipe/kms_swrast, a file source without
 /// dma-buf); the log says which at info. The 3D scene is depth-tested,
-/// the overlay's rectangles are batched into one draw.
+/// a RectList's rectangles are batched into one draw.
 ///
 /// The "egl-kms" backend is the same renderer on a GBM window surface on the
 /// display (egl/gbm_egl.h): finish() draws the picture into the window,

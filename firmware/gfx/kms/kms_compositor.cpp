@@ -193,13 +193,8 @@ public:
             }
         }
     }
-    void drawScene(std::span<const Detection> detections) override {
-        renderer_.drawScene(drawTarget(), detections);
-    }
     void drawMeshes(const DrawList& list) override { renderer_.drawMeshes(drawTarget(), list); }
-    void drawOverlay(std::span<const Detection> detections) override {
-        renderer_.drawOverlay(drawTarget(), detections);
-    }
+    void drawRects(const RectList& rects) override { renderer_.drawRects(drawTarget(), rects); }
     void drawLayer(const LayerView& layer) override {
         if (!twoPlanes()) {
             renderer_.drawLayer(drawTarget(), layer);

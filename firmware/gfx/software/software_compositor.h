@@ -17,13 +17,8 @@ public:
           renderer_(config) {}
 
     void drawVideo(const capture::Frame& frame) override { renderer_.drawVideo(view_, frame); }
-    void drawScene(std::span<const Detection> detections) override {
-        renderer_.drawScene(view_, detections);
-    }
     void drawMeshes(const DrawList& list) override { renderer_.drawMeshes(view_, list); }
-    void drawOverlay(std::span<const Detection> detections) override {
-        renderer_.drawOverlay(view_, detections);
-    }
+    void drawRects(const RectList& rects) override { renderer_.drawRects(view_, rects); }
     void drawLayer(const LayerView& layer) override { renderer_.drawLayer(view_, layer); }
     FramebufferView finish() override { return view_; }
 

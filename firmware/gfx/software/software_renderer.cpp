@@ -1,26 +1,18 @@
 #include "software/software_renderer.h"
 
-#include "overlay/marker_overlay.h"
 #include "raster/video.h"
+#include "software/raster.h"
 
 namespace marq::gfx {
 
 SoftwareRenderer::SoftwareRenderer(const CompositorConfig& config)
-    : markers_(config.markerSizeM), meshes_(config.width, config.height) {
+    : meshes_(config.width, config.height) {
     if (config.camera) projection_ = projectionFor(*config.camera, config.width, config.height);
-    markerList_.items.reserve(markers_.capacity());
 }
 
 void SoftwareRenderer::drawVideo(const FramebufferView& target, const capture::Frame& frame) {
     raster::drawVideo(target, frame);
     beginFrame();
-}
-
-void SoftwareRenderer::drawScene(const FramebufferView& target,
-                                 std::span<const Detection> detections) {
-    if (!projection_) return;
-    markers_.build(detections, markerList_);
-    meshes_.draw(target, markerList_, *projection_);
 }
 
 void SoftwareRenderer::drawMeshes(const FramebufferView& target, const DrawList& list) {
@@ -31,10 +23,8 @@ void SoftwareRenderer::drawMeshes(const FramebufferView& target, const DrawList&
     }
 }
 
-void SoftwareRenderer::drawOverlay(const FramebufferView& target,
-                                   std::span<const Detection> detections) {
-    FramebufferCanvas canvas(target);
-    drawMarkerOverlay(canvas, detections);
+void SoftwareRenderer::drawRects(const FramebufferView& target, const RectList& rects) {
+    for (const SolidRect& r : rects.rects()) raster::fillRect(target, r.x, r.y, r.w, r.h, r.color);
 }
 
 }  // namespace marq::gfx

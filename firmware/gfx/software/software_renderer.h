@@ -5,11 +5,9 @@
 /// buffer of "kms".
 
 #include <optional>
-#include <span>
 
 #include "marq/gfx/compositor.h"
 #include "raster/mesh_renderer.h"
-#include "scene/marker_scene.h"
 
 namespace marq::gfx {
 
@@ -23,17 +21,14 @@ public:
     /// capture buffer out shows it): the depth buffer is cleared by the
     /// frame's first 3D draw.
     void beginFrame() { meshes_.beginFrame(); }
-    void drawScene(const FramebufferView& target, std::span<const Detection> detections);
     void drawMeshes(const FramebufferView& target, const DrawList& list);
-    void drawOverlay(const FramebufferView& target, std::span<const Detection> detections);
+    void drawRects(const FramebufferView& target, const RectList& rects);
     void drawLayer(const FramebufferView& target, const LayerView& layer) {
         blendLayer(target, layer);
     }
 
 private:
     std::optional<Mat4f> projection_;  ///< none without a calibration
-    MarkerScene markers_;
-    DrawList markerList_;
     raster::MeshRenderer meshes_;
 };
 

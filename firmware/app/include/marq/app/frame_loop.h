@@ -13,6 +13,7 @@
 #include "marq/capture/frame_source.h"
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/frame_sink.h"
+#include "marq/gfx/marker_content.h"
 #include "marq/gfx/scene_graph.h"
 #include "marq/gfx/ui.h"
 #include "marq/track/luma_convert.h"
@@ -81,6 +82,10 @@ public:
     /// Borrowed; drawn instead of the marker cubes, animated by the frames'
     /// timestamps. Null: the cubes.
     void setScene(gfx::scene::Scene* scene) { scene_ = scene; }
+    /// Borrowed; the cubes on the posed markers, built into a draw list
+    /// each frame there is no scene. Null: no cubes (the 2D overlay is
+    /// drawn either way).
+    void setMarkerCubes(const gfx::MarkerScene* cubes) { markerCubes_ = cubes; }
     /// Borrowed; the 2D widget layer drawn after the overlay (its marker
     /// frames follow the detections, the scene's Text nodes are drawn on it,
     /// the profiling overlay gets the stage timings). Null: none.
@@ -106,6 +111,9 @@ private:
     FrameNetwork* network_ = nullptr;
     gfx::scene::Scene* scene_ = nullptr;
     gfx::DrawList sceneList_;  ///< reused: grows to the scene's size once
+    const gfx::MarkerScene* markerCubes_ = nullptr;
+    gfx::DrawList markerList_;  ///< reused: the cubes' capacity, reserved by the first build
+    gfx::RectList overlay_;     ///< reused: the marker overlay's rectangles
     gfx::ui::Screen* ui_ = nullptr;
     UiInputSource* input_ = nullptr;
     std::vector<gfx::ui::UiInput> inputs_;  ///< reserved once

@@ -11,6 +11,7 @@
 #include "marq/capture/frame_source.h"
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/frame_sink.h"
+#include "marq/gfx/marker_content.h"
 #include "marq/gfx/scene_graph.h"
 #include "marq/gfx/ui.h"
 #include "marq/track/tracker.h"
@@ -24,6 +25,9 @@ struct Pipeline {
     std::unique_ptr<gfx::Compositor> compositor;  ///< null when compose is off
     std::unique_ptr<gfx::FrameSink> sink;         ///< null without an output
     std::unique_ptr<gfx::scene::Scene> scene;     ///< null: a cube on every marker
+    /// The cubes on the markers; null without a compositor, a calibration
+    /// or a marker size.
+    std::unique_ptr<gfx::MarkerScene> markerCubes;
     /// The 2D widget layer; null without `ui:` and display.profiling.
     std::unique_ptr<gfx::ui::Screen> ui;
     /// The board's keys and touch for the UI; null without `input:`.

@@ -1,13 +1,15 @@
 #pragma once
 /// \file
 /// 2D drawing surfaces.
-/// - Canvas: the marker overlay's one primitive, an axis-aligned solid
-///   rectangle drawn straight onto the picture (software: memory, GL: one
-///   batched draw), so both backends put it on the same pixels.
+/// - Canvas: the 2D primitives' one operation, an axis-aligned solid
+///   rectangle; RectList records them for Compositor::drawRects (software:
+///   into memory, GL: one batched draw), so every backend puts them on the
+///   same pixels.
 /// - Layer: the widget layer (docs/widgets.md). Widgets draw on the CPU into
 ///   premultiplied ARGB pixels; every backend blends the layer over video
 ///   and 3D with the same source-over rule, so software and GL agree.
 
+#include <cstddef>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -37,6 +39,41 @@ public:
 
 private:
     FramebufferView target_;
+};
+
+/// One rectangle of a RectList, clipped to the list's canvas (never empty).
+struct SolidRect {
+    int x = 0, y = 0, w = 0, h = 0;
+    Xrgb color = 0;
+};
+
+/// A 2D layer of opaque solid rectangles: what drawMarkerOverlay() and the
+/// raster and font primitives draw on it, recorded in order and handed to
+/// Compositor::drawRects(), which puts them straight onto the picture, later
+/// ones over earlier ones (no blending), so every backend writes the same
+/// pixels. Each rectangle is clipped to width x height as it is recorded.
+/// reset() keeps the capacity: nothing allocates once a frame's rectangles
+/// have fit (a marker outline is about 4 x its edge in pixels, a label
+/// about 20 per character).
+class RectList final : public Canvas {
+public:
+    /// Rectangles reserved at construction: room for a dozen labelled
+    /// markers of 100 px before the list grows.
+    static constexpr std::size_t kDefaultCapacity = 8192;
+
+    explicit RectList(int width = 0, int height = 0, std::size_t capacity = kDefaultCapacity);
+
+    /// Empties the list for a picture of width x height; keeps the capacity.
+    void reset(int width, int height);
+    int width() const override { return width_; }
+    int height() const override { return height_; }
+    void fillRect(int x, int y, int w, int h, Xrgb color) override;
+
+    std::span<const SolidRect> rects() const { return rects_; }
+
+private:
+    int width_, height_;
+    std::vector<SolidRect> rects_;
 };
 
 /// Half-open pixel rectangle [x, x+w) x [y, y+h).

@@ -1,7 +1,10 @@
 #pragma once
 /// \file
-/// The graphics room's compositor interface. One frame is drawn in the order
-/// of the main loop: video background, 3D scene, 2D overlay, then finish().
+/// The graphics room's compositor interface: it only draws. One frame is
+/// drawn in the order of the main loop: the video background, meshes (draw
+/// lists), the 2D layers (solid rectangles, then the widget layer), then
+/// finish(). What to draw is content built by the caller: the marker cubes
+/// and overlay (marq/gfx/marker_content.h), a scene graph, the widgets.
 /// Backends, chosen by name (each in its own folder, the optional ones built
 /// when their libraries are found):
 /// - "software": the CPU renderer into memory (tests, `marq replay` output);
@@ -14,12 +17,10 @@
 
 #include <memory>
 #include <optional>
-#include <span>
 #include <string>
 #include <vector>
 
 #include "marq/base/camera_model.h"
-#include "marq/base/detection.h"
 #include "marq/capture/frame.h"
 #include "marq/capture/frame_pool.h"
 #include "marq/gfx/canvas.h"
@@ -32,10 +33,9 @@ struct CompositorConfig {
     std::string backend = "software";
     int width = 0;  ///< output size; the video is drawn 1:1 and must match
     int height = 0;
-    /// Needed for the 3D scene (cubes on markers); without it only the 2D
-    /// overlay is drawn.
+    /// The projection of draw lists that bring none (the marker cubes);
+    /// without it such lists are not drawn, only the 2D layers.
     std::optional<CameraModel> camera;
-    double markerSizeM = 0;  ///< cube edge = marker edge
     /// "kms": the DRM device (/dev/dri/cardN); empty = the first one with a
     /// connected display.
     std::string device;
@@ -61,14 +61,14 @@ public:
         static_cast<void>(owner);
         drawVideo(frame);
     }
-    /// A lit, textured cube standing on each posed marker.
-    virtual void drawScene(std::span<const Detection> detections) = 0;
-    /// Any 3D content (a scene graph's draw list), depth-tested against what
-    /// drawScene drew this frame. Needs the camera or list.projection (no-op
-    /// without either).
+    /// 3D content (the marker cubes, a scene graph's draw list),
+    /// depth-tested against every draw list drawn since drawVideo(). Needs
+    /// the camera or list.projection (no-op without either). Keeps no
+    /// pointer into the list after the call.
     virtual void drawMeshes(const DrawList& list) = 0;
-    /// Marker outlines, corner dots and ids.
-    virtual void drawOverlay(std::span<const Detection> detections) = 0;
+    /// Opaque solid rectangles (the marker overlay) straight onto the
+    /// picture, in the list's order.
+    virtual void drawRects(const RectList& rects) = 0;
     /// The widget layer (marq/gfx/ui.h, docs/widgets.md) blended over
     /// everything drawn so far: premultiplied source-over, only the rows'
     /// ink spans; GL re-uploads only `layer.changed`.

@@ -1,7 +1,6 @@
-#include "scene/marker_scene.h"
-
 #include <array>
 
+#include "marq/gfx/marker_content.h"
 #include "marq/gfx/primitives.h"
 
 namespace marq::gfx {

@@ -1,10 +1,9 @@
-#include "overlay/marker_overlay.h"
-
 #include <algorithm>
 #include <array>
 #include <charconv>
 #include <cmath>
 
+#include "marq/gfx/marker_content.h"
 #include "software/font.h"
 #include "software/raster.h"
 
