@@ -1,12 +1,15 @@
+# Layers, each folder including only those below it (docs/gfx.md, "Layers"):
+# paint/ (CPU pixels) <- content/, software/, kms/, egl/, widgets/; the
+# backends' factory (compositor.cpp) on top.
 set(_gfx_sources
   compositor.cpp draw_list.cpp
-  raster/triangle.cpp raster/mesh_renderer.cpp raster/video.cpp
-  content/marker_scene.cpp content/marker_overlay.cpp paint/rect_list.cpp scene/primitives.cpp
-  scene/fields.cpp scene/keyframes.cpp scene/scene_graph.cpp scene/scene_nodes.cpp
-  scene/scene_file.cpp scene/gltf_content.cpp scene/morph_animator.cpp
-  software/software_renderer.cpp software/raster.cpp software/font.cpp
+  paint/raster.cpp paint/font.cpp paint/rect_list.cpp paint/layer.cpp
+  paint/triangle.cpp paint/mesh_renderer.cpp paint/video.cpp paint/software_renderer.cpp
+  content/marker_scene.cpp content/marker_overlay.cpp
+  scene/primitives.cpp scene/fields.cpp scene/keyframes.cpp scene/scene_graph.cpp
+  scene/scene_nodes.cpp scene/scene_file.cpp scene/gltf_content.cpp scene/morph_animator.cpp
   sinks/frame_sink.cpp sinks/y4m_sink.cpp sinks/png_sink.cpp
-  widgets/layer.cpp widgets/layout_choice.cpp widgets/ui_keys.cpp)
+  widgets/layout_choice.cpp widgets/ui_keys.cpp)
 set(_gfx_private_deps PNG::PNG)
 # Scene files (scene/scene_file.cpp); libpugixml-dev, as firmware/net.
 find_package(pugixml 1.11 REQUIRED)
@@ -32,12 +35,11 @@ if(MARQ_WITH_KMS)
 endif()
 if(MARQ_WITH_EGL)
   list(APPEND _gfx_sources egl/egl_context.cpp egl/headless_egl.cpp egl/gl_program.cpp
-                           egl/egl_compositor.cpp egl/dmabuf_import.cpp)
+                           egl/egl_compositor.cpp egl/dmabuf_import.cpp egl/gl_layer.cpp)
   # "egl-kms": the GLES2 renderer on the display through GBM.
   if(MARQ_WITH_KMS)
     list(APPEND _gfx_sources egl/gbm_egl.cpp)
   endif()
-  list(APPEND _gfx_sources widgets/gl_layer.cpp)
   list(APPEND _gfx_private_deps PkgConfig::MARQ_EGL)
 endif()
 marq_add_room(gfx
@@ -48,4 +50,4 @@ target_compile_definitions(marq_gfx PRIVATE $<$<BOOL:${MARQ_WITH_KMS}>:MARQ_WITH
                                             $<$<BOOL:${MARQ_WITH_EGL}>:MARQ_WITH_EGL>)
 # The per-pixel loops: -O2's vectorizer (GCC 12: "very cheap" cost model)
 # leaves the video background's byte-to-XRGB loop scalar; -O3 vectorizes it.
-set_source_files_properties(raster/video.cpp raster/triangle.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+set_source_files_properties(paint/video.cpp paint/triangle.cpp PROPERTIES COMPILE_OPTIONS "-O3")

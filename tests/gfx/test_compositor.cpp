@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "../../firmware/gfx/software/font.h"
-#include "../../firmware/gfx/software/raster.h"
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/marker_content.h"
+#include "paint/font.h"
+#include "paint/raster.h"
 #include "support/alloc_counter.h"
 
 // ---- helpers ---------------------------------------------------------------

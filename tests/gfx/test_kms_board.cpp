@@ -353,7 +353,7 @@ TEST(KmsZeroCopy, CaptureBuffersScannedOutAsTheyAre) {
         }
     }
     // And the software backend's own drawing of the frame (its RGB565
-    // conversion rounds as vkms does, raster/video.h).
+    // conversion rounds as vkms does, paint/video.h).
     reference->drawVideo(*frame);
     content.draw(*reference, detections, info.width, info.height);
     const FramebufferView drawn = reference->finish();

@@ -7,8 +7,8 @@
 
 #include "marq/gfx/draw_list.h"
 #include "marq/gfx/primitives.h"
-#include "raster/mesh_renderer.h"
-#include "raster/triangle.h"
+#include "paint/mesh_renderer.h"
+#include "paint/triangle.h"
 
 namespace marq::gfx::raster {
 namespace {

@@ -1,4 +1,4 @@
-// The video background in colour on the CPU (raster/video.cpp, the
+// The video background in colour on the CPU (paint/video.cpp, the
 // software and kms backends): BT.601 limited range for NV12, I420 and YUYV,
 // packed RGB as it is, grey as grey; against the real-valued matrix, hand
 // computed values, odd sizes and padded strides; no allocation per frame.
@@ -15,7 +15,7 @@
 #include "colour_frames.h"
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
-#include "raster/video.h"
+#include "paint/video.h"
 #include "support/alloc_counter.h"
 
 namespace marq::gfx {
@@ -66,7 +66,7 @@ TEST(VideoColour, Q13MatrixIsWithinOneOfTheRealBt601ForEveryInput) {
     EXPECT_GE(exact, total * 99 / 100);
 }
 
-// Worked by hand from the matrix in raster/video.h, e.g. limited-range red
+// Worked by hand from the matrix in paint/video.h, e.g. limited-range red
 // (81, 90, 240): R = 1.164384 * 65 + 1.596027 * 112 = 254.44 -> 254,
 // G = 75.685 + 0.391762 * 38 - 0.812968 * 112 = -0.48 -> 0,
 // B = 75.685 - 2.017232 * 38 = -0.97 -> 0.

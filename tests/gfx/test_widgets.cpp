@@ -13,8 +13,8 @@
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/ui.h"
+#include "paint/pixel_math.h"
 #include "support/alloc_counter.h"
-#include "widgets/pixel_math.h"
 
 namespace marq::gfx::ui {
 namespace {

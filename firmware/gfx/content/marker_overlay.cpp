@@ -4,8 +4,8 @@
 #include <cmath>
 
 #include "marq/gfx/marker_content.h"
-#include "software/font.h"
-#include "software/raster.h"
+#include "paint/font.h"
+#include "paint/raster.h"
 
 namespace marq::gfx {
 namespace {

@@ -12,13 +12,13 @@
 #include <vector>
 
 #include "egl/dmabuf_import.h"
+#include "egl/gl_layer.h"
 #include "egl/gl_program.h"
 #include "egl/headless_egl.h"
 #include "egl/shaders.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
-#include "raster/video.h"
-#include "widgets/gl_layer.h"
+#include "paint/video.h"
 
 namespace marq::gfx {
 namespace {

@@ -24,7 +24,7 @@ void main() {
 // The video background, one program per layout: the compositor prepends
 // "#define MARQ_VIDEO_<LAYOUT>" and the BT.601 limited-range matrix's Q13
 // coefficients (MARQ_KY, MARQ_KCR_R, MARQ_KCB_G, MARQ_KCR_G, MARQ_KCB_B
-// from raster::Bt601Q13, raster/video.h). With highp the shader repeats the
+// from raster::Bt601Q13, paint/video.h). With highp the shader repeats the
 // CPU's integer arithmetic exactly: texels are turned back into their bytes,
 // every term is an integer below 2^24 (exact in a float's 24-bit mantissa)
 // and floor(sum / 8192) is the CPU's arithmetic shift, so the software and

@@ -22,7 +22,7 @@
 #include "kms/page_flip.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
-#include "software/software_renderer.h"
+#include "paint/software_renderer.h"
 
 namespace marq::gfx {
 namespace {

@@ -4,7 +4,7 @@
 /// the reference the GL backend is compared against.
 
 #include "marq/gfx/compositor.h"
-#include "software/software_renderer.h"
+#include "paint/software_renderer.h"
 
 namespace marq::gfx {
 

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "marq/base/error.h"
-#include "widgets/pixel_math.h"
+#include "paint/pixel_math.h"
 
 namespace marq::gfx::ui {
 namespace {

@@ -1,7 +1,7 @@
-#include "software/software_renderer.h"
+#include "paint/software_renderer.h"
 
-#include "raster/video.h"
-#include "software/raster.h"
+#include "paint/raster.h"
+#include "paint/video.h"
 
 namespace marq::gfx {
 

@@ -1,4 +1,4 @@
-#include "raster/triangle.h"
+#include "paint/triangle.h"
 
 #include <algorithm>
 #include <cmath>

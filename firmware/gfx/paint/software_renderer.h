@@ -7,7 +7,7 @@
 #include <optional>
 
 #include "marq/gfx/compositor.h"
-#include "raster/mesh_renderer.h"
+#include "paint/mesh_renderer.h"
 
 namespace marq::gfx {
 

@@ -1,4 +1,4 @@
-#include "widgets/gl_layer.h"
+#include "egl/gl_layer.h"
 
 namespace marq::gfx::egl {
 namespace {

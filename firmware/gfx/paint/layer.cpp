@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "marq/gfx/canvas.h"
-#include "widgets/pixel_math.h"
+#include "paint/pixel_math.h"
 
 namespace marq::gfx {
 namespace {

@@ -1,4 +1,4 @@
-#include "raster/video.h"
+#include "paint/video.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -49,7 +49,7 @@ void checkLuma(const capture::Frame& frame) {
 
 // The per-pixel work of the YUV formats, split so that the chroma half is
 // computed once per pixel pair (and row pair for 4:2:0). Plain int maths on
-// locals: GCC's -O3 turns the loops below into vector code (raster/ is
+// locals: GCC's -O3 turns the loops below into vector code (this file is
 // compiled with -O3, firmware/gfx/CMakeLists.txt).
 struct ChromaTerms {
     int r, g, b;  ///< Q13, the rounding half included

@@ -9,7 +9,7 @@
 
 #include "marq/gfx/draw_list.h"
 #include "marq/gfx/framebuffer.h"
-#include "raster/triangle.h"
+#include "paint/triangle.h"
 
 namespace marq::gfx::raster {
 

@@ -1,4 +1,4 @@
-#include "font.h"
+#include "paint/font.h"
 
 #include <array>
 #include <cstdint>

@@ -1,4 +1,4 @@
-#include "raster/mesh_renderer.h"
+#include "paint/mesh_renderer.h"
 
 #include <array>
 #include <cmath>

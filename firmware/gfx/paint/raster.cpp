@@ -1,4 +1,4 @@
-#include "raster.h"
+#include "paint/raster.h"
 
 #include <algorithm>
 #include <cmath>

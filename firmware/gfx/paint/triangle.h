@@ -14,7 +14,7 @@
 
 #include "marq/gfx/draw_list.h"
 #include "marq/gfx/framebuffer.h"
-#include "raster/fixed.h"
+#include "paint/fixed.h"
 
 namespace marq::gfx::raster {
 
