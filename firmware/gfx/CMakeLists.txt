@@ -35,7 +35,8 @@ if(MARQ_WITH_KMS)
 endif()
 if(MARQ_WITH_EGL)
   list(APPEND _gfx_sources egl/egl_context.cpp egl/headless_egl.cpp egl/gl_program.cpp
-                           egl/egl_compositor.cpp egl/dmabuf_import.cpp egl/gl_layer.cpp)
+                           egl/egl_compositor.cpp egl/rect_batch.cpp egl/dmabuf_import.cpp
+                           egl/gl_layer.cpp)
   # "egl-kms": the GLES2 renderer on the display through GBM.
   if(MARQ_WITH_KMS)
     list(APPEND _gfx_sources egl/gbm_egl.cpp)
