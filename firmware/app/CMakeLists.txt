@@ -1,6 +1,6 @@
 # The main loop and the programs built on it.
 marq_add_room(app
-  SOURCES src/config.cpp src/frame_loop.cpp src/stats.cpp src/pipeline.cpp src/cli.cpp
+  SOURCES src/config.cpp src/frame_loop.cpp src/stats.cpp src/pipeline.cpp
           src/json_output.cpp src/run.cpp src/ui_input.cpp
   PUBLIC_DEPS marq::capture marq::track marq::gfx marq::net marq::hal
   PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)

@@ -9,7 +9,7 @@ if(MARQ_WITH_DDS)
 endif()
 
 add_executable(marq-exhibitd marq_exhibitd_main.cpp)
-target_link_libraries(marq-exhibitd PRIVATE marq_exhibit marq::app)
+target_link_libraries(marq-exhibitd PRIVATE marq_exhibit marq::base)
 install(TARGETS marq-exhibitd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 configure_file(marq-exhibitd.service.in ${CMAKE_CURRENT_BINARY_DIR}/marq-exhibitd.service @ONLY)

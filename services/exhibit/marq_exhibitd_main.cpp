@@ -24,7 +24,7 @@
 #include "exhibit_config.h"
 #include "exhibit_controller.h"
 #include "local_game_state.h"
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
@@ -105,7 +105,7 @@ void handleCommand(const std::string& line, exhibit::ExhibitController& controll
 int main(int argc, char** argv) {
     setLogProgramName("marq-exhibitd");
     try {
-        app::ArgParser args(
+        ArgParser args(
             "marq-exhibitd",
             "The exhibit controller: staff switches (GPIO inputs) put exhibits into the\n"
             "shared game state or take them out; game-state mode commands drive the\n"

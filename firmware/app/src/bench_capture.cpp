@@ -12,7 +12,7 @@
 
 #include "bench_common.h"
 #include "commands.h"
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/app/config.h"
 #include "marq/app/pipeline.h"
 #include "marq/base/clock.h"

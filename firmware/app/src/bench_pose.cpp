@@ -13,7 +13,7 @@
 
 #include "bench_common.h"
 #include "commands.h"
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/synth/board.h"
 #include "marq/synth/camera_path.h"
 #include "marq/track/board.h"

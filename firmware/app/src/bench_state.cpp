@@ -22,7 +22,7 @@
 
 #include "bench_common.h"
 #include "commands.h"
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 

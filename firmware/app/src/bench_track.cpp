@@ -21,7 +21,7 @@
 
 #include "bench_common.h"
 #include "commands.h"
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/synth/bench_scenes.h"

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/base/unique_fd.h"

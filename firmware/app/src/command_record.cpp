@@ -5,7 +5,7 @@
 #include <optional>
 
 #include "commands.h"
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/app/config.h"
 #include "marq/app/frame_loop.h"
 #include "marq/app/json_output.h"

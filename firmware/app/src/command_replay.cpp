@@ -3,7 +3,7 @@
 #include <cstdio>
 
 #include "commands.h"
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/app/run.h"
 #include "marq/base/clock.h"
 #include "marq/base/error.h"

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "commands.h"
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"

@@ -14,7 +14,7 @@
 #include <span>
 #include <string>
 
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/app/run.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
@@ -37,7 +37,7 @@ void requestStop(int) { stopRequested.store(true); }
 int main(int argc, char** argv) {
     marq::setLogProgramName("marqd");
     try {
-        marq::app::ArgParser args(
+        marq::ArgParser args(
             "marqd",
             "The marq device daemon: runs the capture, tracking and compositing\n"
             "pipeline described by the configuration file (see docs/config.md).");

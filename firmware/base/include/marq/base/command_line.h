@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace marq::app {
+namespace marq {
 
 class ArgParser {
 public:
@@ -51,4 +51,4 @@ private:
     std::vector<std::string> positionals_;
 };
 
-}  // namespace marq::app
+}  // namespace marq

@@ -1,11 +1,11 @@
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 
 #include <cstdio>
 #include <cstdlib>
 
 #include "marq/base/error.h"
 
-namespace marq::app {
+namespace marq {
 
 ArgParser::ArgParser(std::string program, std::string summary)
     : program_(std::move(program)), summary_(std::move(summary)) {
@@ -141,4 +141,4 @@ std::string ArgParser::help() const {
     return text;
 }
 
-}  // namespace marq::app
+}  // namespace marq

@@ -5,7 +5,7 @@
 
 #include <vector>
 
-#include "marq/app/cli.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 
 namespace {
@@ -23,8 +23,8 @@ struct Argv {
     std::vector<char*> pointers;
 };
 
-marq::app::ArgParser parser() {
-    marq::app::ArgParser p("marq test", "Test program.");
+marq::ArgParser parser() {
+    marq::ArgParser p("marq test", "Test program.");
     p.option("size", "METRES", "marker size");
     p.flag("json", "json output");
     p.positional("FILE", "inputs", true, true);
