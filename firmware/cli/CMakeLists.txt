@@ -1,0 +1,20 @@
+# marq, the engineer's tool: its commands (command_*.cpp) and the benches of
+# `marq bench` (bench_*.cpp). It stands on app (the pipeline that marqd runs)
+# and on the rooms below; nothing depends on it.
+add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_track.cpp
+                    src/command_synth.cpp src/command_record.cpp
+                    src/command_bench.cpp src/bench_common.cpp src/bench_capture.cpp src/bench_gfx.cpp
+                    src/bench_track.cpp src/bench_pose.cpp
+                    src/command_gpio.cpp src/command_input.cpp)
+target_link_libraries(marq PRIVATE marq::app marq::synth nlohmann_json::nlohmann_json)
+target_link_libraries(marq PRIVATE marq::hal)
+# `marq bench track` runs libapriltag and its pose estimator beside the marq tracker.
+target_link_libraries(marq PRIVATE Apriltag::apriltag)
+# `marq state` / `marq bench state`: the shared-state client (firmware/net).
+target_sources(marq PRIVATE src/command_state.cpp src/bench_state.cpp)
+target_link_libraries(marq PRIVATE marq::net)
+target_compile_definitions(marq PRIVATE MARQ_VERSION="${PROJECT_VERSION}")
+# build/firmware/app/marq, beside marqd, as scripts, hil/ and the docs name it.
+set_target_properties(marq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/firmware/app)
+
+install(TARGETS marq RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
