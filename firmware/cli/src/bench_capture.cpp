@@ -12,10 +12,10 @@
 
 #include "bench_common.h"
 #include "commands.h"
-#include "marq/base/command_line.h"
 #include "marq/app/config.h"
 #include "marq/app/pipeline.h"
 #include "marq/base/clock.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/capture/frame_source.h"
 #include "marq/capture/rotating_source.h"
@@ -92,16 +92,16 @@ int benchCapture(int argc, char** argv) {
                    "Without inputs it measures the built-in demo video.");
     args.positional("INPUT", "recorded videos to measure", false, true);
     args.option("config", "FILE", "also measure this configuration's source (e.g. a camera)");
-    args.option("frames", "N", "frames per run (default: the whole video; 300 for cameras)");
-    args.option("passes", "N", "times each recorded video is read (default 5)");
-    args.option("rotate", "DEG",
-                "turn every frame by 90, 180 or 270 degrees, as for a camera that cannot "
-                "(the cost shows in next())");
-    if (!args.parse(argc, argv)) return 0;
+    args.integerOption("frames", "N", "frames per run (default: the whole video; 300 for cameras)");
+    args.integerOption("passes", "N", "times each recorded video is read (default 5)");
+    args.integerOption("rotate", "DEG",
+                       "turn every frame by 90, 180 or 270 degrees, as for a camera that cannot "
+                       "(the cost shows in next())");
+    if (!args.parse(argc, argv)) return kExitOk;
 
     const long frames = args.integer("frames", -1);
     const long passes = args.integer("passes", 5);
-    if (passes < 1) throw Error("marq bench capture: --passes must be at least 1");
+    if (passes < 1) throw args.usageError("marq bench capture: --passes must be at least 1");
     const int rotate = capture::checkedQuarterTurn(static_cast<int>(args.integer("rotate", 0)));
 
     std::vector<SourceConfig> sources;

@@ -16,8 +16,8 @@
 
 #include "bench_common.h"
 #include "commands.h"
-#include "marq/base/command_line.h"
 #include "marq/base/clock.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/gfx/compositor.h"
 #include "marq/gfx/marker_content.h"
@@ -127,11 +127,11 @@ int benchGfx(int argc, char** argv) {
                    "row plus finish() (for egl that includes reading the picture back). Then the\n"
                    "software video background's write throughput against a memcpy of the same\n"
                    "bytes, for every capture format.");
-    args.option("frames", "N", "frames per row (default 60)");
+    args.integerOption("frames", "N", "frames per row (default 60)");
     args.option("backends", "LIST", "comma-separated backends (default: software,egl)");
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
     const long frames = args.integer("frames", 60);
-    if (frames < 1) throw Error("marq bench gfx: --frames must be at least 1");
+    if (frames < 1) throw args.usageError("marq bench gfx: --frames must be at least 1");
     std::vector<std::string> backends;
     {
         const std::string list = args.value("backends").value_or("software,egl");

@@ -66,8 +66,8 @@ int benchPose(int argc, char** argv) {
     ArgParser args("marq bench pose",
                    "Times the pose stage's parts (us per call, p50 and p95 over the repeats)\n"
                    "and measures the One Euro filter's jitter reduction on a static view.");
-    args.option("repeats", "N", "repeats per row (default 200)");
-    if (!args.parse(argc, argv)) return 0;
+    args.integerOption("repeats", "N", "repeats per row (default 200)");
+    if (!args.parse(argc, argv)) return kExitOk;
     const int repeats = static_cast<int>(args.integer("repeats", 200));
     std::fputs(benchHeader("pose", argc, argv).c_str(), stdout);
 

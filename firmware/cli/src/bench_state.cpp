@@ -315,15 +315,15 @@ int benchState(int argc, char** argv) {
                    "(loopback, unicast discovery, fdatasync'ed journal). Prints the server's CPU,\n"
                    "the update-to-notification latency and lost updates.");
     args.option("clients", "N,N,...", "client counts to measure (default 200,1000)");
-    args.option("processes", "P", "client processes (default 4)");
-    args.option("rate", "HZ", "updates per client per second (default 30)");
-    args.option("seconds", "S", "measured seconds per count (default 10)");
-    args.option("domain", "ID", "DDS domain (default 200 + pid % 30)");
+    args.integerOption("processes", "P", "client processes (default 4)");
+    args.numberOption("rate", "HZ", "updates per client per second (default 30)");
+    args.numberOption("seconds", "S", "measured seconds per count (default 10)");
+    args.integerOption("domain", "ID", "DDS domain (default 200 + pid % 30)");
     args.option("server", "PATH", "marq-stated to run (default: beside marq, else PATH)");
     args.flag("unbatched",
               "one DDS write per request instead of one per process and frame (what the\n"
               "server sees from as many single-session devices)");
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
 #if MARQ_WITH_DDS
     Plan plan;
     plan.processes = static_cast<int>(args.integer("processes", 4));
@@ -332,16 +332,17 @@ int benchState(int argc, char** argv) {
     plan.batch = !args.has("unbatched");
     plan.domain = static_cast<int>(args.integer("domain", 200 + ::getpid() % 30));
     if (plan.processes < 1 || plan.processes > 16)
-        throw Error("marq bench state: --processes must be 1..16");
+        throw args.usageError("marq bench state: --processes must be 1..16");
     if (plan.rate <= 0 || plan.rate > 1000)
-        throw Error("marq bench state: --rate must be in (0, 1000]");
-    if (plan.seconds < 2) throw Error("marq bench state: --seconds must be at least 2");
+        throw args.usageError("marq bench state: --rate must be in (0, 1000]");
+    if (plan.seconds < 2) throw args.usageError("marq bench state: --seconds must be at least 2");
     std::vector<int> counts;
     std::stringstream list(args.value("clients").value_or("200,1000"));
     for (std::string item; std::getline(list, item, ',');) {
         const int n = std::atoi(item.c_str());
         if (n < plan.processes)
-            throw Error("marq bench state: --clients '" + item + "' must be at least --processes");
+            throw args.usageError("marq bench state: --clients '" + item +
+                                  "' must be at least --processes");
         counts.push_back(n);
     }
     const std::string server = findServer(args.value("server").value_or(""));

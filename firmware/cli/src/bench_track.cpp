@@ -21,8 +21,8 @@
 
 #include "bench_common.h"
 #include "commands.h"
-#include "marq/base/command_line.h"
 #include "marq/base/clock.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/synth/bench_scenes.h"
 #include "marq/synth/board.h"
@@ -343,29 +343,30 @@ int benchTrack(int argc, char** argv) {
                    "(median, p95; each frame the best of --repeats runs) of the marq tracker and\n"
                    "libapriltag (tag36h11, quad_decimate 1.0 and 2.0, 1 thread, refine_edges)\n"
                    "on image sets rendered in memory by marq synth at 640x480 and 1280x720.");
-    args.option("frames", "N", "pictures per set and size (default 8)");
-    args.option("repeats", "N", "timed runs per picture, the best counts (default 3)");
+    args.integerOption("frames", "N", "pictures per set and size (default 8)");
+    args.integerOption("repeats", "N", "timed runs per picture, the best counts (default 3)");
     args.option("sets", "LIST", "comma-separated sets (default: all)");
     args.option("sizes", "LIST", "comma-separated WxH (default: 640x480,1280x720)");
-    args.option("sequence-frames", "N",
-                "frames of the region-of-interest sequences (default 48; 0 skips them)");
-    args.option("full-frame-interval", "N",
-                "full pass every N frames in the region-of-interest run (default 8)");
-    args.option("jitter-frames", "N",
-                "frames of the static pose-jitter sequence (default 60; 0 skips it)");
-    if (!args.parse(argc, argv)) return 0;
+    args.integerOption("sequence-frames", "N",
+                       "frames of the region-of-interest sequences (default 48; 0 skips them)");
+    args.integerOption("full-frame-interval", "N",
+                       "full pass every N frames in the region-of-interest run (default 8)");
+    args.integerOption("jitter-frames", "N",
+                       "frames of the static pose-jitter sequence (default 60; 0 skips it)");
+    if (!args.parse(argc, argv)) return kExitOk;
     const long frames = args.integer("frames", 8);
     const long repeats = args.integer("repeats", 3);
     const long jitterFrames = args.integer("jitter-frames", 60);
     const long sequenceFrames = args.integer("sequence-frames", 48);
     const long interval = args.integer("full-frame-interval", 8);
     if (sequenceFrames < 0 || interval < 1 || interval > 1000)
-        throw Error(
+        throw args.usageError(
             "marq bench track: --sequence-frames must be 0 or more, "
             "--full-frame-interval 1..1000");
     if (frames < 1 || repeats < 1)
-        throw Error("marq bench track: --frames and --repeats must be at least 1");
-    if (jitterFrames < 0) throw Error("marq bench track: --jitter-frames must be 0 or more");
+        throw args.usageError("marq bench track: --frames and --repeats must be at least 1");
+    if (jitterFrames < 0)
+        throw args.usageError("marq bench track: --jitter-frames must be 0 or more");
 
     std::vector<synth::BenchCondition> sets;
     if (const auto list = args.value("sets")) {
@@ -377,7 +378,7 @@ int benchTrack(int argc, char** argv) {
                     known = true;
                 }
             }
-            if (!known) throw Error("marq bench track: unknown set '" + name + "'");
+            if (!known) throw args.usageError("marq bench track: unknown set '" + name + "'");
         }
     } else {
         sets = synth::allBenchConditions();
@@ -386,7 +387,7 @@ int benchTrack(int argc, char** argv) {
     for (const std::string& s : splitList(args.value("sizes").value_or("640x480,1280x720"))) {
         int w = 0, h = 0;
         if (std::sscanf(s.c_str(), "%dx%d", &w, &h) != 2 || w < 64 || h < 64)
-            throw Error("marq bench track: size '" + s + "' is not WxH (at least 64x64)");
+            throw args.usageError("marq bench track: size '" + s + "' is not WxH (at least 64x64)");
         sizes.emplace_back(w, h);
     }
 

@@ -1,12 +1,8 @@
 // `marq bench SUBJECT`: measurements that print a table. Each subject lives in
 // its own bench_<subject>.cpp and registers one row in kSubjects.
 
-#include <cstdio>
-#include <cstring>
-#include <string>
-
 #include "commands.h"
-#include "marq/base/error.h"
+#include "marq/base/command_line.h"
 
 namespace marq::app {
 namespace {
@@ -25,37 +21,17 @@ constexpr BenchSubject kSubjects[] = {
     {"pose", "pose stage: undistortion table, board pose, One Euro jitter, RGB luma", benchPose},
 };
 
-void printUsage(std::FILE* to) {
-    std::fputs(
-        "usage: marq bench SUBJECT [options]\n"
-        "\n"
-        "Runs a measurement and prints a table headed by the command and the machine.\n"
-        "\n"
-        "subjects:\n",
-        to);
-    for (const auto& subject : kSubjects)
-        std::fprintf(to, "  %-9s %s\n", subject.name, subject.summary);
-    std::fputs("\n'marq bench SUBJECT --help' describes each subject's options.\n", to);
-}
-
 }  // namespace
 
 int commandBench(int argc, char** argv) {
-    if (argc < 1) {
-        printUsage(stderr);
-        return 2;
-    }
-    const std::string subject = argv[0];
-    if (subject == "--help" || subject == "-h") {
-        printUsage(stdout);
-        return 0;
-    }
-    for (const auto& candidate : kSubjects)
-        if (subject == candidate.name) return candidate.run(argc - 1, argv + 1);
-    std::string known;
-    for (const auto& candidate : kSubjects)
-        known += std::string(known.empty() ? "" : ", ") + candidate.name;
-    throw Error("marq bench: unknown subject '" + subject + "' (known: " + known + ")");
+    ArgParser args("marq bench",
+                   "Runs a measurement and prints a table headed by the command and the machine.");
+    for (const auto& subject : kSubjects) args.command(subject.name, subject.summary);
+    if (!args.parse(argc, argv)) return kExitOk;
+    for (const auto& subject : kSubjects)
+        if (args.command() == subject.name)
+            return subject.run(args.commandArgc(), args.commandArgv());
+    return kExitUsage;  // parse() accepts only the subjects above
 }
 
 }  // namespace marq::app

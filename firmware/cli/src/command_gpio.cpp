@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "commands.h"
-#include "marq/base/command_line.h"
 #include "marq/base/clock.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/unique_fd.h"
 #include "marq/hal/board.h"
@@ -24,22 +24,6 @@
 
 namespace marq::app {
 namespace {
-
-constexpr const char* kUsage =
-    "usage: marq gpio ACTION [options] [LINE...]\n"
-    "\n"
-    "actions:\n"
-    "  list    the GPIO chips and their lines; with --board, the board's lines\n"
-    "  get     read inputs: LINE...\n"
-    "  set     drive outputs: LINE=VALUE... (VALUE 1/0, active/inactive)\n"
-    "  watch   print each debounced change of the inputs LINE...\n"
-    "  safe    drive every output of --board to its safe state\n"
-    "\n"
-    "LINE is a line of the board file (--board FILE), or CHIP:OFFSET, CHIP:NAME\n"
-    "or a kernel line NAME (CHIP: gpiochipN, /dev/gpiochipN or the chip's label;\n"
-    "--chip CHIP lets a bare OFFSET stand alone). Values are logical: a board's\n"
-    "active-low lines read 1 when their pin is low.\n"
-    "'marq gpio ACTION --help' describes each action.\n";
 
 // A signal ends watch and set --hold: the handler writes to a pipe that the
 // waits poll, so the lines are driven safe and released on the way out.
@@ -105,8 +89,8 @@ hal::LineSpec lineOf(const std::string& text, const std::optional<hal::BoardFile
 bool parseValue(const std::string& text, const std::string& line) {
     if (text == "1" || text == "active" || text == "on") return true;
     if (text == "0" || text == "inactive" || text == "off") return false;
-    throw Error("value of '" + line + "' must be 1, 0, active, inactive, on or off, got '" + text +
-                "'");
+    throw UsageError("value of '" + line + "' must be 1, 0, active, inactive, on or off, got '" +
+                     text + "'");
 }
 
 int gpioList(int argc, char** argv) {
@@ -114,7 +98,7 @@ int gpioList(int argc, char** argv) {
                    "Lists the GPIO chips and their lines (name, direction, consumer); with\n"
                    "--board, the board's lines, where they resolve to and who holds them.");
     addCommonOptions(args);
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
     std::printf("backend: %s\n", hal::gpioBackendName().c_str());
     const auto board = boardOf(args);
     if (board) {
@@ -158,7 +142,7 @@ int gpioGet(int argc, char** argv) {
     ArgParser args("marq gpio get", "Reads input lines once and prints 'LINE VALUE' per line.");
     addCommonOptions(args);
     args.positional("LINE", "a board line or a line address", true, true);
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
     const auto board = boardOf(args);
     std::vector<hal::LineSpec> specs;
     for (const auto& text : args.positionals()) {
@@ -182,16 +166,16 @@ int gpioSet(int argc, char** argv) {
                    "--hold keeps them driven until SIGTERM/SIGINT and --hold-ms for a time.");
     addCommonOptions(args);
     args.flag("hold", "keep the lines driven until SIGTERM or SIGINT");
-    args.option("hold-ms", "MS", "keep the lines driven for MS milliseconds");
+    args.integerOption("hold-ms", "MS", "keep the lines driven for MS milliseconds", 0);
     args.positional("LINE=VALUE", "a board line or line address and 1/0/active/inactive", true,
                     true);
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
     const auto board = boardOf(args);
     std::vector<hal::LineSpec> specs;
     std::vector<bool> values;
     for (const auto& text : args.positionals()) {
         const auto eq = text.rfind('=');
-        if (eq == std::string::npos) throw Error("'" + text + "' must be LINE=VALUE");
+        if (eq == std::string::npos) throw args.usageError("'" + text + "' must be LINE=VALUE");
         hal::LineSpec spec = lineOf(text.substr(0, eq), board, args);
         const bool value = parseValue(text.substr(eq + 1), spec.name);
         if (spec.direction == hal::LineDirection::Input && board &&
@@ -238,11 +222,11 @@ int gpioWatch(int argc, char** argv) {
                    "the first edge to the report). First prints 'watching LINE=VALUE...'.\n"
                    "Ends on SIGTERM/SIGINT, after --count changes or --timeout-ms.");
     addCommonOptions(args);
-    args.option("debounce-ms", "MS", "debounce period (default: the board's, else 20)");
-    args.option("count", "N", "stop after N changes");
-    args.option("timeout-ms", "MS", "stop after MS milliseconds");
+    args.numberOption("debounce-ms", "MS", "debounce period (default: the board's, else 20)", 0);
+    args.integerOption("count", "N", "stop after N changes", 0);
+    args.integerOption("timeout-ms", "MS", "stop after MS milliseconds", 0);
     args.positional("LINE", "a board input or a line address", true, true);
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
     const auto board = boardOf(args);
     std::vector<hal::LineSpec> specs;
     for (const auto& text : args.positionals()) {
@@ -297,9 +281,9 @@ int gpioSafe(int argc, char** argv) {
                    "(SIGKILL, crash, watchdog): on boards whose released pins keep their level\n"
                    "this is what puts them back; see docs/hal.md.");
     args.option("board", "FILE", "board file (required)");
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
     const auto board = boardOf(args);
-    if (!board) throw Error("marq gpio safe needs --board FILE");
+    if (!board) throw args.usageError("marq gpio safe needs --board FILE");
     std::vector<hal::LineSpec> outputs;
     for (const auto& l : board->lines)
         if (l.direction == hal::LineDirection::Output) outputs.push_back(l);
@@ -312,21 +296,26 @@ int gpioSafe(int argc, char** argv) {
 }  // namespace
 
 int commandGpio(int argc, char** argv) {
-    if (argc < 1) {
-        std::fputs(kUsage, stderr);
-        return 2;
-    }
-    const std::string action = argv[0];
-    if (action == "--help" || action == "-h") {
-        std::fputs(kUsage, stdout);
-        return 0;
-    }
-    if (action == "list") return gpioList(argc - 1, argv + 1);
-    if (action == "get") return gpioGet(argc - 1, argv + 1);
-    if (action == "set") return gpioSet(argc - 1, argv + 1);
-    if (action == "watch") return gpioWatch(argc - 1, argv + 1);
-    if (action == "safe") return gpioSafe(argc - 1, argv + 1);
-    throw Error("unknown gpio action '" + action + "' (list, get, set, watch, safe; see --help)");
+    ArgParser args("marq gpio",
+                   "GPIO lines for staff and field engineers. LINE is a line of the board file\n"
+                   "(--board FILE), or CHIP:OFFSET, CHIP:NAME or a kernel line NAME (CHIP:\n"
+                   "gpiochipN, /dev/gpiochipN or the chip's label; --chip CHIP lets a bare\n"
+                   "OFFSET stand alone). Values are logical: a board's active-low lines read 1\n"
+                   "when their pin is low.");
+    args.command("list", "the GPIO chips and their lines; with --board, the board's lines");
+    args.command("get", "read inputs: LINE...");
+    args.command("set", "drive outputs: LINE=VALUE... (VALUE 1/0, active/inactive)");
+    args.command("watch", "print each debounced change of the inputs LINE...");
+    args.command("safe", "drive every output of --board to its safe state");
+    if (!args.parse(argc, argv)) return kExitOk;
+    const std::string& action = args.command();
+    argc = args.commandArgc();
+    argv = args.commandArgv();
+    if (action == "list") return gpioList(argc, argv);
+    if (action == "get") return gpioGet(argc, argv);
+    if (action == "set") return gpioSet(argc, argv);
+    if (action == "watch") return gpioWatch(argc, argv);
+    return gpioSafe(argc, argv);
 }
 
 }  // namespace marq::app

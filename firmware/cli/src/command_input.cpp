@@ -10,15 +10,16 @@
 #include <vector>
 
 #include "commands.h"
-#include "marq/base/command_line.h"
 #include "marq/base/clock.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/hal/board.h"
 #include "marq/hal/input.h"
 
 namespace marq::app {
+namespace {
 
-int commandInput(int argc, char** argv) {
+int inputWatch(int argc, char** argv) {
     ArgParser args("marq input watch",
                    "Prints the UI action of every key press and touch tap on the board's input\n"
                    "devices (board file: input.keys_device / input.touch_device, matched by\n"
@@ -29,16 +30,13 @@ int commandInput(int argc, char** argv) {
                    "on the soft-key bar at the bottom of the screen do the same. First prints\n"
                    "'watching PATH (NAME)...'. Ends after --count actions, --timeout-ms or\n"
                    "when a device goes away.");
-    args.positional("ACTION", "watch", true);
     args.option("board", "FILE", "board file with the key map and touch screen (required)");
     args.option("device", "PATH", "an evdev device instead of the board's (repeatable: A,B)");
-    args.option("count", "N", "stop after N actions");
-    args.option("timeout-ms", "MS", "stop after MS milliseconds");
-    if (!args.parse(argc, argv)) return 0;
-    if (args.positionals().front() != "watch")
-        throw Error("unknown input action '" + args.positionals().front() + "' (watch)");
+    args.integerOption("count", "N", "stop after N actions", 0);
+    args.integerOption("timeout-ms", "MS", "stop after MS milliseconds", 0);
+    if (!args.parse(argc, argv)) return kExitOk;
     const auto boardFile = args.value("board");
-    if (!boardFile) throw Error("marq input watch needs --board FILE (its key map)");
+    if (!boardFile) throw args.usageError("marq input watch needs --board FILE (its key map)");
     const hal::BoardFile board = hal::loadBoardFile(*boardFile);
 
     std::vector<std::string> paths;
@@ -117,6 +115,15 @@ int commandInput(int argc, char** argv) {
         }
     }
     return 0;
+}
+
+}  // namespace
+
+int commandInput(int argc, char** argv) {
+    ArgParser args("marq input", "The board's keys and touch screen as the UI sees them.");
+    args.command("watch", "print the UI action of every key press and touch tap");
+    if (!args.parse(argc, argv)) return kExitOk;
+    return inputWatch(args.commandArgc(), args.commandArgv());
 }
 
 }  // namespace marq::app

@@ -5,13 +5,13 @@
 #include <optional>
 
 #include "commands.h"
-#include "marq/base/command_line.h"
 #include "marq/app/config.h"
 #include "marq/app/frame_loop.h"
 #include "marq/app/json_output.h"
 #include "marq/app/pipeline.h"
 #include "marq/base/calibration.h"
 #include "marq/base/clock.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/capture/raw_recording.h"
@@ -35,17 +35,21 @@ int commandRecord(int argc, char** argv) {
                    "Stops after --frames, at the end of the input, or on SIGINT/SIGTERM.");
     args.positional("INPUT.y4m|INPUT.raw", "a recorded video (else the configuration's source)",
                     false);
-    args.option("config", "FILE", "take the source from this pipeline configuration");
-    args.option("out", "FILE.raw|FILE.y4m", "the recording to write (required)");
-    args.option("frames", "N", "stop after N frames");
+    args.option("config", "FILE", "take the source from this pipeline configuration")
+        .shortName('c');
+    args.option("out", "FILE.raw|FILE.y4m", "the recording to write (required)").shortName('o');
+    args.integerOption("frames", "N", "stop after N frames", 0);
     args.option("track", "FILE.jsonl",
                 "also track each frame as it is recorded (the configuration's tracker) and "
                 "write what `marq track --json` prints: the live output a replay must match");
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
 
     const auto out = args.value("out");
-    if (!out)
-        throw Error("marq record: --out FILE.raw|FILE.y4m is required (see 'marq record --help')");
+    if (!out) throw args.usageError("marq record: --out FILE.raw|FILE.y4m is required");
+    const std::filesystem::path target(*out);
+    if (target.extension() != ".raw" && target.extension() != ".y4m")
+        throw args.usageError("marq record: --out must end in .raw or .y4m, got " +
+                              target.string());
     SourceConfig source;
     std::optional<PipelineConfig> pipeline;
     if (const auto file = args.value("config")) {
@@ -58,7 +62,7 @@ int commandRecord(int argc, char** argv) {
         source.type = source.path.extension() == ".raw" ? "raw" : "y4m";
     }
     if (source.type == "y4m" && source.path.empty())
-        throw Error("marq record: give an INPUT or a --config with a source");
+        throw args.usageError("marq record: give an INPUT or a --config with a source");
     source.setStopFlag(&stopRecording);
     const long limit = args.integer("frames", -1);
 
@@ -70,12 +74,11 @@ int commandRecord(int argc, char** argv) {
 
     auto input = openSource(source);
     const capture::StreamInfo info = input->info();
-    const std::filesystem::path target(*out);
     std::unique_ptr<capture::RawRecorder> raw;
     std::unique_ptr<capture::Y4mWriter> y4m;
     if (target.extension() == ".raw") {
         raw = std::make_unique<capture::RawRecorder>(target, info);
-    } else if (target.extension() == ".y4m") {
+    } else {
         if (info.format != capture::PixelFormat::Grey &&
             info.format != capture::PixelFormat::Yuv420) {
             throw Error("marq record: " + std::string(capture::pixelFormatName(info.format)) +
@@ -85,8 +88,6 @@ int commandRecord(int argc, char** argv) {
             std::make_unique<capture::Y4mWriter>(target, info.width, info.height, info.format,
                                                  info.fpsNumerator > 0 ? info.fpsNumerator : 30,
                                                  info.fpsDenominator > 0 ? info.fpsDenominator : 1);
-    } else {
-        throw Error("marq record: --out must end in .raw or .y4m, got " + target.string());
     }
 
     std::unique_ptr<track::Tracker> tracker;

@@ -3,9 +3,9 @@
 #include <cstdio>
 
 #include "commands.h"
-#include "marq/base/command_line.h"
 #include "marq/app/run.h"
 #include "marq/base/clock.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/synth/recorder.h"
@@ -20,19 +20,21 @@ int commandReplay(int argc, char** argv) {
                    "configuration file. A calibration VIDEO's-stem.calib.yaml beside the video\n"
                    "is used when --calib is not given.");
     args.positional("VIDEO.y4m|VIDEO.raw", "the recorded video (default: the demo)", false);
-    args.option("config", "FILE", "pipeline configuration (YAML, see docs/config.md)");
+    args.option("config", "FILE", "pipeline configuration (YAML, see docs/config.md)")
+        .shortName('c');
     args.option("calib", "FILE", "camera calibration (OpenCV or ROS YAML)");
-    args.option("size", "METRES", "marker edge (black square) for poses and cubes");
-    args.option("out", "FILE.y4m|DIR", "write composited frames: a Y4M video or a PNG directory");
+    args.numberOption("size", "METRES", "marker edge (black square) for poses and cubes");
+    args.option("out", "FILE.y4m|DIR", "write composited frames: a Y4M video or a PNG directory")
+        .shortName('o');
     args.option("stats", "FILE.json", "write frames, fps, per-stage p50/p95 ms, markers per frame");
     args.option("detections", "FILE.jsonl", "write detections, one JSON line per frame");
-    args.option("max-frames", "N", "stop after N frames");
+    args.integerOption("max-frames", "N", "stop after N frames", 0);
     args.option("ui", "FILE.xml", "2D widget layer: a UI file (docs/widgets.md)");
     args.flag("profiling", "draw fps and per-stage milliseconds on the picture");
     args.flag("realtime", "pace frames at the video's frame rate");
     args.flag("loop", "restart the video at its end (until interrupted or --max-frames)");
     args.flag("no-compose", "tracking only: no compositing, no output frames");
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
 
     PipelineConfig config;
     if (const auto file = args.value("config")) config = loadPipelineConfig(*file);

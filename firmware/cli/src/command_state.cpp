@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "commands.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 
@@ -26,90 +27,65 @@
 namespace marq::app {
 namespace {
 
-constexpr const char* kUsage =
-    "usage: marq state [options] COMMAND ARGS...\n"
-    "\n"
-    "Talks to the shared-state server (marq-stated) over DDS.\n"
-    "\n"
-    "commands:\n"
-    "  get XPATH             elements' XML, or attribute values (XPATH ending in /@name)\n"
-    "  set XPATH VALUE       update attributes; with --expect V (repeatable) only if\n"
-    "                        each currently holds one of the V (the lock primitive)\n"
-    "  add XPATH XML         append the element(s) XML under each selected element\n"
-    "  rm XPATH              remove the selected elements (or attributes)\n"
-    "  watch XPATH           print the selection each time it changes (--count N stops)\n"
-    "  dump                  the whole document\n"
-    "  load FILE.xml         replace the whole document by FILE.xml (one atomic batch)\n"
-    "  script FILE.xml       register the Muddleware script(s) in FILE; --run NAME runs one\n"
-    "  run NAME              run a registered script\n"
-    "  provision DIR NAME... create the venue CA and DDS Security files for devices NAME\n"
-    "                        ('server' gets the server's rights; docs/marq-stated.md)\n"
-    "\n"
-    "options:\n"
-    "  --config FILE         read the 'dds:' section (default $MARQ_STATE_CONFIG)\n"
-    "  --domain N            DDS domain id\n"
-    "  --peer ADDR           unicast discovery peer (repeatable)\n"
-    "  --interface NAME      network interface (repeatable)\n"
-    "  --group G             interest group of this session (default 'default')\n"
-    "  --first               only the first selected node (only-first-xpathitem)\n"
-    "  --sync                watch: synchronous (piggybacked on replies) instead of pushed\n"
-    "  --timeout MS          give up waiting for the server after MS (default 5000)\n"
-    "  --no-security         disable DDS Security from the configuration\n"
-    "  --json                one JSON object per result on stdout\n"
-    "\n"
-    "Exit status: 0 ok, 1 the operation failed (the message says why), 2 usage.\n";
-
-struct Args {
-    std::vector<std::string> positionals;
-    std::map<std::string, std::vector<std::string>> options;
-    bool has(const std::string& name) const { return options.count(name) != 0; }
-    std::string value(const std::string& name, const std::string& fallback = {}) const {
-        const auto it = options.find(name);
-        return it == options.end() || it->second.empty() ? fallback : it->second.back();
-    }
+struct StateCommand {
+    const char* name;
+    const char* usage;  ///< the arguments, for help and errors
+    const char* summary;
+    std::size_t minArgs, maxArgs;
 };
 
-Args parseArgs(int argc, char** argv) {
-    static const std::map<std::string, bool> kTakesValue = {
-        {"config", true},       {"domain", true}, {"peer", true},   {"interface", true},
-        {"group", true},        {"first", false}, {"sync", false},  {"timeout", true},
-        {"json", false},        {"expect", true}, {"count", true},  {"run", true},
-        {"no-security", false}, {"help", false},  {"devices", true}};
-    Args args;
-    for (int i = 0; i < argc; ++i) {
-        const std::string arg = argv[i];
-        if (arg.rfind("--", 0) != 0 || arg == "--") {
-            args.positionals.push_back(arg);
-            continue;
-        }
-        const std::string name = arg.substr(2);
-        const auto spec = kTakesValue.find(name);
-        if (spec == kTakesValue.end())
-            throw Error("marq state: unknown option '" + arg + "' (see 'marq state --help')");
-        if (!spec->second) {
-            args.options[name];
-            continue;
-        }
-        if (i + 1 >= argc) throw Error("marq state: " + arg + " needs a value");
-        args.options[name].push_back(argv[++i]);
-    }
-    return args;
+constexpr std::size_t kAny = ~std::size_t{0};
+constexpr StateCommand kCommands[] = {
+    {"get", "XPATH", "elements' XML, or attribute values (XPATH ending in /@name)", 1, 1},
+    {"set", "XPATH VALUE", "update attributes (--expect V: only if each holds one of the V)", 2, 2},
+    {"add", "XPATH XML", "append the element(s) XML under each selected element", 2, 2},
+    {"rm", "XPATH", "remove the selected elements (or attributes)", 1, 1},
+    {"watch", "XPATH", "print the selection each time it changes (--count N stops)", 1, 1},
+    {"dump", "", "the whole document", 0, 0},
+    {"load", "FILE.xml", "replace the whole document by FILE.xml (one atomic batch)", 1, 1},
+    {"script", "FILE.xml", "register the Muddleware script(s) in FILE; --run NAME runs one", 1, 1},
+    {"run", "NAME", "run a registered script", 1, 1},
+    {"provision", "DIR NAME...",
+     "the venue CA and DDS Security files for devices NAME (docs/marq-stated.md)", 2, kAny},
+};
+
+void declareOptions(ArgParser& args) {
+    for (const StateCommand& c : kCommands)
+        args.command(c.name, std::string(c.usage) + (*c.usage ? ": " : "") + c.summary);
+    args.positional("ARGS", "the command's arguments (see the commands above)", false, true);
+    args.option("config", "FILE", "read the 'dds:' section (default $MARQ_STATE_CONFIG)")
+        .shortName('c');
+    args.integerOption("domain", "N", "DDS domain id", 0, 230);
+    args.option("peer", "ADDR", "unicast discovery peer").repeatable();
+    args.option("interface", "NAME", "network interface").repeatable();
+    args.option("group", "G", "interest group of this session (default 'default')");
+    args.flag("first", "only the first selected node (only-first-xpathitem)");
+    args.flag("sync", "watch: synchronous (piggybacked on replies) instead of pushed");
+    args.integerOption("timeout", "MS", "give up waiting for the server after MS (default 5000)", 1,
+                       3'600'000);
+    args.flag("no-security", "disable DDS Security from the configuration");
+    args.flag("json", "one JSON object per result on stdout").shortName('j');
+    args.option("expect", "V",
+                "set: only if each selected attribute holds one of the V (the lock primitive)")
+        .repeatable();
+    args.integerOption("count", "N", "watch: stop after N changes", 1, 1L << 40);
+    args.option("run", "NAME", "script: run this script once registered");
 }
 
-int provision(const Args& args);
+/// The command's arity, checked before anything connects.
+void checkArguments(const ArgParser& args) {
+    for (const StateCommand& c : kCommands) {
+        if (args.command() != c.name) continue;
+        const std::size_t n = args.positionals().size();
+        if (n < c.minArgs || n > c.maxArgs)
+            throw args.usageError(std::string("usage: marq state ") + c.name +
+                                  (*c.usage ? " " : "") + c.usage);
+    }
+}
+
+int provision(const ArgParser& args);
 
 #if MARQ_WITH_DDS
-
-long parseNumber(const std::string& text, const std::string& what, long min, long max) {
-    try {
-        std::size_t used = 0;
-        const long v = std::stol(text, &used);
-        if (used == text.size() && v >= min && v <= max) return v;
-    } catch (const std::exception&) {
-    }
-    throw Error("marq state: " + what + " must be a number in " + std::to_string(min) + ".." +
-                std::to_string(max) + ", got '" + text + "'");
-}
 
 std::string readWholeFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -148,28 +124,24 @@ void print(const net::Result& r, bool json, std::uint64_t index = 0, bool indexe
 std::atomic<bool> stopWatching{false};
 void requestStop(int) { stopWatching.store(true); }
 
-int runClient(const Args& args) {
-    const std::string& command = args.positionals.front();
-    const auto need = [&](std::size_t n, const char* usage) {
-        if (args.positionals.size() != n + 1)
-            throw Error(std::string("marq state: usage: marq state ") + usage);
-    };
+int runClient(const ArgParser& args) {
+    const std::string& command = args.command();
+    const std::vector<std::string>& positionals = args.positionals();
     net::TransportConfig transport;
-    const std::string configFile = args.value(
-        "config", std::getenv("MARQ_STATE_CONFIG") ? std::getenv("MARQ_STATE_CONFIG") : "");
+    const char* configFromEnvironment = std::getenv("MARQ_STATE_CONFIG");
+    const std::string configFile =
+        args.value("config").value_or(configFromEnvironment ? configFromEnvironment : "");
     if (!configFile.empty()) transport = net::loadTransportConfig(configFile);
-    if (args.has("domain"))
-        transport.domain = static_cast<int>(parseNumber(args.value("domain"), "--domain", 0, 230));
-    if (args.has("peer")) transport.peers = args.options.at("peer");
-    if (args.has("interface")) transport.interfaces = args.options.at("interface");
+    if (args.has("domain")) transport.domain = static_cast<int>(args.integer("domain", 0));
+    if (args.has("peer")) transport.peers = args.values("peer");
+    if (args.has("interface")) transport.interfaces = args.values("interface");
     if (args.has("no-security")) transport.security.enabled = false;
     const bool json = args.has("json");
     const bool first = args.has("first");
 
     net::ClientOptions options;
-    options.group = args.value("group", "default");
-    options.timeout = std::chrono::milliseconds(
-        parseNumber(args.value("timeout", "5000"), "--timeout", 1, 3600000));
+    options.group = args.value("group").value_or("default");
+    options.timeout = std::chrono::milliseconds(args.integer("timeout", 5000));
     auto connection = std::make_shared<net::StateConnection>(transport);
     net::StateClient client(connection, options);
     if (!connection->waitForServer(options.timeout)) {
@@ -179,45 +151,39 @@ int runClient(const Args& args) {
     }
 
     if (command == "get") {
-        need(1, "get XPATH");
-        const std::string& xpath = args.positionals[1];
+        const std::string& xpath = positionals[0];
         const net::Result r = isAttributePath(xpath) ? client.getAttribute(xpath, first)
                                                      : client.getElement(xpath, first);
         print(r, json);
         return r.ok() ? 0 : 1;
     }
     if (command == "set") {
-        need(2, "set XPATH VALUE [--expect V]...");
         std::vector<std::string> expected;
-        if (args.has("expect")) expected = args.options.at("expect");
+        if (args.has("expect")) expected = args.values("expect");
         const net::Result r =
-            client.updateAttribute(args.positionals[1], args.positionals[2], expected, first);
+            client.updateAttribute(positionals[0], positionals[1], expected, first);
         print(r, json);
         return r.ok() ? 0 : 1;
     }
     if (command == "add") {
-        need(2, "add XPATH XML");
-        const net::Result r = client.addElements(args.positionals[1], args.positionals[2], first);
+        const net::Result r = client.addElements(positionals[0], positionals[1], first);
         print(r, json);
         return r.ok() ? 0 : 1;
     }
     if (command == "rm") {
-        need(1, "rm XPATH");
-        const std::string& xpath = args.positionals[1];
+        const std::string& xpath = positionals[0];
         const net::Result r = isAttributePath(xpath) ? client.removeAttribute(xpath, first)
                                                      : client.removeElement(xpath, first);
         print(r, json);
         return r.ok() ? 0 : 1;
     }
     if (command == "dump") {
-        need(0, "dump");
         const net::Result r = client.getElement("/");
         print(r, json);
         return r.ok() ? 0 : 1;
     }
     if (command == "load") {
-        need(1, "load FILE.xml");
-        const std::string xml = readWholeFile(args.positionals[1]);
+        const std::string xml = readWholeFile(positionals[0]);
         // One batch: remove the old root (if any), add the new one; a bad file
         // leaves the old document in place.
         const net::Result exists = client.getElementExists("/*");
@@ -234,26 +200,22 @@ int runClient(const Args& args) {
         return 0;
     }
     if (command == "script") {
-        need(1, "script FILE.xml [--run NAME]");
-        const net::Result r = client.registerScript(readWholeFile(args.positionals[1]));
+        const net::Result r = client.registerScript(readWholeFile(positionals[0]));
         if (!r.ok() || !args.has("run")) {
             print(r, json);
             return r.ok() ? 0 : 1;
         }
-        const net::Result run = client.invokeScript(args.value("run"));
+        const net::Result run = client.invokeScript(*args.value("run"));
         print(run, json);
         return run.ok() ? 0 : 1;
     }
     if (command == "run") {
-        need(1, "run NAME");
-        const net::Result r = client.invokeScript(args.positionals[1]);
+        const net::Result r = client.invokeScript(positionals[0]);
         print(r, json);
         return r.ok() ? 0 : 1;
     }
     if (command == "watch") {
-        need(1, "watch XPATH [--count N] [--sync]");
-        const long count =
-            args.has("count") ? parseNumber(args.value("count"), "--count", 1, 1L << 40) : -1;
+        const long count = args.integer("count", -1);
         long seen = 0;
         struct sigaction action {};
         action.sa_handler = requestStop;
@@ -263,9 +225,8 @@ int runClient(const Args& args) {
         const auto show = [&](const std::vector<std::string>& values) {
             ++seen;
             if (json) {
-                std::cout
-                    << nlohmann::json({{"xpath", args.positionals[1]}, {"values", values}}).dump()
-                    << std::endl;
+                std::cout << nlohmann::json({{"xpath", positionals[0]}, {"values", values}}).dump()
+                          << std::endl;
             } else {
                 for (const auto& v : values) std::cout << v << "\n";
                 if (values.empty()) std::cout << "(nothing selected)\n";
@@ -273,10 +234,9 @@ int runClient(const Args& args) {
             }
         };
         const bool sync = args.has("sync");
-        client.watch(args.positionals[1], sync ? net::WatchMode::Sync : net::WatchMode::Async,
-                     show);
+        client.watch(positionals[0], sync ? net::WatchMode::Sync : net::WatchMode::Async, show);
         // Ready: scripts that start a watcher and then change the state wait for this line.
-        std::cerr << "watching " << args.positionals[1] << std::endl;
+        std::cerr << "watching " << positionals[0] << std::endl;
         auto lastPing = std::chrono::steady_clock::now();
         while (!stopWatching.load() && (count < 0 || seen < count)) {
             connection->wait(std::chrono::milliseconds(100));
@@ -289,7 +249,7 @@ int runClient(const Args& args) {
         }
         return 0;
     }
-    throw Error("marq state: unknown command '" + command + "' (see 'marq state --help')");
+    throw Error("marq state: command '" + command + "' has no client part");
 }
 
 #endif
@@ -297,16 +257,13 @@ int runClient(const Args& args) {
 }  // namespace
 
 int commandState(int argc, char** argv) {
-    const Args args = parseArgs(argc, argv);
-    if (args.has("help") || (!args.positionals.empty() && args.positionals.front() == "help")) {
-        std::fputs(kUsage, stdout);
-        return 0;
-    }
-    if (args.positionals.empty()) {
-        std::fputs(kUsage, stderr);
-        return 2;
-    }
-    if (args.positionals.front() == "provision") return provision(args);
+    ArgParser args("marq state",
+                   "Talks to the shared-state server (marq-stated) over DDS. Options may come\n"
+                   "before or after the command.");
+    declareOptions(args);
+    if (!args.parse(argc, argv)) return kExitOk;
+    checkArguments(args);
+    if (args.command() == "provision") return provision(args);
 #if MARQ_WITH_DDS
     return runClient(args);
 #else
@@ -315,13 +272,11 @@ int commandState(int argc, char** argv) {
 }
 
 namespace {
-int provision(const Args& args) {
+int provision(const ArgParser& args) {
 #if MARQ_WITH_DDS
-    if (args.positionals.size() < 3)
-        throw Error("marq state: usage: marq state provision DIR server DEVICE...");
     net::ProvisionOptions options;
-    options.directory = args.positionals[1];
-    options.devices.assign(args.positionals.begin() + 2, args.positionals.end());
+    options.directory = args.positionals()[0];
+    options.devices.assign(args.positionals().begin() + 1, args.positionals().end());
     net::provisionVenue(options);
     if (args.has("json")) {
         std::cout << nlohmann::json(

@@ -11,8 +11,8 @@
 #include <vector>
 
 #include "commands.h"
-#include "marq/base/command_line.h"
 #include "marq/base/clock.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/synth/recorder.h"
@@ -97,36 +97,36 @@ int commandSynth(int argc, char** argv) {
                    "calibration format). Deterministic for a seed. Template marker k is the k-th\n"
                    "--templates file: track it with the same files in the same order\n"
                    "(tracker.templates), or with a board file naming them.");
-    args.option("out", "FILE.y4m", "the video to write (required unless --demo)");
+    args.option("out", "FILE.y4m", "the video to write (required unless --demo)").shortName('o');
     args.flag("demo", "render the built-in demo video into the cache directory and print its path");
-    args.option("width", "PX", "image width (default 640)");
-    args.option("height", "PX", "image height (default 480)");
-    args.option("frames", "N", "number of frames (default 150)");
-    args.option("fps", "N", "frame rate (default 30)");
+    args.integerOption("width", "PX", "image width (default 640)");
+    args.integerOption("height", "PX", "image height (default 480)");
+    args.integerOption("frames", "N", "number of frames (default 150)");
+    args.integerOption("fps", "N", "frame rate (default 30)");
     args.flag("mono", "write a mono (Cmono) video instead of 4:2:0");
-    args.option("marker-size", "METRES", "edge of each marker's black square (default 0.08)");
-    args.option("focal", "SCALE", "focal length as a multiple of the width (default 0.9)");
-    args.option("supersampling", "N", "anti-aliasing: N x N samples per pixel (default 4)");
-    args.option("noise", "SIGMA", "Gaussian noise in grey levels (default 0)");
-    args.option("blur", "SIGMA", "Gaussian blur in pixels (default 0)");
-    args.option("low-light", "GAIN",
-                "brightness gain in (0,1], e.g. 0.3 for a dim room (default 1)");
-    args.option("vignetting", "STRENGTH", "brightness lost at the corners, 0..1 (default 0)");
-    args.option("seed", "N", "noise seed (default 1)");
+    args.numberOption("marker-size", "METRES", "edge of each marker's black square (default 0.08)");
+    args.numberOption("focal", "SCALE", "focal length as a multiple of the width (default 0.9)");
+    args.integerOption("supersampling", "N", "anti-aliasing: N x N samples per pixel (default 4)");
+    args.numberOption("noise", "SIGMA", "Gaussian noise in grey levels (default 0)");
+    args.numberOption("blur", "SIGMA", "Gaussian blur in pixels (default 0)");
+    args.numberOption("low-light", "GAIN",
+                      "brightness gain in (0,1], e.g. 0.3 for a dim room (default 1)");
+    args.numberOption("vignetting", "STRENGTH", "brightness lost at the corners, 0..1 (default 0)");
+    args.integerOption("seed", "N", "noise seed (default 1)");
     args.option("tags", "ID,ID,...",
                 "tag36h11 markers on the board (default 0,7,42,123; none with --templates)");
     args.option("templates", "A.patt,B.patt,...",
                 "template markers from these .patt files, ids 0, 1, ... in this order");
     args.flag("stamp",
               "draw each frame's number as a block code at the top left (for capture tests)");
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
 
     if (args.has("demo")) {
         std::puts(ensureDemoVideo().c_str());
         return 0;
     }
     const auto out = args.value("out");
-    if (!out) throw Error("marq synth: --out FILE.y4m is required (see 'marq synth --help')");
+    if (!out) throw args.usageError("marq synth: --out FILE.y4m is required");
 
     synth::SynthOptions options;
     options.width = static_cast<int>(args.integer("width", options.width));
@@ -158,7 +158,8 @@ int commandSynth(int argc, char** argv) {
                 used = 0;
             }
             if (used != tag.size() || id < 0 || id > 586)
-                throw Error("marq synth: --tags expects tag36h11 ids 0..586, got '" + tag + "'");
+                throw args.usageError("marq synth: --tags expects tag36h11 ids 0..586, got '" +
+                                      tag + "'");
             options.tagIds.push_back(static_cast<int>(id));
         }
     }

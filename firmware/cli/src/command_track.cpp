@@ -5,12 +5,12 @@
 #include <string>
 
 #include "commands.h"
-#include "marq/base/command_line.h"
 #include "marq/app/frame_loop.h"
 #include "marq/app/json_output.h"
 #include "marq/app/pipeline.h"
 #include "marq/base/calibration.h"
 #include "marq/base/clock.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/capture/raw_recording.h"
 #include "marq/capture/still_image.h"
@@ -141,23 +141,23 @@ int commandTrack(int argc, char** argv) {
         "With --board, the line also has \"boards\":[{\"name\",\"markers\",\"R\",\"t\",\"err\"}]\n"
         "(board in camera frame; R/t/err when the board is seen).");
     args.positional("IMAGE.pgm|VIDEO.y4m|VIDEO.raw", "inputs, processed in order", true, true);
-    args.flag("json", "print JSON lines instead of text");
+    args.flag("json", "print JSON lines instead of text").shortName('j');
     args.option("calib", "FILE", "camera calibration (OpenCV or ROS YAML)");
-    args.option("size", "METRES", "marker edge (black square) for poses");
+    args.numberOption("size", "METRES", "marker edge (black square) for poses");
     args.option("family", "NAME", "marker family (default tag36h11)");
     args.option("templates", "A.patt,B.patt,...",
                 "ARToolKit template markers: pattern files, ids 0, 1, ... in this order (as "
                 "marq synth --templates draws them); adds the template family");
-    args.option("max-bit-errors", "N", "bits the decoder may correct, 0..3 (default 2)");
-    args.option("decimate", "F", "quad search on an image decimated by F (default 1)");
-    args.option("threads", "N", "tracker threads (default 1)");
+    args.integerOption("max-bit-errors", "N", "bits the decoder may correct, 0..3 (default 2)");
+    args.numberOption("decimate", "F", "quad search on an image decimated by F (default 1)");
+    args.integerOption("threads", "N", "tracker threads (default 1)");
     args.option("board", "FILE",
                 "multi-marker board (.yaml board file, or ARToolKit .cfg), posed from all its "
                 "markers");
-    args.option("board-unit", "METRES",
-                "metres per ARToolKit board-file unit (default 0.001; YAML files are in mm)");
+    args.numberOption("board-unit", "METRES",
+                      "metres per ARToolKit board-file unit (default 0.001; YAML files are in mm)");
     args.flag("filter", "One Euro smoothing of the poses (defaults of docs/config.md)");
-    if (!args.parse(argc, argv)) return 0;
+    if (!args.parse(argc, argv)) return kExitOk;
 
     track::TrackerConfig config;
     if (const auto family = args.value("family")) config.families = {track::parseFamily(*family)};
@@ -175,7 +175,7 @@ int commandTrack(int argc, char** argv) {
     config.poseFilter.enabled = args.has("filter");
     std::optional<CameraModel> calibration;
     if (const auto calib = args.value("calib")) calibration = loadCalibration(*calib);
-    if (!config.boards.empty() && !calibration) throw Error("--board needs --calib");
+    if (!config.boards.empty() && !calibration) throw args.usageError("--board needs --calib");
     if (calibration) config.camera = *calibration;
     track::createTracker(config);  // validate options before the first input
 

@@ -2,65 +2,72 @@
 // pipeline, track markers in images, render synthetic test videos.
 
 #include <cstdio>
-#include <cstring>
 #include <exception>
 #include <string>
 
 #include "commands.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 
 namespace {
 
-constexpr const char* kUsage =
-    "usage: marq COMMAND [options]\n"
-    "\n"
-    "commands:\n"
-    "  replay   run the device pipeline on recorded video (default: the built-in demo)\n"
-    "  track    detect markers in PGM images or Y4M videos, print JSON lines\n"
-    "  synth    render a Y4M video of a marker board with ground truth\n"
-    "  record   record frames from a video or a camera, bit-exact (raw) or as Y4M\n"
-    "  bench    measure a subsystem and print a table (capture, ...)\n"
-    "  state    query, change and watch the shared game state (marq-stated)\n"
-    "  gpio     GPIO lines: list, get, set, watch, safe (board files, libgpiod)\n"
-    "  input    show the UI actions of the board's keys and touch screen\n"
-    "\n"
-    "'marq COMMAND --help' describes each command. MARQ_LOG_LEVEL=debug|info|notice|\n"
-    "warning|error sets how much is logged to stderr (default notice).\n";
+struct Command {
+    const char* name;
+    const char* summary;
+    int (*run)(int argc, char** argv);
+};
+
+constexpr Command kCommands[] = {
+    {"replay", "run the device pipeline on recorded video (default: the built-in demo)",
+     marq::app::commandReplay},
+    {"track", "detect markers in PGM images or Y4M videos, print JSON lines",
+     marq::app::commandTrack},
+    {"synth", "render a Y4M video of a marker board with ground truth", marq::app::commandSynth},
+    {"record", "record frames from a video or a camera, bit-exact (raw) or as Y4M",
+     marq::app::commandRecord},
+    {"bench", "measure a subsystem and print a table (capture, ...)", marq::app::commandBench},
+    {"state", "query, change and watch the shared game state (marq-stated)",
+     marq::app::commandState},
+    {"gpio", "GPIO lines: list, get, set, watch, safe (board files, libgpiod)",
+     marq::app::commandGpio},
+    {"input", "show the UI actions of the board's keys and touch screen", marq::app::commandInput},
+};
+
+int run(int argc, char** argv) {
+    marq::ArgParser args("marq",
+                         "The engineer's tool: replays recorded video through the device\n"
+                         "pipeline, tracks markers, renders test videos, measures, and talks to\n"
+                         "the shared state and the board's GPIO and input devices.");
+    for (const Command& c : kCommands) args.command(c.name, c.summary);
+    args.command("help", "this text (as --help)");
+    args.epilog(
+        "MARQ_LOG_LEVEL=debug|info|notice|warning|error sets how much is logged to stderr\n"
+        "(default notice).");
+    if (!args.parse(argc - 1, argv + 1)) return marq::kExitOk;
+    if (args.command() == "help") {
+        std::fputs(args.help().c_str(), stdout);
+        return marq::kExitOk;
+    }
+    for (const Command& c : kCommands)
+        if (args.command() == c.name) return c.run(args.commandArgc(), args.commandArgv());
+    return marq::kExitUsage;  // parse() accepts only the commands above
+}
 
 }  // namespace
 
 int main(int argc, char** argv) {
     marq::setLogProgramName("marq");
-    if (argc < 2) {
-        std::fputs(kUsage, stderr);
-        return 2;
-    }
-    const std::string command = argv[1];
-    if (command == "--help" || command == "-h" || command == "help") {
-        std::fputs(kUsage, stdout);
-        return 0;
-    }
-    if (command == "--version") {
-        std::puts("marq " MARQ_VERSION);
-        return 0;
-    }
     try {
-        if (command == "replay") return marq::app::commandReplay(argc - 2, argv + 2);
-        if (command == "track") return marq::app::commandTrack(argc - 2, argv + 2);
-        if (command == "synth") return marq::app::commandSynth(argc - 2, argv + 2);
-        if (command == "record") return marq::app::commandRecord(argc - 2, argv + 2);
-        if (command == "bench") return marq::app::commandBench(argc - 2, argv + 2);
-        if (command == "state") return marq::app::commandState(argc - 2, argv + 2);
-        if (command == "gpio") return marq::app::commandGpio(argc - 2, argv + 2);
-        if (command == "input") return marq::app::commandInput(argc - 2, argv + 2);
-        MARQ_LOG(Error) << "unknown command '" << command << "' (see 'marq --help')";
-        return 2;
+        return run(argc, argv);
+    } catch (const marq::UsageError& e) {
+        MARQ_LOG(Error) << e.what();
+        return marq::kExitUsage;
     } catch (const marq::Error& e) {
         MARQ_LOG(Error) << e.what();
-        return 1;
+        return marq::kExitFailure;
     } catch (const std::exception& e) {
         MARQ_LOG(Error) << "unexpected failure: " << e.what();
-        return 1;
+        return marq::kExitFailure;
     }
 }
