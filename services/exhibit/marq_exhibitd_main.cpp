@@ -24,8 +24,8 @@
 #include "exhibit_config.h"
 #include "exhibit_controller.h"
 #include "local_game_state.h"
-#include "marq/base/command_line.h"
 #include "marq/base/clock.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/base/unique_fd.h"
@@ -110,7 +110,8 @@ int main(int argc, char** argv) {
             "The exhibit controller: staff switches (GPIO inputs) put exhibits into the\n"
             "shared game state or take them out; game-state mode commands drive the\n"
             "exhibits' mode outputs (docs/exhibit.md).");
-        args.option("config", "FILE", "configuration (default /etc/marq/marq-exhibitd.yaml)");
+        args.option("config", "FILE", "configuration (default /etc/marq/marq-exhibitd.yaml)")
+            .shortName('c');
         args.option("control", "FIFO",
                     "read 'mode EXHIBIT MODE [CAUSE]' commands from this FIFO (made if missing)");
         args.option("publish", "FILE", "write the game state XML here after every change");
@@ -280,9 +281,12 @@ int main(int argc, char** argv) {
         notifier.stopping();
         MARQ_LOG(Notice) << "stopping: outputs to their safe state";
         return 0;  // ~GpioLines drives every output safe
+    } catch (const UsageError& e) {
+        MARQ_LOG(Error) << e.what();
+        return kExitUsage;
     } catch (const Error& e) {
         MARQ_LOG(Error) << e.what();
-        return 1;
+        return kExitFailure;
     } catch (const std::exception& e) {
         MARQ_LOG(Error) << "unexpected failure: " << e.what();
         return 1;

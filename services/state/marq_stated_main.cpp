@@ -6,13 +6,12 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <exception>
 #include <fstream>
 #include <sstream>
 #include <string>
 
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/hal/service_notifier.h"
@@ -23,24 +22,6 @@ namespace {
 std::atomic<bool> stopRequested{false};
 static_assert(std::atomic<bool>::is_always_lock_free);
 void requestStop(int) { stopRequested.store(true); }
-
-constexpr const char* kHelp =
-    "usage: marq-stated [--config FILE] [--state-dir DIR] [--domain N] [--peer ADDR]...\n"
-    "\n"
-    "The marq shared-state server: holds the game state document (XML, XPath-addressed),\n"
-    "journals every acknowledged change with fdatasync, writes snapshots, and serves\n"
-    "requests, watches and notices over Cyclone DDS (docs/marq-stated.md).\n"
-    "\n"
-    "options:\n"
-    "  --config FILE     configuration (default /etc/marq/marq-stated.yaml)\n"
-    "  --state-dir DIR   journal and snapshots (overrides state.directory)\n"
-    "  --domain N        DDS domain id (overrides dds.domain)\n"
-    "  --peer ADDR       a unicast discovery peer (repeatable; replaces dds.peers)\n"
-    "  --interface NAME  a network interface (repeatable; replaces dds.interfaces)\n"
-    "  --no-security     serve without DDS Security (development only)\n"
-    "  --help            this text\n"
-    "\n"
-    "MARQ_LOG_LEVEL=debug|info|notice|warning|error sets how much is logged.\n";
 
 std::string readWhole(const std::filesystem::path& file) {
     std::ifstream in(file, std::ios::binary);
@@ -55,50 +36,33 @@ std::string readWhole(const std::filesystem::path& file) {
 int main(int argc, char** argv) {
     marq::setLogProgramName("marq-stated");
     try {
-        std::string configFile = "/etc/marq/marq-stated.yaml";
-        std::string stateDir;
-        std::string domain;
-        std::vector<std::string> peers, interfaces;
-        bool noSecurity = false;
-        for (int i = 1; i < argc; ++i) {
-            const std::string arg = argv[i];
-            const auto value = [&]() -> std::string {
-                if (i + 1 >= argc) throw marq::Error("marq-stated: " + arg + " needs a value");
-                return argv[++i];
-            };
-            if (arg == "--help" || arg == "-h") {
-                std::fputs(kHelp, stdout);
-                return 0;
-            } else if (arg == "--config") {
-                configFile = value();
-            } else if (arg == "--state-dir") {
-                stateDir = value();
-            } else if (arg == "--domain") {
-                domain = value();
-            } else if (arg == "--peer") {
-                peers.push_back(value());
-            } else if (arg == "--interface") {
-                interfaces.push_back(value());
-            } else if (arg == "--no-security") {
-                noSecurity = true;
-            } else {
-                throw marq::Error("marq-stated: unknown option '" + arg + "' (see --help)");
-            }
-        }
+        marq::ArgParser args(
+            "marq-stated",
+            "The marq shared-state server: holds the game state document (XML,\n"
+            "XPath-addressed), journals every acknowledged change with fdatasync, writes\n"
+            "snapshots, and serves requests, watches and notices over Cyclone DDS\n"
+            "(docs/marq-stated.md).");
+        args.option("config", "FILE", "configuration (default /etc/marq/marq-stated.yaml)")
+            .shortName('c');
+        args.option("state-dir", "DIR", "journal and snapshots (overrides state.directory)");
+        args.integerOption("domain", "N", "DDS domain id (overrides dds.domain)", 0, 230);
+        args.option("peer", "ADDR", "a unicast discovery peer (replaces dds.peers)").repeatable();
+        args.option("interface", "NAME", "a network interface (replaces dds.interfaces)")
+            .repeatable();
+        args.flag("no-security", "serve without DDS Security (development only)");
+        args.epilog("MARQ_LOG_LEVEL=debug|info|notice|warning|error sets how much is logged.");
+        if (!args.parse(argc - 1, argv + 1)) return marq::kExitOk;
+        const std::string configFile = args.value("config").value_or("/etc/marq/marq-stated.yaml");
         std::filesystem::path initial;
         marq::net::StateServerConfig config =
             marq::net::loadStateServerConfig(configFile, &initial);
-        if (!stateDir.empty()) config.store.directory = stateDir;
-        if (!domain.empty()) {
-            char* end = nullptr;
-            const long id = std::strtol(domain.c_str(), &end, 10);
-            if (*end != '\0' || id < 0 || id > 230)
-                throw marq::Error("marq-stated: --domain must be 0..230, got '" + domain + "'");
-            config.transport.domain = static_cast<int>(id);
-        }
-        if (!peers.empty()) config.transport.peers = peers;
-        if (!interfaces.empty()) config.transport.interfaces = interfaces;
-        if (noSecurity) config.transport.security.enabled = false;
+        if (const auto dir = args.value("state-dir"); dir && !dir->empty())
+            config.store.directory = *dir;
+        if (args.has("domain"))
+            config.transport.domain = static_cast<int>(args.integer("domain", 0));
+        if (args.has("peer")) config.transport.peers = args.values("peer");
+        if (args.has("interface")) config.transport.interfaces = args.values("interface");
+        if (args.has("no-security")) config.transport.security.enabled = false;
         if (config.store.directory.empty())
             throw marq::Error::inFile(configFile, "state.directory is required (or --state-dir)");
 
@@ -151,9 +115,12 @@ int main(int argc, char** argv) {
         notifier.stopping();
         MARQ_LOG(Notice) << "stopping at unit " << server.store().sequence();
         return 0;
+    } catch (const marq::UsageError& e) {
+        MARQ_LOG(Error) << e.what();
+        return marq::kExitUsage;
     } catch (const marq::Error& e) {
         MARQ_LOG(Error) << e.what();
-        return 1;
+        return marq::kExitFailure;
     } catch (const std::exception& e) {
         MARQ_LOG(Error) << "unexpected failure: " << e.what();
         return 1;

@@ -14,8 +14,8 @@
 #include <span>
 #include <string>
 
-#include "marq/base/command_line.h"
 #include "marq/app/run.h"
+#include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/hal/service_notifier.h"
@@ -37,11 +37,11 @@ void requestStop(int) { stopRequested.store(true); }
 int main(int argc, char** argv) {
     marq::setLogProgramName("marqd");
     try {
-        marq::ArgParser args(
-            "marqd",
-            "The marq device daemon: runs the capture, tracking and compositing\n"
-            "pipeline described by the configuration file (see docs/config.md).");
-        args.option("config", "FILE", "pipeline configuration (default /etc/marq/marqd.yaml)");
+        marq::ArgParser args("marqd",
+                             "The marq device daemon: runs the capture, tracking and compositing\n"
+                             "pipeline described by the configuration file (see docs/config.md).");
+        args.option("config", "FILE", "pipeline configuration (default /etc/marq/marqd.yaml)")
+            .shortName('c');
         if (!args.parse(argc - 1, argv + 1)) return 0;
         const std::string configFile = args.value("config").value_or("/etc/marq/marqd.yaml");
         marq::app::PipelineConfig config = marq::app::loadPipelineConfig(configFile);
@@ -101,6 +101,9 @@ int main(int argc, char** argv) {
         notifier.stopping();
         MARQ_LOG(Notice) << "stopped: " << stats.frames() << " frames, " << stats.fps() << " fps";
         return 0;
+    } catch (const marq::UsageError& e) {
+        MARQ_LOG(Error) << e.what();
+        return marq::kExitUsage;
     } catch (const marq::Error& e) {
         MARQ_LOG(Error) << e.what();
         return 1;
