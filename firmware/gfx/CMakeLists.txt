@@ -9,7 +9,7 @@ set(_gfx_sources
   scene/primitives.cpp scene/fields.cpp scene/keyframes.cpp scene/scene_graph.cpp
   scene/scene_nodes.cpp scene/scene_file.cpp scene/gltf_content.cpp scene/morph_animator.cpp
   sinks/frame_sink.cpp sinks/y4m_sink.cpp sinks/png_sink.cpp
-  widgets/layout_choice.cpp widgets/ui_keys.cpp)
+  widgets/layout_choice.cpp)
 set(_gfx_private_deps PNG::PNG)
 # Scene files (scene/scene_file.cpp); libpugixml-dev, as firmware/net.
 find_package(pugixml 1.11 REQUIRED)

@@ -86,10 +86,9 @@ TEST(KeyMap, KeyNamesRoundTrip) {
     EXPECT_FALSE(keyCodeByName("99999"));
     EXPECT_EQ(keyName(KEY_ENTER), "KEY_ENTER");
     EXPECT_EQ(keyName(KEY_A), "code 30");
-    UiAction a{};
-    EXPECT_TRUE(parseUiAction("digit7", a));
-    EXPECT_EQ(a, UiAction::Digit7);
-    EXPECT_FALSE(parseUiAction("fire", a));
+    EXPECT_EQ(marq::parseUiKey("digit7"), UiAction::Digit7);
+    EXPECT_EQ(uiKeyName(UiAction::Digit7), "digit7");
+    EXPECT_FALSE(marq::parseUiKey("fire"));
 }
 
 TEST(InputMapper, KeyPressesRepeatsAndReleases) {

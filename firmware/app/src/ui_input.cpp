@@ -13,30 +13,8 @@ constexpr std::size_t kReserved = 256;
 }  // namespace
 
 gfx::ui::UiInput uiInputFor(const hal::UiEvent& event) {
-    using gfx::ui::UiKey;
-    UiKey key = UiKey::Select;
-    switch (event.action) {
-        case hal::UiAction::Up: key = UiKey::Up; break;
-        case hal::UiAction::Down: key = UiKey::Down; break;
-        case hal::UiAction::Left: key = UiKey::Left; break;
-        case hal::UiAction::Right: key = UiKey::Right; break;
-        case hal::UiAction::Select: key = UiKey::Select; break;
-        case hal::UiAction::Cancel: key = UiKey::Cancel; break;
-        case hal::UiAction::Confirm: key = UiKey::Confirm; break;
-        case hal::UiAction::Home: key = UiKey::Home; break;
-        case hal::UiAction::Digit0: key = UiKey::Digit0; break;
-        case hal::UiAction::Digit1: key = UiKey::Digit1; break;
-        case hal::UiAction::Digit2: key = UiKey::Digit2; break;
-        case hal::UiAction::Digit3: key = UiKey::Digit3; break;
-        case hal::UiAction::Digit4: key = UiKey::Digit4; break;
-        case hal::UiAction::Digit5: key = UiKey::Digit5; break;
-        case hal::UiAction::Digit6: key = UiKey::Digit6; break;
-        case hal::UiAction::Digit7: key = UiKey::Digit7; break;
-        case hal::UiAction::Digit8: key = UiKey::Digit8; break;
-        case hal::UiAction::Digit9: key = UiKey::Digit9; break;
-        case hal::UiAction::Tap: key = UiKey::Tap; break;
-    }
-    return {key, event.repeat, event.x, event.y};
+    // hal's actions and the widget layer's keys are one vocabulary (marq/base/ui_key.h).
+    return {event.action, event.repeat, event.x, event.y};
 }
 
 UiInputMapper::UiInputMapper(hal::KeyMap keys, hal::TouchConfig touch)

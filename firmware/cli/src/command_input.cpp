@@ -100,10 +100,9 @@ int inputWatch(int argc, char** argv) {
             for (const auto& a : actions) {
                 if (a.fromTouch)
                     std::printf("action %s touch slot=%u x=%d y=%d\n",
-                                std::string(hal::uiActionName(a.action)).c_str(), a.code, a.x, a.y);
+                                std::string(uiKeyName(a.action)).c_str(), a.code, a.x, a.y);
                 else
-                    std::printf("action %s key=%s%s\n",
-                                std::string(hal::uiActionName(a.action)).c_str(),
+                    std::printf("action %s key=%s%s\n", std::string(uiKeyName(a.action)).c_str(),
                                 hal::keyName(a.code).c_str(), a.repeat ? " repeat" : "");
                 ++seen;
             }

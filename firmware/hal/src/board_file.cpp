@@ -141,11 +141,12 @@ void readInput(const Reader& r, const YAML::Node& n, BoardInput& in) {
                 r.fail(entry.first, "input.keys: " + keyNameText + " appears twice");
             const auto code = keyCode(r, entry.first, "input.keys");
             const auto actionName = r.scalar<std::string>(entry.second, keyNameText, "an action");
-            UiAction action{};
-            if (!parseUiAction(actionName, action))
+            const std::optional<UiAction> parsed = parseUiKey(actionName);
+            if (!parsed)
                 r.fail(entry.second, "input.keys: unknown action '" + actionName +
                                          "' (up, down, left, right, select, cancel, confirm, "
                                          "home, digit0..digit9)");
+            const UiAction action = *parsed;
             if (action == UiAction::Cancel || action == UiAction::Confirm) {
                 if (n["soft_keys"])
                     r.fail(entry.second,

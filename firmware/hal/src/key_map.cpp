@@ -11,16 +11,6 @@
 namespace marq::hal {
 namespace {
 
-constexpr std::array<std::pair<UiAction, std::string_view>, 19> kActions{{
-    {UiAction::Up, "up"},           {UiAction::Down, "down"},     {UiAction::Left, "left"},
-    {UiAction::Right, "right"},     {UiAction::Select, "select"}, {UiAction::Cancel, "cancel"},
-    {UiAction::Confirm, "confirm"}, {UiAction::Home, "home"},     {UiAction::Digit0, "digit0"},
-    {UiAction::Digit1, "digit1"},   {UiAction::Digit2, "digit2"}, {UiAction::Digit3, "digit3"},
-    {UiAction::Digit4, "digit4"},   {UiAction::Digit5, "digit5"}, {UiAction::Digit6, "digit6"},
-    {UiAction::Digit7, "digit7"},   {UiAction::Digit8, "digit8"}, {UiAction::Digit9, "digit9"},
-    {UiAction::Tap, "tap"},
-}};
-
 // The keys handhelds and kiosks use (linux/input-event-codes.h); others by number.
 #define MARQ_KEY(k) \
     { #k, k }
@@ -56,22 +46,6 @@ constexpr std::pair<std::string_view, std::uint16_t> kKeys[] = {
 
 }  // namespace
 
-std::string_view uiActionName(UiAction action) {
-    for (const auto& [a, name] : kActions)
-        if (a == action) return name;
-    return "?";
-}
-
-bool parseUiAction(std::string_view name, UiAction& action) {
-    for (const auto& [a, n] : kActions) {
-        if (n == name) {
-            action = a;
-            return true;
-        }
-    }
-    return false;
-}
-
 std::optional<std::uint16_t> keyCodeByName(std::string_view name) {
     for (const auto& [n, code] : kKeys)
         if (n == name) return code;
@@ -98,8 +72,8 @@ void KeyMap::map(std::uint16_t code, UiAction action) {
     if (action == UiAction::Tap) throw Error("'tap' comes from the touch screen, not from a key");
     const auto [it, inserted] = entries_.emplace(code, action);
     if (!inserted)
-        throw Error(keyName(code) + " is mapped twice (" + std::string(uiActionName(it->second)) +
-                    " and " + std::string(uiActionName(action)) + ")");
+        throw Error(keyName(code) + " is mapped twice (" + std::string(uiKeyName(it->second)) +
+                    " and " + std::string(uiKeyName(action)) + ")");
 }
 
 std::optional<UiAction> KeyMap::action(std::uint16_t code) const {

@@ -19,8 +19,7 @@
 
 namespace marq::app {
 
-/// A hal action as the widget layer's input: up..right, select, cancel,
-/// confirm, home, digits one to one; a tap with its position.
+/// A hal action as the widget layer's input (the same key), a tap with its position.
 gfx::ui::UiInput uiInputFor(const hal::UiEvent& event);
 
 /// Raw evdev events through one device's key map and tap recogniser into

@@ -18,6 +18,7 @@
 #include <utility>
 
 #include "marq/base/detection.h"
+#include "marq/base/ui_key.h"
 #include "marq/gfx/canvas.h"
 #include "marq/gfx/scene_graph.h"
 
@@ -43,32 +44,11 @@ struct StageTime {
     std::int64_t ns = 0;
 };
 
-/// What a key or a touch asks of the UI. firmware/app maps the board's keys
-/// (hal's key map) onto these; the UI never sees evdev codes.
-enum class UiKey : std::uint8_t {
-    Up,       ///< focus the previous button or ring
-    Down,     ///< focus the next one
-    Left,     ///< turn the ring back one slot (no ring: previous focus)
-    Right,    ///< turn the ring on one slot (no ring: next focus)
-    Select,   ///< activate the focused button, pick the focused ring's item
-    Cancel,   ///< left soft key: a button bound to it, else close the dialog
-    Confirm,  ///< right soft key: a button bound to it, else as Select
-    Home,     ///< a button bound to it (the thesis' map button)
-    Digit0,
-    Digit1,
-    Digit2,
-    Digit3,
-    Digit4,
-    Digit5,
-    Digit6,
-    Digit7,
-    Digit8,
-    Digit9,
-    Tap,  ///< a touch at (x, y): the button or ring bubble under it
-};
-
+/// What a key or a touch asks of the UI (marq/base/ui_key.h). firmware/app
+/// maps the board's keys (hal's key map) onto these; the UI never sees evdev codes.
+using UiKey = ::marq::UiKey;
 /// "up", "digit7", ... (the names UI files bind buttons with).
-std::string_view uiKeyName(UiKey key);
+using ::marq::uiKeyName;
 
 struct UiInput {
     UiKey key = UiKey::Select;

@@ -2,8 +2,7 @@
 /// \file
 /// Keys to UI actions. A board's key map (board file, `keys:`) says which
 /// evdev key does what. The handheld convention of thesis chapter 7.5.2
-/// (Signpost 2007) is built in: the cursor cross, two soft keys and 0-9 are
-/// all a UI may rely on, and the soft keys are always mapped so that the
+/// (Signpost 2007) is built in: the soft keys are always mapped so that the
 /// left one cancels or exits and the right one confirms.
 
 #include <cstdint>
@@ -12,33 +11,13 @@
 #include <string>
 #include <string_view>
 
+#include "marq/base/ui_key.h"
+
 namespace marq::hal {
 
-enum class UiAction : std::uint8_t {
-    Up,
-    Down,
-    Left,
-    Right,
-    Select,   ///< centre of the cursor cross
-    Cancel,   ///< left soft key: cancels or exits
-    Confirm,  ///< right soft key: confirms a selection
-    Home,     ///< the map (thesis 7.4.1: the home button)
-    Digit0,
-    Digit1,
-    Digit2,
-    Digit3,
-    Digit4,
-    Digit5,
-    Digit6,
-    Digit7,
-    Digit8,
-    Digit9,
-    Tap,  ///< a touch on the screen outside the soft-key bar (with a position)
-};
-
-std::string_view uiActionName(UiAction action);
-/// "up", "cancel", "digit7", ...; false if unknown.
-bool parseUiAction(std::string_view name, UiAction& action);
+/// A key map's actions are the UI's keys (marq/base/ui_key.h: the names a
+/// board file's `keys:` uses, and what the widget layer acts on).
+using UiAction = UiKey;
 
 /// The evdev code of a key name ("KEY_F1", "BTN_0", or a number); nullopt if unknown.
 std::optional<std::uint16_t> keyCodeByName(std::string_view name);

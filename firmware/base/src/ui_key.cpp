@@ -1,13 +1,11 @@
-// The names UI files bind buttons to keys with (`key="home"`); the same
-// words as hal's key map, so a board file and a UI file read alike.
+#include "marq/base/ui_key.h"
+
 #include <array>
 
-#include "marq/gfx/ui.h"
-
-namespace marq::gfx::ui {
+namespace marq {
 
 std::string_view uiKeyName(UiKey key) {
-    static constexpr std::array<std::string_view, 19> kNames = {
+    static constexpr std::array<std::string_view, std::size(kUiKeys)> kNames = {
         "up",     "down",   "left",   "right",  "select", "cancel", "confirm",
         "home",   "digit0", "digit1", "digit2", "digit3", "digit4", "digit5",
         "digit6", "digit7", "digit8", "digit9", "tap"};
@@ -15,4 +13,10 @@ std::string_view uiKeyName(UiKey key) {
     return index < kNames.size() ? kNames[index] : std::string_view("?");
 }
 
-}  // namespace marq::gfx::ui
+std::optional<UiKey> parseUiKey(std::string_view name) {
+    for (const UiKey key : kUiKeys)
+        if (uiKeyName(key) == name) return key;
+    return std::nullopt;
+}
+
+}  // namespace marq
