@@ -15,6 +15,18 @@ marq_add_test(test_programs SOURCES test_programs.cpp
   LIBS marq::capture PNG::PNG nlohmann_json::nlohmann_json FIXTURES synth_videos
   LABELS programs)
 
+# Every program's --help, --version and usage errors (exit code 2).
+marq_add_test(test_command_lines SOURCES test_command_lines.cpp LABELS programs)
+target_compile_definitions(test_command_lines PRIVATE
+  MARQ_PROJECT_VERSION="${PROJECT_VERSION}"
+  MARQ_EXHIBITD_BINARY="$<TARGET_FILE:marq-exhibitd>")
+add_dependencies(test_command_lines marq marqd marq-exhibitd)
+if(MARQ_WITH_DDS)
+  target_compile_definitions(test_command_lines PRIVATE
+    MARQ_STATED_BINARY="$<TARGET_FILE:marq-stated>")
+  add_dependencies(test_command_lines marq-stated)
+endif()
+
 # The built-in demo, rendered exactly as `marq replay` does on first use.
 add_test(NAME generate_demo_video COMMAND ${MARQ_TEST_RENDERER} synth --demo)
 set_tests_properties(generate_demo_video PROPERTIES FIXTURES_SETUP synth_videos LABELS unit

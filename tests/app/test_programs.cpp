@@ -236,8 +236,9 @@ TEST(BadInput, WrongCalibrationFile) {
 
 TEST(BadInput, UnknownOptionsAndCommands) {
     auto result = runProgram({kMarq, "replay", "--fast"});
-    EXPECT_EQ(result.exitCode, 1);
-    EXPECT_THAT(result.err, HasSubstr("unknown option '--fast' (see 'marq replay --help')"));
+    EXPECT_EQ(result.exitCode, 2);
+    EXPECT_THAT(result.err, HasSubstr("unknown option '--fast'"));
+    EXPECT_THAT(result.err, HasSubstr("(see 'marq replay --help')"));
     result = runProgram({kMarq, "dance"});
     EXPECT_EQ(result.exitCode, 2);
     EXPECT_THAT(result.err, HasSubstr("unknown command 'dance'"));
@@ -245,10 +246,10 @@ TEST(BadInput, UnknownOptionsAndCommands) {
     EXPECT_EQ(result.exitCode, 1);
     EXPECT_THAT(result.err, HasSubstr("unsupported input"));
     result = runProgram({kMarq, "synth", "--out", "x.y4m", "--frames", "many"});
-    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_EQ(result.exitCode, 2);
     EXPECT_THAT(result.err, HasSubstr("'--frames' expects an integer"));
     result = runProgram({kMarqd, "--bogus"});
-    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_EQ(result.exitCode, 2);
     EXPECT_THAT(result.err, HasSubstr("unknown option '--bogus'"));
 }
 
@@ -362,10 +363,10 @@ TEST(MarqRecord, ARawRecordingReplaysBitExactly) {
 
 TEST(MarqRecord, RefusesWhatItCannotWrite) {
     auto result = runProgram({kMarq, "record", generated("small.y4m").string()});
-    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_EQ(result.exitCode, 2);
     EXPECT_THAT(result.err, HasSubstr("--out FILE.raw|FILE.y4m is required"));
     result = runProgram({kMarq, "record", generated("small.y4m").string(), "--out", "x.mp4"});
-    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_EQ(result.exitCode, 2);
     EXPECT_THAT(result.err, HasSubstr("must end in .raw or .y4m"));
 }
 

@@ -244,7 +244,7 @@ TEST(SynthCli, BadTemplateOptionsAndFilesAreReported) {
     // Nothing is left behind by a refused run.
     EXPECT_FALSE(std::filesystem::exists(out));
     result = synth({"--templates", patterns.letterF.string() + ","});
-    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_EQ(result.exitCode, 2);
     EXPECT_THAT(result.err,
                 HasSubstr("--templates expects a .patt file before and after each ','"));
     // marq track takes the same list and names a missing pattern before
@@ -253,7 +253,7 @@ TEST(SynthCli, BadTemplateOptionsAndFilesAreReported) {
     EXPECT_EQ(result.exitCode, 1);
     EXPECT_THAT(result.err, HasSubstr("cannot open template pattern " + missing));
     result = marq::testing::runProgram({kMarq, "track", "--templates", ",", out});
-    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_EQ(result.exitCode, 2);
     EXPECT_THAT(
         result.err,
         HasSubstr("marq track: --templates expects a .patt file before and after each ','"));
@@ -262,7 +262,7 @@ TEST(SynthCli, BadTemplateOptionsAndFilesAreReported) {
     EXPECT_THAT(result.err,
                 HasSubstr("template pattern " + patterns.letterF.string() + " is given twice"));
     result = synth({"--tags", "3,x"});
-    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_EQ(result.exitCode, 2);
     EXPECT_THAT(result.err, HasSubstr("--tags expects tag36h11 ids 0..586, got 'x'"));
     result = synth({"--tags", "3,3"});
     EXPECT_EQ(result.exitCode, 1);
