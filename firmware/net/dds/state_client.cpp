@@ -18,7 +18,6 @@
 namespace marq::net {
 namespace {
 
-using protocol::RequestKind;
 using Clock = std::chrono::steady_clock;
 
 std::string randomHex(int digits) {
@@ -395,7 +394,7 @@ StateRequest& StateRequest::invokeScript(std::string_view name) {
 
 StateClient::Impl::Impl(std::shared_ptr<StateConnection> c, ClientOptions o)
     : connection(std::move(c)), options(std::move(o)) {
-    if (!protocol::validGroupName(options.group)) {
+    if (!validGroupName(options.group)) {
         throw Error("state client: interest group '" + options.group +
                     "' is not valid (1-64 letters, digits, '_', '-', '.')");
     }

@@ -1,6 +1,6 @@
 #pragma once
 // Private: what marq-stated and its clients agree on — topic names, QoS,
-// partitions, request kinds — and views between the generated C types and
+// partitions — and views between the generated C types and
 // C++ strings (no copies on the way out: DDS serialises from the views).
 
 #include <chrono>
@@ -9,18 +9,10 @@
 #include <string_view>
 
 #include "marq/net/dds_entity.h"
+#include "marq/net/request_messages.h"
 #include "marq_state.h"
 
 namespace marq::net::protocol {
-
-enum class RequestKind : std::uint8_t {
-    Batch = 0,           ///< body: a wire-encoded batch
-    RegisterScript = 1,  ///< text: the script's XML
-    AddWatch = 2,        ///< text: the XPath; mode: 0 async, 1 sync
-    RemoveWatch = 3,     ///< watch: the id
-    Ping = 4,            ///< nothing: fetches the session's synchronous notes
-};
-inline constexpr std::uint8_t kRequestKindCount = 5;
 
 inline std::string requestTopic(const std::string& prefix) { return prefix + "/state/request"; }
 inline std::string replyTopic(const std::string& prefix) { return prefix + "/state/reply"; }
@@ -37,17 +29,6 @@ inline std::string groupPartition(std::string_view group) { return "marq.g." + s
 /// Replies to one connection travel in its own partition.
 inline std::string replyPartition(std::string_view connection) {
     return "marq.r." + std::string(connection);
-}
-
-/// Group names become partition names: no DDS wildcards, no separators.
-inline bool validGroupName(std::string_view group) {
-    if (group.empty() || group.size() > 64) return false;
-    for (const char c : group) {
-        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
-                        (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
-        if (!ok) return false;
-    }
-    return true;
 }
 
 /// Requests: reliable, every one kept until taken (KEEP_ALL on both ends:

@@ -15,9 +15,11 @@
 /// one store watch serves every subscriber of the same (group, xpath), so the
 /// cost grows with groups and watched paths, not with clients.
 ///
-/// A request whose id is at or below the last one seen from its session is
-/// not applied again: it gets the cached reply, or — after a restart —
-/// "applied already". The journal keeps the last journaled id per session.
+/// Which requests are applied, and in which order, is decided by the
+/// transport-free StateService (state_service.h): a request handled before
+/// is not applied again (the cached reply, or after a restart "handled
+/// before"), and one whose `after` has not been handled comes back
+/// out of order. This class is its DDS adapter.
 ///
 /// Thread safety: one thread calls serveOnce(); wake() may be called from any
 /// thread.
@@ -27,6 +29,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "marq/net/state_service.h"
 #include "marq/net/state_store.h"
 #include "marq/net/state_transport.h"
 
@@ -51,27 +54,6 @@ struct StateServerConfig {
 ///       session_idle_s: 604800           # forget sessions idle this long (0: never)
 StateServerConfig loadStateServerConfig(const std::filesystem::path& yamlFile,
                                         std::filesystem::path* initialDocument = nullptr);
-
-struct StateServerStats {
-    std::uint64_t requests = 0;    ///< taken from the network
-    std::uint64_t groups = 0;      ///< group commits (fdatasyncs)
-    std::uint64_t duplicates = 0;  ///< requests seen before, answered without applying
-    /// Requests that arrived before an older one of their session, sent back unapplied.
-    std::uint64_t outOfOrder = 0;
-    std::uint64_t rejected = 0;  ///< undecodable or invalid requests
-    std::uint64_t notices = 0;   ///< asynchronous notices published
-    std::uint64_t notes = 0;     ///< synchronous notes queued
-    std::uint64_t dropped = 0;   ///< replies/notices DDS refused (a reader not acknowledging)
-    std::uint64_t samples = 0;   ///< request samples (a connection's batch each)
-    std::uint64_t expired = 0;   ///< idle sessions forgotten (server table and store)
-    std::uint64_t sessions = 0;  ///< sessions in the server's table at the last sweep
-    /// From a request sample's write to the server taking it (transport and
-    /// queue), summed over samples and the largest: where a backlog builds.
-    std::uint64_t waitSumUs = 0, waitMaxUs = 0;
-    /// Time spent applying groups, making them durable (fdatasync), and
-    /// writing replies and notices.
-    std::uint64_t applyUs = 0, commitUs = 0, sendUs = 0;
-};
 
 class StateServer {
 public:
