@@ -18,6 +18,13 @@
 /// One StateConnection (a DDS participant) may carry many StateClients
 /// (sessions), e.g. simulated clients in a benchmark.
 ///
+/// Structure: the request protocol (ids, `after`, the answered-below floor,
+/// resends in id order, the offline journal, the replica) is the
+/// transport-free RequestSession (request_session.h). A StateClient owns one
+/// and blocks on it; the StateConnection is its RequestOutbox over DDS and
+/// turns the IDL samples it takes into the session's plain messages
+/// (request_messages.h).
+///
 /// Thread safety: none. One thread owns a connection and its clients; the
 /// callbacks run inside poll()/wait calls on that thread.
 
@@ -34,6 +41,7 @@
 
 #include "marq/net/batch.h"
 #include "marq/net/operation.h"
+#include "marq/net/request_session.h"
 #include "marq/net/state_transport.h"
 
 namespace marq::net {
@@ -87,7 +95,18 @@ public:
     void flush();
 
 private:
+    // What a StateClient needs of its connection.
     friend class StateClient;
+    RequestOutbox& outbox();
+    /// Routes replies and the group's notices to `session` until detach().
+    /// Throws marq::Error when a session of that name is already attached.
+    void attach(RequestSession& session);
+    void detach(const RequestSession& session);
+    /// Waits until `group`'s notice writer is matched, at most `timeout`;
+    /// false if it is not.
+    bool waitForNoticeWriter(const std::string& group, std::chrono::milliseconds timeout);
+    int domain() const;
+
     std::unique_ptr<Impl> impl_;
 };
 
@@ -116,8 +135,6 @@ private:
     std::vector<Operation> ops_;
 };
 
-enum class WatchMode : std::uint8_t { Async = 0, Sync = 1 };
-
 struct ClientOptions {
     /// This session's name; empty: "<hostname>-<pid>-<random>". With an
     /// offline directory the name is kept there and reused.
@@ -135,18 +152,10 @@ struct ClientOptions {
     std::chrono::milliseconds retry{1000};
 };
 
-/// The outcome of a request that finished while nobody was waiting for it
-/// (sent with send() and never received, or replayed after being offline).
-struct Completion {
-    std::uint64_t ticket = 0;
-    BatchResult result;
-};
-
 class StateClient {
 public:
     using Ticket = std::uint64_t;
-    /// values: what the watched XPath selects now (XML of elements, values of attributes).
-    using WatchCallback = std::function<void(const std::vector<std::string>& values)>;
+    using WatchCallback = marq::net::WatchCallback;
 
     StateClient(std::shared_ptr<StateConnection> connection, ClientOptions options = {});
     ~StateClient();
@@ -201,7 +210,6 @@ public:
     StateConnection& connection();
 
 private:
-    friend class StateConnection;
     struct Impl;
     std::unique_ptr<Impl> impl_;
 };
