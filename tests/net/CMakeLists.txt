@@ -5,11 +5,23 @@ marq_add_test(test_net
   LIBS marq::net)
 
 if(MARQ_WITH_DDS)
+  # A later release's Heartbeat (fields appended, idl/heartbeat_next.idl)
+  # under a C name of its own, so the mixed-version test holds both layouts
+  # in one process; the DDS type name stays marq_state::Heartbeat.
+  idlc_generate(TARGET marq_test_heartbeat_next_idl
+                FILES "${CMAKE_CURRENT_SOURCE_DIR}/idl/heartbeat_next.idl")
+  add_library(marq_test_heartbeat_next STATIC "${CMAKE_CURRENT_BINARY_DIR}/heartbeat_next.c")
+  target_include_directories(marq_test_heartbeat_next SYSTEM PRIVATE "${CMAKE_CURRENT_BINARY_DIR}")
+  target_link_libraries(marq_test_heartbeat_next PUBLIC CycloneDDS::ddsc)
+  target_compile_definitions(marq_test_heartbeat_next PRIVATE
+    marq_state_Heartbeat=marq_next_Heartbeat marq_state_Heartbeat_desc=marq_next_Heartbeat_desc)
+
   # Real DDS traffic between processes on loopback: marq-stated and clients.
   marq_add_test(test_net_dds
-    SOURCES test_dds_state.cpp test_dds_netns.cpp
-    LIBS marq::net marq_net_idl)
+    SOURCES test_dds_state.cpp test_dds_netns.cpp test_dds_heartbeat_layout.cpp
+    LIBS marq::net marq_net_idl marq_test_heartbeat_next)
   target_include_directories(test_net_dds PRIVATE ${MARQ_NET_DDS_PRIVATE_INCLUDES})
+  target_include_directories(test_net_dds SYSTEM PRIVATE "${CMAKE_CURRENT_BINARY_DIR}")
   target_compile_definitions(test_net_dds PRIVATE MARQ_STATED_BINARY="$<TARGET_FILE:marq-stated>")
   add_dependencies(test_net_dds marq-stated marq)
 endif()
