@@ -1,4 +1,4 @@
-marq_add_test(test_app SOURCES test_config.cpp test_frame_loop.cpp
+marq_add_test(test_app SOURCES test_config.cpp test_frame_loop.cpp test_run_loop.cpp
                         test_marqd_stall.cpp
   LIBS marq::app nlohmann_json::nlohmann_json FIXTURES synth_videos)
 add_dependencies(test_app marqd)

@@ -76,9 +76,12 @@ TEST(FrameLoop, WithoutACompositorRendersNothing) {
 TEST(FrameLoop, StopsWhenAsked) {
     auto config = smallVideoConfig();
     config.source.loop = true;
-    int polls = 0;
+    marq::EventLoop events;
     marq::app::RunHooks hooks;
-    hooks.shouldStop = [&] { return ++polls > 30; };
+    hooks.events = &events;
+    hooks.afterFrame = [&](std::uint64_t done) {
+        if (done == 30) events.requestStop();
+    };
     bool ready = false;
     hooks.afterFirstFrame = [&] { ready = true; };
     const auto stats = marq::app::runPipeline(config, hooks);
@@ -121,8 +124,9 @@ public:
     }
     const marq::capture::StreamInfo& info() const override { return info_; }
     std::string describe() const override { return "test:timestamped"; }
-    bool next(marq::capture::FrameRef& out) override {
-        if (delivered_ == 5) return false;
+    marq::capture::NextResult next(marq::capture::FrameRef& out,
+                                   std::chrono::milliseconds) override {
+        if (delivered_ == 5) return marq::capture::NextResult::Ended;
         const std::size_t slot = pool_.findFree();
         marq::capture::Frame& frame = pool_.frameOf(slot);
         frame.width = 64;
@@ -132,7 +136,7 @@ public:
         frame.sequence = delivered_++;
         frame.dequeuedNs = marq::monotonicNs() - 2'000'000;
         out = pool_.publish(slot);
-        return true;
+        return marq::capture::NextResult::Frame;
     }
 
 private:
@@ -178,12 +182,13 @@ public:
         events_.push_back("receive " + std::to_string(sequence) + " " +
                           std::to_string(detections.size()));
     }
+    void idle(marq::capture::SourceState) override { events_.push_back("idle"); }
 
 private:
     std::vector<std::string>& events_;
 };
 
-TEST(FrameLoop, SendsRequestsBeforeVideoAndTakesRepliesAfterPresenting) {
+TEST(FrameLoop, SendsRequestsBeforeTrackingAndTakesRepliesAfterPresenting) {
     auto pipeline = marq::app::buildPipeline(smallVideoConfig());
     marq::app::RunStats stats;
     marq::app::FrameLoop loop(*pipeline.source, *pipeline.tracker, pipeline.compositor.get(),

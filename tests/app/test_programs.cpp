@@ -73,7 +73,7 @@ TEST(MarqReplay, DemoVideoIsTrackedAndCompositedWhereTheGroundTruthSays) {
     double worstCorner = 0;
     marq::capture::FrameRef out;
     for (std::size_t f = 0; f < truth.frames.size(); ++f) {
-        ASSERT_TRUE(composited.next(out));
+        ASSERT_TRUE(nextFrame(composited, out));
         for (const auto& m : truth.frames[f].markers) {
             if (!m.fullyVisible) continue;
             ++visible;
@@ -172,7 +172,7 @@ TEST(MarqTrack, PgmImageGivesTheSameDetectionsAsTheVideoFrame) {
     const auto dir = scratchDir("pgm");
     marq::capture::Y4mSource video(generated("small.y4m"));
     marq::capture::FrameRef frame;
-    ASSERT_TRUE(video.next(frame));
+    ASSERT_TRUE(nextFrame(video, frame));
     const auto pgm = dir / "frame0.pgm";
     {
         std::ofstream out(pgm, std::ios::binary);

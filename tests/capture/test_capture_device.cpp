@@ -80,7 +80,7 @@ bool checkZeroCopy(const char* device, PixelFormat format) {
     V4l2Source& source = *opened;
     FrameRef frame;
     // The first frames may take the slow paths (first poll, first queue).
-    for (int i = 0; i < 5; ++i) EXPECT_TRUE(source.next(frame));
+    for (int i = 0; i < 5; ++i) EXPECT_TRUE(nextFrame(source, frame));
     const std::vector<Mapping> mappings = processMappings();
 
     constexpr int kFrames = 60;
@@ -89,7 +89,7 @@ bool checkZeroCopy(const char* device, PixelFormat format) {
     int delivered = 0;
     marq::test::startCountingAllocations();
     for (int i = 0; i < kFrames; ++i) {
-        if (!source.next(frame)) break;
+        if (!nextFrame(source, frame)) break;
         const track::LumaView view = app::lumaViewOf(*frame);
         viewPixels[i] = view.pixels;
         dmabufFds[i] = frame->luma().dmabufFd;
@@ -162,7 +162,7 @@ TEST(V4l2Device, PackedRgbReachesTheTrackerThroughOneTablePass) {
         app::FrameLuma luma;
         FrameRef frame;
         for (int i = 0; i < 3; ++i) {
-            ASSERT_TRUE(source->next(frame));
+            ASSERT_TRUE(nextFrame(*source, frame));
             luma.view(*frame);
         }
         const std::vector<Mapping> mappings = processMappings();
@@ -171,7 +171,7 @@ TEST(V4l2Device, PackedRgbReachesTheTrackerThroughOneTablePass) {
         std::array<int, kFrames> spread{};
         marq::test::startCountingAllocations();
         for (int i = 0; i < kFrames; ++i) {
-            if (!source->next(frame)) break;
+            if (!nextFrame(*source, frame)) break;
             const track::LumaView view = luma.view(*frame);
             packed[i] = frame->planes[0].data;
             converted[i] = view.pixels;
@@ -207,7 +207,7 @@ TEST(V4l2Device, PackedRgbReachesTheTrackerThroughOneTablePass) {
 std::vector<double> middleColumnMeans(const V4l2Config& config) {
     V4l2Source source(config);
     FrameRef frame;
-    for (int i = 0; i < 4; ++i) EXPECT_TRUE(source.next(frame));
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(nextFrame(source, frame));
     app::FrameLuma luma;
     const track::LumaView view = luma.view(*frame);
     std::vector<double> means(static_cast<std::size_t>(view.width), 0.0);
@@ -222,7 +222,7 @@ std::vector<double> middleColumnMeans(const V4l2Config& config) {
 // middle quarter of the columns.
 std::vector<double> middleRowMeans(FrameSource& source) {
     FrameRef frame;
-    for (int i = 0; i < 4; ++i) EXPECT_TRUE(source.next(frame));
+    for (int i = 0; i < 4; ++i) EXPECT_TRUE(nextFrame(source, frame));
     app::FrameLuma luma;
     const track::LumaView view = luma.view(*frame);
     std::vector<double> means(static_cast<std::size_t>(view.height), 0.0);
@@ -323,7 +323,7 @@ TEST(LibcameraDevice, FramesFlowWithoutAllocation) {
     FrameRef frame;
     app::FrameLuma luma;  // vimc offers only RGB: one table pass per frame
     for (int i = 0; i < 3; ++i) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         luma.view(*frame);
     }
 
@@ -332,7 +332,7 @@ TEST(LibcameraDevice, FramesFlowWithoutAllocation) {
     std::array<int, kFrames> lumaSpread{};
     marq::test::startCountingAllocations();
     for (int i = 0; i < kFrames; ++i) {
-        if (!source.next(frame)) break;
+        if (!nextFrame(source, frame)) break;
         sequences[i] = frame->sequence;
         const track::LumaView view = luma.view(*frame);
         int lo = 255, hi = 0;

@@ -118,7 +118,7 @@ TEST(Y4mSourcePool, HeldFramesStayValidWhileTheStreamMovesOn) {
     std::vector<FrameRef> held;
     FrameRef frame;
     for (int i = 0; i < 5; ++i) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         held.push_back(frame);
     }
     for (int i = 0; i < 5; ++i) {
@@ -134,14 +134,14 @@ TEST(Y4mSourcePool, AConsumerHoldingEveryFrameIsAClearError) {
     std::vector<FrameRef> hoard;
     FrameRef frame;
     for (int i = 0; i < 8; ++i) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         hoard.push_back(frame);
     }
-    EXPECT_THAT([&] { source.next(frame); },
+    EXPECT_THAT([&] { nextFrame(source, frame); },
                 ::testing::ThrowsMessage<marq::Error>(::testing::HasSubstr("still held")));
     hoard.erase(hoard.begin());
     frame.reset();
-    ASSERT_TRUE(source.next(frame));
+    ASSERT_TRUE(nextFrame(source, frame));
     EXPECT_EQ(frame->sequence, 8u);
 }
 

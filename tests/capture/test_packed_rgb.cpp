@@ -84,7 +84,7 @@ std::filesystem::path convertClip(const std::filesystem::path& y4m, PixelFormat 
     const int step = bytesPerPixel(format);
     std::vector<std::uint8_t> pixels(static_cast<std::size_t>(info.width) * info.height * step);
     FrameRef frame;
-    while (grey.next(frame)) {
+    while (nextFrame(grey, frame)) {
         const Plane& y = frame->luma();
         for (int row = 0; row < info.height; ++row) {
             std::uint8_t* dst = pixels.data() + static_cast<std::size_t>(row) * info.width * step;
@@ -136,7 +136,7 @@ FrameDetections trackAll(FrameSource& source, app::FrameLuma& luma,
     auto tracker = track::createTracker(config);
     FrameDetections all;
     FrameRef frame;
-    while (source.next(frame)) {
+    while (nextFrame(source, frame)) {
         const track::LumaView view = luma.view(*frame);
         const auto found = tracker->detect(view);
         all.emplace_back(found.begin(), found.end());
@@ -194,7 +194,7 @@ TEST(PackedRgbReplay, GreyAndYuvFramesPassThroughUntouched) {
     Y4mSource source(clip.grey);
     app::FrameLuma luma;
     FrameRef frame;
-    ASSERT_TRUE(source.next(frame));
+    ASSERT_TRUE(nextFrame(source, frame));
     EXPECT_EQ(&luma.luminanceOf(*frame), &*frame) << "no copy for a format read in place";
     EXPECT_EQ(luma.view(*frame).pixels, frame->luma().data);
     EXPECT_EQ(luma.converted(), 0u);
@@ -204,7 +204,7 @@ TEST(PackedRgbReplay, RgbFramesHaveNoLuminancePlaneToReadInPlace) {
     const Clip clip;
     RawSource source(convertClip(clip.grey, PixelFormat::Rgb565, clip.dir / "a.raw"));
     FrameRef frame;
-    ASSERT_TRUE(source.next(frame));
+    ASSERT_TRUE(nextFrame(source, frame));
     EXPECT_THAT([&] { app::lumaViewOf(*frame); },
                 ::testing::ThrowsMessage<Error>(
                     ::testing::HasSubstr("rgb565, which has no luminance plane")));

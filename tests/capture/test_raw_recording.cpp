@@ -96,7 +96,7 @@ TEST(RawRecording, EveryFormatComesBackBitExactWithItsTimestamps) {
         EXPECT_EQ(source.info().fpsNumerator, 30000);
         FrameRef got;
         for (int n = 0; n < 4; ++n) {
-            ASSERT_TRUE(source.next(got));
+            ASSERT_TRUE(nextFrame(source, got));
             EXPECT_EQ(got->timestampNs, n * 33'366'700LL) << "relative to the first frame";
             ASSERT_EQ(got->planeCount, frames[n].frame.planeCount);
             for (int p = 0; p < got->planeCount; ++p) {
@@ -115,7 +115,7 @@ TEST(RawRecording, EveryFormatComesBackBitExactWithItsTimestamps) {
             EXPECT_EQ(got->planes[0].pixelStep, marq::capture::bytesPerPixel(format))
                 << marq::capture::pixelFormatName(format);
         }
-        EXPECT_FALSE(source.next(got));
+        EXPECT_FALSE(nextFrame(source, got));
     }
 }
 
@@ -129,12 +129,12 @@ TEST(RawRecording, FramesAreReadInPlace) {
     FrameRef frame;
     std::vector<const std::uint8_t*> first;
     for (int n = 0; n < 3; ++n) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         first.push_back(frame->luma().data);
     }
     EXPECT_EQ(first[1] - first[0], 16 * 8);
     for (int n = 0; n < 3; ++n) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         EXPECT_EQ(frame->luma().data, first[n]) << "the loop serves the same mapped bytes";
         EXPECT_EQ(frame->sequence, static_cast<std::uint64_t>(3 + n));
         EXPECT_GT(frame->timestampNs, 2 * 33'366'700LL);

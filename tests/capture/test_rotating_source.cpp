@@ -124,7 +124,7 @@ TEST_P(Turns, EverySampleComesFromWhereTheTurnSays) {
 
     FrameRef frame;
     int seen = 0;
-    while (source.next(frame)) {
+    while (nextFrame(source, frame)) {
         const int f = seen++;
         ASSERT_EQ(frame->sequence, static_cast<std::uint64_t>(f));
         ASSERT_EQ(frame->timestampNs, f * 33'333'333LL);
@@ -198,8 +198,8 @@ TEST(RotatingSource, FourQuarterTurnsGiveTheOriginalBack) {
     RawSource original(file);
     FrameRef a, b;
     int frames = 0;
-    while (original.next(a)) {
-        ASSERT_TRUE(turned->next(b));
+    while (nextFrame(original, a)) {
+        ASSERT_TRUE(nextFrame(*turned, b));
         ASSERT_EQ(b->width, a->width);
         ASSERT_EQ(b->height, a->height);
         for (int p = 0; p < 3; ++p) {
@@ -213,7 +213,7 @@ TEST(RotatingSource, FourQuarterTurnsGiveTheOriginalBack) {
         ++frames;
     }
     EXPECT_EQ(frames, 2);
-    EXPECT_FALSE(turned->next(b));
+    EXPECT_FALSE(nextFrame(*turned, b));
 }
 
 TEST(RotatingSource, RefusesOtherAnglesAndOddColourPictures) {
@@ -237,17 +237,17 @@ TEST(RotatingSource, SaysSoWhenConsumersHoldEveryBuffer) {
     RotatingSource source(std::make_unique<RawSource>(writeRaw(dir, 16, 8, PixelFormat::Grey, 5)),
                           90, 2);
     FrameRef first, second, third;
-    ASSERT_TRUE(source.next(first));
-    ASSERT_TRUE(source.next(second));
+    ASSERT_TRUE(nextFrame(source, first));
+    ASSERT_TRUE(nextFrame(source, second));
     try {
-        source.next(third);
+        nextFrame(source, third);
         FAIL() << "a third buffer appeared";
     } catch (const Error& e) {
         EXPECT_NE(std::string(e.what()).find("all 2 buffers are still held"), std::string::npos)
             << e.what();
     }
     first.reset();
-    EXPECT_TRUE(source.next(third));  // a released buffer is used again
+    EXPECT_TRUE(nextFrame(source, third));  // a released buffer is used again
 }
 
 TEST(RotatingSource, AllocatesNothingPerFrame) {
@@ -255,10 +255,10 @@ TEST(RotatingSource, AllocatesNothingPerFrame) {
     RotatingSource source(std::make_unique<RawSource>(writeRaw(dir, 64, 48, PixelFormat::Yuyv, 12)),
                           270);
     FrameRef frame;
-    for (int i = 0; i < 2; ++i) ASSERT_TRUE(source.next(frame));
+    for (int i = 0; i < 2; ++i) ASSERT_TRUE(nextFrame(source, frame));
     marq::test::startCountingAllocations();
     int frames = 0;
-    while (source.next(frame)) ++frames;
+    while (nextFrame(source, frame)) ++frames;
     const long allocations = marq::test::stopCountingAllocations();
     EXPECT_EQ(frames, 10);
     EXPECT_EQ(allocations, 0);
@@ -281,7 +281,7 @@ TEST(RotatingSource, TrackerSeesTheTurnedMarkersWhereTheTurnPutsThem) {
     FrameRef frame;
     int checked = 0;
     for (const auto& truthFrame : truth.frames) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         const Plane& y = frame->luma();
         const auto detections =
             tracker->detect({y.data, frame->width, frame->height, y.stride, y.pixelStep});

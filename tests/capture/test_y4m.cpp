@@ -1,7 +1,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <poll.h>
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
 #include <new>
@@ -116,7 +118,7 @@ TEST(Y4m, RoundTripMono) {
 
     FrameRef frame;
     for (int i = 0; i < 3; ++i) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         EXPECT_EQ(frame->sequence, static_cast<std::uint64_t>(i));
         EXPECT_EQ(frame->width, 6);
         EXPECT_EQ(frame->height, 4);
@@ -126,8 +128,8 @@ TEST(Y4m, RoundTripMono) {
         EXPECT_EQ(frame->planes[1].data, nullptr);
         expectPattern(*frame, i);
     }
-    EXPECT_FALSE(source.next(frame));
-    EXPECT_FALSE(source.next(frame));
+    EXPECT_FALSE(nextFrame(source, frame));
+    EXPECT_FALSE(nextFrame(source, frame));
 }
 
 TEST(Y4m, RoundTrip420OddSizeRoundsChromaUp) {
@@ -144,7 +146,7 @@ TEST(Y4m, RoundTrip420OddSizeRoundsChromaUp) {
     EXPECT_EQ(source.info().frameCount, 2);
     FrameRef frame;
     for (int i = 0; i < 2; ++i) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         EXPECT_EQ(frame->planeCount, 3);
         EXPECT_EQ(frame->planes[0].stride, 7);
         EXPECT_EQ(frame->planes[1].stride, 4);
@@ -154,7 +156,7 @@ TEST(Y4m, RoundTrip420OddSizeRoundsChromaUp) {
         EXPECT_EQ(frame->planes[2].data, frame->planes[1].data + 12);
         expectPattern(*frame, i);
     }
-    EXPECT_FALSE(source.next(frame));
+    EXPECT_FALSE(nextFrame(source, frame));
 }
 
 TEST(Y4m, WriterHonoursStride) {
@@ -164,7 +166,7 @@ TEST(Y4m, WriterHonoursStride) {
     Y4mSource source(file);
     FrameRef frame;
     for (int i = 0; i < 2; ++i) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         expectPattern(*frame, i);
     }
 }
@@ -243,7 +245,7 @@ TEST(Y4m, FramesPointIntoTheMapping) {
     std::vector<const std::uint8_t*> luma;
     FrameRef frame;
     for (int i = 0; i < 7; ++i) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         luma.push_back(frame->luma().data);
     }
     // Consecutive frames sit exactly one frame record apart: the file image.
@@ -264,7 +266,7 @@ TEST(Y4m, TimestampsAreExactForNtscRate) {
     Y4mSource source(file, Pacing::AsFastAsPossible, /*loop=*/true);
     FrameRef frame;
     for (std::int64_t n = 0; n <= 30000; ++n) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         ASSERT_EQ(frame->sequence, static_cast<std::uint64_t>(n));
         ASSERT_EQ(frame->timestampNs, n * 1'000'000'000 * 1001 / 30000) << "frame " << n;
     }
@@ -281,8 +283,8 @@ TEST(Y4m, DefaultsWithoutOptionalTags) {
     EXPECT_EQ(source.info().fpsNumerator, 30);
     EXPECT_EQ(source.info().fpsDenominator, 1);
     FrameRef frame;
-    ASSERT_TRUE(source.next(frame));
-    ASSERT_TRUE(source.next(frame));
+    ASSERT_TRUE(nextFrame(source, frame));
+    ASSERT_TRUE(nextFrame(source, frame));
     EXPECT_EQ(frame->timestampNs, 33'333'333);
 }
 
@@ -297,9 +299,9 @@ TEST(Y4m, AcceptsOptionalTagsAndFrameParameters) {
         EXPECT_EQ(source.info().format, PixelFormat::Yuv420) << colour;
         EXPECT_EQ(source.info().frameCount, 2) << colour;
         FrameRef frame;
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         EXPECT_EQ(frame->planes[2].data[0], 'a');
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         EXPECT_EQ(frame->planes[0].data[0], 'b');
     }
 }
@@ -310,9 +312,9 @@ TEST(Y4m, ZeroFrameFileIsValid) {
     Y4mSource source(file);
     EXPECT_EQ(source.info().frameCount, 0);
     FrameRef frame;
-    EXPECT_FALSE(source.next(frame));
+    EXPECT_FALSE(nextFrame(source, frame));
     Y4mSource looping(file, Pacing::AsFastAsPossible, /*loop=*/true);
-    EXPECT_FALSE(looping.next(frame));
+    EXPECT_FALSE(nextFrame(looping, frame));
 }
 
 TEST(Y4m, LoopKeepsSequenceAndTimeIncreasing) {
@@ -322,7 +324,7 @@ TEST(Y4m, LoopKeepsSequenceAndTimeIncreasing) {
     EXPECT_EQ(source.info().frameCount, 2);
     FrameRef frame;
     for (int i = 0; i < 5; ++i) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         EXPECT_EQ(frame->sequence, static_cast<std::uint64_t>(i));
         EXPECT_EQ(frame->timestampNs, i * 100'000'000LL);
         expectPattern(*frame, i % 2);
@@ -336,12 +338,52 @@ TEST(Y4m, RealTimePacingWaitsForTimestamps) {
     FrameRef frame;
     const std::int64_t start = monotonicNs();
     int frames = 0;
-    while (source.next(frame)) ++frames;
+    while (nextFrame(source, frame)) ++frames;
     const std::int64_t elapsed = monotonicNs() - start;
     EXPECT_EQ(frames, 5);
     // Frame 4 is due 20 ms after the first next(); only a lower bound is
     // asserted, a loaded machine may always be slower.
     EXPECT_GE(elapsed, 20'000'000 - 100'000);
+}
+
+TEST(Y4m, PacedNextSaysNotYetWithinItsTimeoutAndEndedAtTheEnd) {
+    ScratchDir dir;
+    // 10 fps: frame 1 is due 100 ms after the first next().
+    const auto file = writeVideo(dir / "paced.y4m", 4, 4, PixelFormat::Grey, 2, 10, 1);
+    Y4mSource source(file, Pacing::RealTime);
+    ASSERT_GE(source.waitFd(), 0) << "a paced file waits on a timerfd";
+    FrameRef frame;
+    ASSERT_EQ(source.next(frame, std::chrono::milliseconds(0)), NextResult::Frame);
+    EXPECT_EQ(frame->sequence, 0U);
+
+    // Not due yet: a zero timeout only looks, a short one waits that long.
+    EXPECT_EQ(source.next(frame, std::chrono::milliseconds(0)), NextResult::NotYet);
+    const std::int64_t start = monotonicNs();
+    EXPECT_EQ(source.next(frame, std::chrono::milliseconds(20)), NextResult::NotYet);
+    const std::int64_t waited = monotonicNs() - start;
+    EXPECT_GE(waited, 19'000'000);
+    EXPECT_LT(waited, 90'000'000) << "waited past its timeout for the frame";
+    EXPECT_EQ(frame->sequence, 0U) << "NotYet leaves the frame alone";
+
+    // The timerfd tells when the frame is due.
+    pollfd p{source.waitFd(), POLLIN, 0};
+    ASSERT_EQ(::poll(&p, 1, 1000), 1);
+    EXPECT_GE(monotonicNs() - start, 70'000'000);
+    ASSERT_EQ(source.next(frame, std::chrono::milliseconds(0)), NextResult::Frame);
+    EXPECT_EQ(frame->sequence, 1U);
+    EXPECT_EQ(source.next(frame, FrameSource::kForever), NextResult::Ended);
+    EXPECT_EQ(source.next(frame, std::chrono::milliseconds(0)), NextResult::Ended);
+}
+
+TEST(Y4m, UnpacedSourceNeedsNoDescriptor) {
+    ScratchDir dir;
+    const auto file = writeVideo(dir / "free.y4m", 4, 4, PixelFormat::Grey, 1, 10, 1);
+    Y4mSource source(file);
+    EXPECT_EQ(source.waitFd(), -1);
+    FrameRef frame;
+    EXPECT_EQ(source.next(frame, std::chrono::milliseconds(0)), NextResult::Frame);
+    EXPECT_EQ(source.next(frame, std::chrono::milliseconds(0)), NextResult::Ended);
+    EXPECT_EQ(source.health().state, SourceState::Streaming);
 }
 
 TEST(Y4m, NextAndWriteDoNotAllocate) {
@@ -359,7 +401,7 @@ TEST(Y4m, NextAndWriteDoNotAllocate) {
     FrameRef frame;
     int delivered = 0;
     marq::test::startCountingAllocations();
-    for (int i = 0; i < 100; ++i) delivered += source.next(frame) ? 1 : 0;
+    for (int i = 0; i < 100; ++i) delivered += nextFrame(source, frame) ? 1 : 0;
     EXPECT_EQ(marq::test::stopCountingAllocations(), 0) << "Y4mSource::next allocated";
     EXPECT_EQ(delivered, 100);
 

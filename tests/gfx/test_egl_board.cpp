@@ -69,7 +69,7 @@ TEST_P(EglBoard, CameraBuffersDrawnAsTheSoftwareBackendDrawsThem) {
     int worst = 0;
     bool everyFrameHasDmabuf = true;
     for (int i = 0; i < kFrames; ++i) {
-        ASSERT_TRUE(source->next(frame));
+        ASSERT_TRUE(nextFrame(*source, frame));
         everyFrameHasDmabuf = everyFrameHasDmabuf && frame->luma().dmabufFd >= 0;
         gles->drawVideo(*frame);
         reference->drawVideo(*frame);

@@ -269,7 +269,7 @@ TEST(KmsZeroCopy, CaptureBuffersScannedOutAsTheyAre) {
     std::vector<Detection> detections;
     MarkerContent content;
     for (int i = 0; i < kStreamedFrames; ++i) {
-        ASSERT_TRUE(source->next(frame)) << "frame " << i << ": the source gave no frame";
+        ASSERT_TRUE(nextFrame(*source, frame)) << "frame " << i << ": the source gave no frame";
         everyFrameHasDmabuf = everyFrameHasDmabuf && frame->planes[0].dmabufFd >= 0;
         if (frame.slotIndex() < slotSeen.size() && !slotSeen[frame.slotIndex()]) {
             slotSeen[frame.slotIndex()] = true;
@@ -374,7 +374,7 @@ TEST(KmsZeroCopy, CaptureBuffersScannedOutAsTheyAre) {
     EXPECT_EQ(frame.useCount(), 1);
     frame.reset();
     for (int i = 0; i < 8; ++i) {
-        ASSERT_TRUE(source->next(frame)) << "after shutdown, frame " << i;
+        ASSERT_TRUE(nextFrame(*source, frame)) << "after shutdown, frame " << i;
     }
 }
 

@@ -57,7 +57,7 @@ TEST(SynthGroundTruth, PixelsShowTheBorderAndQuietZoneWhereTheTruthSaysSo) {
     marq::capture::FrameRef frame;
     int samples = 0;
     for (const auto& t : truth.frames) {
-        ASSERT_TRUE(source.next(frame));
+        ASSERT_TRUE(nextFrame(source, frame));
         auto luma = [&](const marq::Vec2& p) {
             const int x = static_cast<int>(std::lround(p.x()));
             const int y = static_cast<int>(std::lround(p.y()));
@@ -207,7 +207,7 @@ TEST(SynthRecorder, StampsFrameNumbersWhenAsked) {
     marq::capture::Y4mSource source(out.video);
     marq::capture::FrameRef frame;
     std::uint32_t expected = 0;
-    while (source.next(frame)) {
+    while (nextFrame(source, frame)) {
         EXPECT_EQ(marq::synth::readFrameStamp(frame->luma().data, frame->width, frame->height,
                                               frame->luma().stride),
                   expected++);

@@ -143,7 +143,7 @@ std::vector<Picture> framesOf(const std::string& name) {
     marq::capture::Y4mSource source(generated(name + ".y4m"));
     marq::capture::FrameRef frame;
     std::vector<Picture> frames;
-    while (source.next(frame)) {
+    while (nextFrame(source, frame)) {
         Picture p;
         p.width = frame->width;
         p.height = frame->height;

@@ -198,7 +198,7 @@ TEST(PoseFilterTimestamps, ReplayUsesTheRecordedTimes) {
     auto smooth = marq::track::createTracker(sweep.config(true));
     TrackedPoses run;
     std::vector<std::int64_t> seen;
-    for (marq::capture::FrameRef frame; source.next(frame);) {
+    for (marq::capture::FrameRef frame; nextFrame(source, frame);) {
         const marq::track::LumaView view = marq::app::lumaViewOf(*frame);
         seen.push_back(view.timestampNs);
         const auto r = markerT(raw->detect(view));

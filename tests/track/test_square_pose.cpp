@@ -79,7 +79,7 @@ TEST(SquarePose, FixedPointAgreesWithTheReferenceOnDetectedCorners) {
     marq::capture::FrameRef frame;
     Agreement fixedVsDouble, fixedVsTruth, doubleVsTruth;
     std::size_t index = 0;
-    while (source.next(frame)) {
+    while (nextFrame(source, frame)) {
         const auto found = tracker->detect(
             {frame->luma().data, frame->width, frame->height, frame->luma().stride, 1});
         for (const auto& d : found) {

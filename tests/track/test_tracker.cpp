@@ -43,7 +43,7 @@ Accuracy measure(const std::string& name, bool withPose, const std::string& back
     marq::capture::FrameRef frame;
     Accuracy acc;
     std::size_t index = 0;
-    while (source.next(frame)) {
+    while (nextFrame(source, frame)) {
         const auto found = tracker->detect(lumaOf(*frame));
         for (const auto& d : found) {
             bool known = false;
@@ -157,7 +157,7 @@ TEST(AprilTagTracker, RejectsViewsItCannotRead) {
 TEST(AprilTagTracker, PackedLuminanceGivesTheSameDetectionsAsPlanar) {
     marq::capture::Y4mSource source(generated("small.y4m"));
     marq::capture::FrameRef frame;
-    ASSERT_TRUE(source.next(frame));
+    ASSERT_TRUE(nextFrame(source, frame));
     const int w = frame->width, h = frame->height;
     // The same picture laid out as YUYV: luminance in every second byte.
     std::vector<std::uint8_t> yuyv(static_cast<std::size_t>(w) * h * 2, 128);

@@ -39,7 +39,7 @@ DeviceState::DeviceState(const StateConfig& config)
       xpath_("/Game/Devices/Device[@id='" + device_ + "']"),
       connection_(std::make_shared<net::StateConnection>(config.transport)),
       client_(std::make_unique<net::StateClient>(connection_, clientOptions(config, device_))),
-      heartbeatStatus_("starting") {
+      serverStatus_("starting") {
     if (config.telemetry)
         telemetry_ = std::make_unique<net::TelemetryPublisher>(config.transport, device_);
     visible_.reserve(kMarkerCapacity);
@@ -132,6 +132,39 @@ void DeviceState::checkReply() {
     }
 }
 
+const std::string& DeviceState::heartbeatStatus() const {
+    static const std::string lost = "camera lost";
+    return cameraLost_ ? lost : serverStatus_;
+}
+
+void DeviceState::service() {
+    connection_->poll();
+    const bool reachable = connection_->serverReachable();
+    if (reachable != wasReachable_) {
+        wasReachable_ = reachable;
+        serverStatus_ = reachable ? "online" : "offline";
+        if (reachable) {
+            MARQ_LOG(Notice) << "shared state: server reachable; " << client_->pending()
+                             << " queued requests go out now";
+        } else {
+            MARQ_LOG(Warning) << "shared state: no server reachable; running on, requests "
+                                 "are queued";
+        }
+    }
+    checkReply();
+}
+
+void DeviceState::idle(capture::SourceState source) {
+    cameraLost_ = source == capture::SourceState::Lost;
+    service();
+    // The last frame's number; no frames means no rate.
+    if (telemetry_) {
+        telemetry_->heartbeat(static_cast<std::uint32_t>(sequence_), cameraLost_ ? 0.0F : fps_,
+                              heartbeatStatus());
+        ++counters_.idleHeartbeats;
+    }
+}
+
 void DeviceState::receiveReplies(std::uint64_t sequence,
                                  std::span<const track::Detection> detections) {
     sequence_ = sequence;
@@ -149,24 +182,11 @@ void DeviceState::receiveReplies(std::uint64_t sequence,
     // Only what the server does not have yet: a set that changes and
     // changes back before the update went out needs no update.
     changed_ = resend_ || visible_ != sent_;
-
-    connection_->poll();
-    const bool reachable = connection_->serverReachable();
-    if (reachable != wasReachable_) {
-        wasReachable_ = reachable;
-        heartbeatStatus_ = reachable ? "online" : "offline";
-        if (reachable) {
-            MARQ_LOG(Notice) << "shared state: server reachable; " << client_->pending()
-                             << " queued requests go out now";
-        } else {
-            MARQ_LOG(Warning) << "shared state: no server reachable; running on, requests "
-                                 "are queued";
-        }
-    }
-    checkReply();
+    cameraLost_ = false;
+    service();
 
     if (telemetry_) {
-        telemetry_->heartbeat(static_cast<std::uint32_t>(sequence), fps_, heartbeatStatus_);
+        telemetry_->heartbeat(static_cast<std::uint32_t>(sequence), fps_, heartbeatStatus());
         telemetry_->markers(visible_);
         // The camera in the frame of the lowest-numbered posed marker: the
         // venue has no marker map yet, so that is the frame a reader can use.

@@ -1,10 +1,12 @@
 #include "marq/app/frame_loop.h"
 
+#include <algorithm>
 #include <array>
 #include <string>
 
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
+#include "marq/base/log.h"
 
 namespace marq::app {
 
@@ -49,8 +51,23 @@ FrameLoop::FrameLoop(capture::FrameSource& source, track::Tracker& tracker,
 }
 
 bool FrameLoop::runFrame() {
-    // Update profiler and timings: one time base for the whole frame.
+    for (;;) {
+        switch (step(capture::FrameSource::kForever)) {
+            case capture::NextResult::Frame: return true;
+            case capture::NextResult::Ended: return false;
+            case capture::NextResult::NotYet: break;  // a live source reconnecting
+        }
+    }
+}
+
+capture::NextResult FrameLoop::step(std::chrono::milliseconds timeout) {
+    // Retrieve video: the frame starts when it is there.
     const std::int64_t frameStart = monotonicNs();
+    const capture::NextResult got = source_.next(frame_, timeout);
+    if (got != capture::NextResult::Frame) return got;
+    std::int64_t t = monotonicNs();
+    const std::int64_t videoNs = t - frameStart;
+    stats_.recordStage(Stage::Video, videoNs);
 
     // Application update: this frame's keys and taps move the UI's focus,
     // turn its ring and fire its buttons before anything is drawn.
@@ -63,21 +80,16 @@ bool FrameLoop::runFrame() {
         }
     }
 
-    // Network requests: sent now, answered while video and tracking run.
+    // Network requests: sent now, answered while tracking and drawing run.
     std::int64_t networkNs = 0;
     if (network_ != nullptr) {
+        const std::int64_t sendStart = monotonicNs();
         network_->sendRequests();
-        networkNs = monotonicNs() - frameStart;
+        networkNs = monotonicNs() - sendStart;
     }
 
-    // Retrieve video.
-    const std::int64_t videoStart = monotonicNs();
-    if (!source_.next(frame_)) return false;
-    std::int64_t t = monotonicNs();
-    const std::int64_t videoNs = t - videoStart;
-    stats_.recordStage(Stage::Video, videoNs);
-
     // Update tracking.
+    t = monotonicNs();
     if (frame_->dequeuedNs > 0) stats_.recordStage(Stage::CaptureLatency, t - frame_->dequeuedNs);
     // Packed RGB pays its one table pass here; every other format is read in place.
     const capture::Frame& luminance = luma_.luminanceOf(*frame_);
@@ -152,7 +164,45 @@ bool FrameLoop::runFrame() {
     lastFrameNs_ = monotonicNs() - frameStart;
     stats_.recordStage(Stage::Frame, lastFrameNs_);
     stats_.recordFrame(static_cast<int>(detections.size()));
-    return true;
+    return capture::NextResult::Frame;
+}
+
+gfx::FramebufferView FrameLoop::showCameraLost() {
+    if (compositor_ == nullptr) return {};
+    const capture::StreamInfo& info = source_.info();
+    if (lostPixels_.empty()) {
+        // Dark grey, so a display that shows it is told from one that is off.
+        lostPixels_.assign(static_cast<std::size_t>(info.width) * info.height, 32);
+        lostFrame_.width = info.width;
+        lostFrame_.height = info.height;
+        lostFrame_.format = capture::PixelFormat::Grey;
+        lostFrame_.planes[0] = capture::Plane{lostPixels_.data(), info.width, 1, -1, 0};
+        lostFrame_.planeCount = 1;
+    }
+    if (!lostScreenTried_) {
+        lostScreenTried_ = true;
+        try {
+            lostScreen_ = std::make_unique<gfx::ui::Screen>(
+                gfx::ui::ScreenOptions{info.width, info.height, {}, false, 0.5});
+            const gfx::scene::SceneText text{
+                "camera lost",
+                {static_cast<float>(info.width) / 2, static_cast<float>(info.height) / 2},
+                1.0F,
+                static_cast<float>(std::max(info.height / 10, 12)),
+                0xFFFFFFFFU};
+            lostScreen_->setSceneTexts({&text, 1});
+        } catch (const Error& e) {
+            MARQ_LOG(Warning) << "camera lost: a plain picture without its text (" << e.what()
+                              << ")";
+            lostScreen_.reset();
+        }
+    }
+    lostFrame_.dequeuedNs = monotonicNs();
+    compositor_->drawVideo(lostFrame_);
+    if (lostScreen_) compositor_->drawLayer(lostScreen_->draw());
+    const gfx::FramebufferView picture = compositor_->finish();
+    if (sink_ != nullptr) sink_->write(picture);
+    return picture;
 }
 
 }  // namespace marq::app

@@ -1,12 +1,10 @@
 // marqd: the device daemon. Runs the pipeline from its configuration until
-// the stream ends or SIGTERM/SIGINT arrives; tells systemd when it is ready
-// (after the first frame) and pings the watchdog from the frame loop. With
-// `state: enabled` the device joins the shared game state (docs/marqd.md).
+// the stream ends or SIGTERM/SIGINT arrives (they write the loop's stop
+// eventfd); tells systemd when it is ready (after the first frame) and pings
+// the watchdog when the loop makes progress — a frame, or an attempt to
+// reopen a lost camera — never from a timer alone. With `state: enabled` the
+// device joins the shared game state (docs/marqd.md).
 
-#include <unistd.h>
-
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <exception>
 #include <functional>
@@ -17,22 +15,12 @@
 #include "marq/app/run.h"
 #include "marq/base/command_line.h"
 #include "marq/base/error.h"
+#include "marq/base/event_loop.h"
 #include "marq/base/log.h"
 #include "marq/hal/service_notifier.h"
 #if MARQ_WITH_DDS
 #include "marq/app/device_state.h"
 #endif
-
-namespace {
-
-// Lock-free, so setting it from a signal handler is safe; the camera source
-// watches it while it waits for frames.
-std::atomic<bool> stopRequested{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-void requestStop(int) { stopRequested.store(true); }
-
-}  // namespace
 
 int main(int argc, char** argv) {
     marq::setLogProgramName("marqd");
@@ -46,16 +34,13 @@ int main(int argc, char** argv) {
         const std::string configFile = args.value("config").value_or("/etc/marq/marqd.yaml");
         marq::app::PipelineConfig config = marq::app::loadPipelineConfig(configFile);
         if (config.logLevel && !std::getenv("MARQ_LOG_LEVEL")) marq::setLogLevel(*config.logLevel);
-        config.source.setStopFlag(&stopRequested);
-
-        struct sigaction action {};
-        action.sa_handler = requestStop;
-        sigemptyset(&action.sa_mask);
-        sigaction(SIGTERM, &action, nullptr);
-        sigaction(SIGINT, &action, nullptr);
+        marq::EventLoop eventLoop;
+        eventLoop.stopOnSignals();
 
         marq::hal::ServiceNotifier notifier;
         marq::app::RunHooks hooks;
+        hooks.events = &eventLoop;
+        hooks.stallAfterFrames = config.stallAfterFrames;
         std::function<std::string()> stateStatus = [] { return std::string(); };
 #if MARQ_WITH_DDS
         std::unique_ptr<marq::app::DeviceState> deviceState;
@@ -65,7 +50,6 @@ int main(int argc, char** argv) {
             stateStatus = [&deviceState] { return ", " + deviceState->status(); };
         }
 #endif
-        hooks.shouldStop = [] { return stopRequested.load(); };
         hooks.uiEvents = [](std::span<const marq::gfx::ui::UiEvent> events) {
             // What the player did (input: and ui: in the configuration).
             for (const marq::gfx::ui::UiEvent& e : events) {
@@ -83,18 +67,14 @@ int main(int argc, char** argv) {
             notifier.ready();
             MARQ_LOG(Notice) << "first frame through the pipeline; ready";
         };
-        const long stallAfter = config.stallAfterFrames;
-        hooks.afterFrame = [&notifier, &stateStatus, stallAfter](std::uint64_t done) {
-            if (stallAfter > 0 && done == static_cast<std::uint64_t>(stallAfter)) {
-                // debug.stall_after_frames: a hung pipeline, for watchdog tests.
-                // Only a stop request ends it; no watchdog pings meanwhile.
-                MARQ_LOG(Warning) << "debug.stall_after_frames: stalling after " << done
-                                  << " frames (no more frames or watchdog pings)";
-                while (!stopRequested.load()) ::usleep(50'000);
-                return;
-            }
-            notifier.watchdog();
+        hooks.progressed = [&notifier] { notifier.watchdog(); };
+        hooks.afterFrame = [&notifier, &stateStatus](std::uint64_t done) {
             if (done % 300 == 0) notifier.status("frames " + std::to_string(done) + stateStatus());
+        };
+        hooks.sourceStateChanged = [&notifier, &stateStatus](marq::capture::SourceState state) {
+            notifier.status(state == marq::capture::SourceState::Lost
+                                ? "camera lost; reconnecting" + stateStatus()
+                                : "camera back" + stateStatus());
         };
         MARQ_LOG(Notice) << "starting with " << configFile;
         const marq::app::RunStats stats = marq::app::runPipeline(config, hooks);

@@ -1,9 +1,13 @@
 #include "marq/capture/libcamera_source.h"
 
+#include <poll.h>
+#include <sys/eventfd.h>
 #include <sys/mman.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <condition_variable>
 #include <cstring>
 #include <map>
@@ -14,6 +18,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
+#include "marq/base/unique_fd.h"
 #include "marq/capture/frame_pool.h"
 
 namespace marq::capture {
@@ -52,7 +57,8 @@ public:
     Impl(LibcameraConfig cfg, LibcameraCounters& countersRef);
     ~Impl();
 
-    bool next(FrameRef& out);
+    NextResult next(FrameRef& out, std::chrono::milliseconds timeout);
+    int readyFd() const { return readyEvent_.get(); }
 
     LibcameraConfig config;
     LibcameraCounters& counters;
@@ -94,10 +100,12 @@ private:
     bool started_ = false;
     std::atomic<bool> stopping_{false};
 
-    // Completed requests, oldest first; written on libcamera's thread.
+    // Completed requests, oldest first; written on libcamera's thread, which
+    // then counts readyEvent_ up (the consumer's waitFd()).
     std::mutex mutex_;
-    std::condition_variable completed_;
+    UniqueFd readyEvent_{::eventfd(0, EFD_CLOEXEC | EFD_NONBLOCK)};
     std::vector<std::size_t> ready_;
+    std::int64_t lastFrameNs_ = 0;    ///< last delivery (or the start), monotonic
     std::vector<std::size_t> stale_;  ///< next()'s own: superseded frames to requeue
     std::int64_t firstTimestampNs_ = -1;
     std::uint64_t firstSequence_ = 0;
@@ -317,7 +325,8 @@ void LibcameraSource::Impl::onRequestCompleted(lc::Request* request) {
         slots_[it->second].completedNs = now;
         ready_.push_back(it->second);
     }
-    completed_.notify_one();
+    const std::uint64_t one = 1;
+    [[maybe_unused]] const ssize_t n = ::write(readyEvent_.get(), &one, sizeof one);
 }
 
 void LibcameraSource::Impl::requeue(std::size_t index) {
@@ -393,20 +402,26 @@ void LibcameraSource::Impl::fillFrame(std::size_t index) {
     }
 }
 
-bool LibcameraSource::Impl::next(FrameRef& out) {
+NextResult LibcameraSource::Impl::next(FrameRef& out, std::chrono::milliseconds timeout) {
+    if (lastFrameNs_ == 0) lastFrameNs_ = monotonicNs();
     std::size_t index = 0;
     {
         std::unique_lock lock(mutex_);
-        const auto deadline = std::chrono::steady_clock::now() + config.frameTimeout;
-        while (ready_.empty()) {
-            if (config.stop && config.stop->load()) return false;
-            if (completed_.wait_until(lock,
-                                      std::min(deadline, std::chrono::steady_clock::now() +
-                                                             std::chrono::milliseconds(100))) ==
-                    std::cv_status::timeout &&
-                std::chrono::steady_clock::now() >= deadline && ready_.empty())
+        if (ready_.empty()) {
+            lock.unlock();
+            pollfd p{readyEvent_.get(), POLLIN, 0};
+            if (::poll(&p, 1, static_cast<int>(timeout.count())) < 0 && errno != EINTR)
+                throw Error::fromErrno("libcamera: poll", errno);
+            lock.lock();
+        }
+        std::uint64_t count = 0;
+        [[maybe_unused]] const ssize_t n = ::read(readyEvent_.get(), &count, sizeof count);
+        if (ready_.empty()) {
+            const std::int64_t waitedNs = monotonicNs() - lastFrameNs_;
+            if (waitedNs >= std::chrono::nanoseconds(config.frameTimeout).count())
                 throw Error("libcamera: no frame from '" + cameraId + "' for " +
                             std::to_string(config.frameTimeout.count()) + " ms");
+            return NextResult::NotYet;
         }
         index = ready_.back();
         stale_.assign(ready_.begin(), ready_.end() - 1);
@@ -418,7 +433,8 @@ bool LibcameraSource::Impl::next(FrameRef& out) {
     fillFrame(index);
     out = pool_->publish(index);
     ++counters.frames;
-    return true;
+    lastFrameNs_ = monotonicNs();
+    return NextResult::Frame;
 }
 
 LibcameraSource::LibcameraSource(LibcameraConfig config)
@@ -428,7 +444,11 @@ LibcameraSource::~LibcameraSource() = default;
 
 const StreamInfo& LibcameraSource::info() const { return impl_->info; }
 
-bool LibcameraSource::next(FrameRef& out) { return impl_->next(out); }
+NextResult LibcameraSource::next(FrameRef& out, std::chrono::milliseconds timeout) {
+    return impl_->next(out, timeout);
+}
+
+int LibcameraSource::waitFd() const { return impl_->readyFd(); }
 
 std::string LibcameraSource::describe() const { return "libcamera:" + impl_->cameraId; }
 

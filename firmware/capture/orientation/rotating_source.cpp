@@ -121,9 +121,14 @@ RotatingSource::RotatingSource(std::unique_ptr<FrameSource> inner, int degrees, 
 
 RotatingSource::~RotatingSource() = default;
 
-bool RotatingSource::next(FrameRef& frame) {
+NextResult RotatingSource::next(FrameRef& frame, std::chrono::milliseconds timeout) {
+    const NextResult got = inner_->next(innerFrame_, timeout);
+    if (got != NextResult::Frame) {
+        // A lost camera lets go of its frames: so does the turned copy of one.
+        if (inner_->health().state == SourceState::Lost) frame.reset();
+        return got;
+    }
     frame.reset();
-    if (!inner_->next(innerFrame_)) return false;
     const std::size_t slot = pool_.findFree();
     if (slot == pool_.size()) {
         throw Error("rotation: all " + std::to_string(pool_.size()) +
@@ -185,7 +190,7 @@ bool RotatingSource::next(FrameRef& frame) {
     }
     innerFrame_.reset();
     frame = pool_.publish(slot);
-    return true;
+    return NextResult::Frame;
 }
 
 std::string RotatingSource::describe() const {

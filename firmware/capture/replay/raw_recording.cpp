@@ -13,6 +13,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
+#include "replay/pacing.h"
 #include "replay/posix_file.h"
 
 namespace marq::capture {
@@ -148,7 +149,7 @@ struct RawSource::Impl {
     std::size_t size = 0;
     std::size_t nextIndex = 0;
     std::uint64_t sequence = 0;
-    std::int64_t startNs = 0;
+    detail::PacingClock clock{Pacing::AsFastAsPossible};
     std::int64_t loopOffsetNs = 0;
     FramePool pool{8, {}};
 
@@ -162,6 +163,7 @@ RawSource::RawSource(const std::filesystem::path& file, Pacing pacing, bool loop
     Impl& s = *impl_;
     s.file = file;
     s.pacing = pacing;
+    s.clock = detail::PacingClock(pacing);
     s.loop = loop;
     const std::filesystem::path index = indexPath(file);
     std::ifstream in(index);
@@ -224,19 +226,22 @@ const StreamInfo& RawSource::info() const { return impl_->info; }
 
 std::string RawSource::describe() const { return "raw:" + impl_->file.string(); }
 
-bool RawSource::next(FrameRef& out) {
+NextResult RawSource::next(FrameRef& out, std::chrono::milliseconds timeout) {
     Impl& s = *impl_;
     if (s.nextIndex == s.timestamps.size()) {
-        if (!s.loop || s.timestamps.empty()) return false;
+        if (!s.loop || s.timestamps.empty()) return NextResult::Ended;
         s.loopOffsetNs += s.timestamps.back() + 1'000'000'000LL * s.info.fpsDenominator /
                                                     std::max(1, s.info.fpsNumerator);
         s.nextIndex = 0;
     }
     const std::size_t slot = detail::takeFreeSlot(s.pool, s.file);
+    const std::int64_t timestampNs =
+        s.loopOffsetNs + s.timestamps[s.nextIndex] - s.timestamps.front();
+    if (!s.clock.due(timestampNs, timeout)) return NextResult::NotYet;
     Frame& frame = s.pool.frameOf(slot);
     const std::uint8_t* pixels = s.data + s.nextIndex * s.frameBytes;
     frame.sequence = s.sequence++;
-    frame.timestampNs = s.loopOffsetNs + s.timestamps[s.nextIndex] - s.timestamps.front();
+    frame.timestampNs = timestampNs;
     frame.width = s.info.width;
     frame.height = s.info.height;
     frame.format = s.info.format;
@@ -249,12 +254,10 @@ bool RawSource::next(FrameRef& out) {
         pixels += static_cast<std::size_t>(shapes[p].rowBytes) * shapes[p].rows;
     }
     ++s.nextIndex;
-    if (s.pacing == Pacing::RealTime) {
-        if (frame.sequence == 0) s.startNs = monotonicNs();
-        sleepUntilMonotonicNs(s.startNs + frame.timestampNs);
-    }
     out = s.pool.publish(slot);
-    return true;
+    return NextResult::Frame;
 }
+
+int RawSource::waitFd() const { return impl_->clock.fd(); }
 
 }  // namespace marq::capture

@@ -12,6 +12,7 @@
 
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
+#include "replay/pacing.h"
 #include "replay/posix_file.h"
 
 namespace marq::capture {
@@ -169,8 +170,7 @@ struct Y4mSource::Impl {
     std::size_t position = 0;    // offset of the next FRAME marker
     std::int64_t fileIndex = 0;  // index of that frame within the file
     std::uint64_t sequence = 0;  // keeps counting across loops
-    bool started = false;
-    std::int64_t startNs = 0;
+    detail::PacingClock clock{Pacing::AsFastAsPossible};
 
     // Frames are views into the mapping, so slots cost nothing; eight lets a
     // consumer hold a few frames (e.g. a recorder) without stalling.
@@ -241,6 +241,7 @@ Y4mSource::Y4mSource(const std::filesystem::path& file, Pacing pacing, bool loop
     Impl& s = *impl_;
     s.file = file;
     s.pacing = pacing;
+    s.clock = detail::PacingClock(pacing);
     s.loop = loop;
 
     auto [fd, fileSize] = detail::openRegularFile(file);
@@ -277,14 +278,15 @@ Y4mSource::~Y4mSource() = default;
 
 const StreamInfo& Y4mSource::info() const { return impl_->info; }
 
-bool Y4mSource::next(FrameRef& out) {
+NextResult Y4mSource::next(FrameRef& out, std::chrono::milliseconds timeout) {
     Impl& s = *impl_;
     const std::size_t slot = detail::takeFreeSlot(s.pool, s.file);
     if (s.fileIndex == s.info.frameCount) {
-        if (!s.loop || s.info.frameCount == 0) return false;
+        if (!s.loop || s.info.frameCount == 0) return NextResult::Ended;
         s.position = s.firstFrameOffset;
         s.fileIndex = 0;
     }
+    if (!s.clock.due(s.timestampNs(s.sequence), timeout)) return NextResult::NotYet;
     // Validated by countFrames() at open, so this only throws if the file was
     // rewritten underneath the mapping.
     const std::size_t picture = s.pictureOffset(s.position, s.fileIndex);
@@ -310,17 +312,11 @@ bool Y4mSource::next(FrameRef& out) {
     s.position = picture + s.pictureBytes;
     ++s.fileIndex;
     ++s.sequence;
-
-    if (s.pacing == Pacing::RealTime) {
-        if (!s.started) {
-            s.startNs = monotonicNs();
-            s.started = true;
-        }
-        sleepUntilMonotonicNs(s.startNs + frame.timestampNs);
-    }
     out = s.pool.publish(slot);
-    return true;
+    return NextResult::Frame;
 }
+
+int Y4mSource::waitFd() const { return impl_->clock.fd(); }
 
 std::string Y4mSource::describe() const { return "y4m:" + impl_->file.string(); }
 

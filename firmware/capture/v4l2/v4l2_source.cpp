@@ -5,13 +5,15 @@
 #include <poll.h>
 #include <sys/ioctl.h>
 #include <sys/mman.h>
+#include <sys/timerfd.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cerrno>
 #include <cstring>
-#include <thread>
+#include <limits>
 
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
@@ -79,13 +81,15 @@ public:
     Session(const Session&) = delete;
     Session& operator=(const Session&) = delete;
 
-    /// Waits up to `timeout` for a filled buffer; returns false on timeout.
-    bool waitReadable(std::chrono::milliseconds timeout);
+    /// Waits up to `timeoutMs` (-1: no limit) for a filled buffer; returns
+    /// false on timeout.
+    bool waitReadable(int timeoutMs);
     /// Dequeues one buffer without waiting; nullopt when none is ready.
     std::optional<std::size_t> dequeue(std::int64_t& sequence, std::int64_t& timestampNs);
     void queue(std::size_t index);
 
     FramePool& pool() { return *pool_; }
+    int fd() const { return fd_; }
     bool multiPlanar() const { return multiPlanar_; }
     /// After this, releases no longer queue buffers (the fd is dead).
     void markLost() { lost_.store(true); }
@@ -414,9 +418,9 @@ void V4l2Source::Session::queue(std::size_t index) {
     }
 }
 
-bool V4l2Source::Session::waitReadable(std::chrono::milliseconds timeout) {
+bool V4l2Source::Session::waitReadable(int timeoutMs) {
     pollfd p{fd_, POLLIN, 0};
-    const int r = ::poll(&p, 1, static_cast<int>(timeout.count()));
+    const int r = ::poll(&p, 1, timeoutMs);
     if (r < 0 && errno != EINTR) throw DeviceLost{errno};
     if (r > 0 && (p.revents & (POLLERR | POLLHUP | POLLNVAL))) {
         // POLLERR also means "no buffer queued"; only a failing dequeue
@@ -459,7 +463,10 @@ V4l2Source::V4l2Source(V4l2Config config) : config_(std::move(config)) {
                     std::to_string(config_.buffers));
     if (config_.formats.empty())
         throw Error(config_.device.string() + ": no pixel format configured");
+    reconnectTimer_ = UniqueFd(::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK));
+    if (reconnectTimer_.get() < 0) throw Error::fromErrno(describe() + ": timerfd_create", errno);
     session_ = std::make_unique<Session>(config_, info_);
+    lastFrameNs_ = monotonicNs();
     MARQ_LOG(Info) << describe() << ": " << info_.width << "x" << info_.height << " "
                    << pixelFormatName(info_.format) << ", " << info_.fpsNumerator << "/"
                    << info_.fpsDenominator << " fps, "
@@ -473,52 +480,107 @@ const StreamInfo& V4l2Source::info() const { return info_; }
 
 std::string V4l2Source::describe() const { return "v4l2:" + config_.device.string(); }
 
-void V4l2Source::reconnect() {
-    auto backoff = std::chrono::milliseconds(100);
-    int attempt = 0;
-    while (!(config_.stop && config_.stop->load())) {
-        try {
-            StreamInfo fresh = info_;
-            session_ = std::make_unique<Session>(config_, fresh, &info_);
-            ++counters_.reconnects;
-            MARQ_LOG(Notice) << describe() << ": streaming again after " << attempt + 1
-                             << " attempt(s)";
-            return;
-        } catch (const Error& e) {
-            // Logged once per doubling so a long outage does not flood the journal.
-            if (attempt == 0 || (attempt & (attempt - 1)) == 0) {
-                MARQ_LOG(Warning) << e.what() << "; retrying";
-            }
-        }
-        ++attempt;
-        for (auto slept = std::chrono::milliseconds(0);
-             slept < backoff && !(config_.stop && config_.stop->load());
-             slept += std::chrono::milliseconds(50)) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(50));
-        }
-        backoff = std::min(backoff * 2, config_.maxBackoff);
-    }
+int V4l2Source::waitFd() const { return session_ ? session_->fd() : reconnectTimer_.get(); }
+
+SourceHealth V4l2Source::health() const {
+    return {session_ ? SourceState::Streaming : SourceState::Lost, counters_.reconnectAttempts};
 }
 
-bool V4l2Source::next(FrameRef& out) {
+void V4l2Source::deviceLost(int errnum, FrameRef& out) {
+    MARQ_LOG(Error) << describe() << ": device lost (" << std::strerror(errnum)
+                    << "); reconnecting";
+    session_->markLost();
+    // Our caller's previous frame is the usual last user of the old
+    // buffers: let it go so the old device node can close before the
+    // driver comes back (otherwise it re-registers under a new name).
+    out.reset();
+    retired_.push_back(std::move(session_));
+    std::erase_if(retired_, [](const std::unique_ptr<Session>& old) { return old->idle(); });
+    // The first attempt at once, then 100 ms doubling up to maxBackoff.
+    outageAttempts_ = 0;
+    backoff_ = std::chrono::milliseconds(100);
+    scheduleAttempt(monotonicNs());
+}
+
+void V4l2Source::scheduleAttempt(std::int64_t atNs) {
+    nextAttemptNs_ = atNs;
+    itimerspec spec{};
+    spec.it_value.tv_sec = static_cast<time_t>(atNs / 1'000'000'000);
+    spec.it_value.tv_nsec = static_cast<long>(atNs % 1'000'000'000);
+    if (spec.it_value.tv_sec == 0 && spec.it_value.tv_nsec == 0) spec.it_value.tv_nsec = 1;
+    if (::timerfd_settime(reconnectTimer_.get(), TFD_TIMER_ABSTIME, &spec, nullptr) != 0)
+        throw Error::fromErrno(describe() + ": timerfd_settime", errno);
+}
+
+bool V4l2Source::tryReconnect() {
+    std::uint64_t expirations = 0;
+    [[maybe_unused]] const ssize_t n =
+        ::read(reconnectTimer_.get(), &expirations, sizeof expirations);
+    ++counters_.reconnectAttempts;
+    ++outageAttempts_;
+    try {
+        StreamInfo fresh = info_;
+        session_ = std::make_unique<Session>(config_, fresh, &info_);
+        ++counters_.reconnects;
+        lastFrameNs_ = monotonicNs();
+        MARQ_LOG(Notice) << describe() << ": streaming again after " << outageAttempts_
+                         << " attempt(s)";
+        return true;
+    } catch (const Error& e) {
+        // Logged once per doubling so a long outage does not flood the journal.
+        const std::uint64_t failed = outageAttempts_ - 1;
+        if ((failed & (failed - 1)) == 0) {
+            MARQ_LOG(Warning) << e.what() << "; retrying";
+        }
+    }
+    scheduleAttempt(monotonicNs() + std::chrono::nanoseconds(backoff_).count());
+    backoff_ = std::min(backoff_ * 2, config_.maxBackoff);
+    return false;
+}
+
+void V4l2Source::noteWaiting(std::int64_t nowNs) {
+    // A device that is there but sends nothing: said every frameTimeout.
+    const std::int64_t waited = nowNs - lastFrameNs_;
+    if (waited < std::chrono::nanoseconds(config_.frameTimeout).count()) return;
+    ++counters_.stalls;
+    MARQ_LOG(Warning) << describe() << ": no frame for " << waited / 1'000'000 << " ms";
+    lastFrameNs_ = nowNs;
+}
+
+namespace {
+
+constexpr std::int64_t kNoDeadline = std::numeric_limits<std::int64_t>::max();
+
+/// Milliseconds left until `deadlineNs` for poll(): -1 without a deadline,
+/// rounded up so a wait never ends just before it.
+int msUntil(std::int64_t deadlineNs, std::int64_t nowNs) {
+    if (deadlineNs == kNoDeadline) return -1;
+    if (deadlineNs <= nowNs) return 0;
+    return static_cast<int>(std::min<std::int64_t>((deadlineNs - nowNs + 999'999) / 1'000'000,
+                                                   std::numeric_limits<int>::max()));
+}
+
+}  // namespace
+
+NextResult V4l2Source::next(FrameRef& out, std::chrono::milliseconds timeout) {
+    const std::int64_t start = monotonicNs();
+    const std::int64_t deadline =
+        timeout.count() < 0 ? kNoDeadline : start + std::chrono::nanoseconds(timeout).count();
     for (;;) {
         std::erase_if(retired_, [](const std::unique_ptr<Session>& s) { return s->idle(); });
-        if (config_.stop && config_.stop->load()) return false;
+        const std::int64_t now = monotonicNs();
         if (!session_) {
-            reconnect();
-            if (!session_) return false;  // asked to stop while the device was away
+            // Lost: one open attempt when it is due, else wait for its time
+            // (the timerfd) as long as the timeout allows.
+            if (now >= nextAttemptNs_ && tryReconnect()) continue;
+            pollfd p{reconnectTimer_.get(), POLLIN, 0};
+            if (::poll(&p, 1, msUntil(deadline, monotonicNs())) <= 0) return NextResult::NotYet;
+            continue;
         }
         try {
-            std::int64_t waited = 0;
-            const std::int64_t slice = 200;
-            while (!session_->waitReadable(std::chrono::milliseconds(slice))) {
-                if (config_.stop && config_.stop->load()) return false;
-                waited += slice;
-                if (waited >= config_.frameTimeout.count()) {
-                    ++counters_.stalls;
-                    MARQ_LOG(Warning) << describe() << ": no frame for " << waited << " ms";
-                    waited = 0;
-                }
+            if (!session_->waitReadable(msUntil(deadline, now))) {
+                noteWaiting(monotonicNs());
+                return NextResult::NotYet;
             }
             // Keep only the newest of everything that is ready; the rest goes
             // straight back to the driver.
@@ -535,26 +597,22 @@ bool V4l2Source::next(FrameRef& out) {
                 newest = index;
                 timestampNs = t;
             }
-            if (!newest) continue;
+            if (!newest) {
+                if (monotonicNs() >= deadline) return NextResult::NotYet;
+                continue;
+            }
             if (counters_.frames == 0) firstTimestampNs_ = timestampNs;
             Frame& frame = session_->pool().frameOf(*newest);
             frame.sequence = counters_.frames;
             frame.timestampNs = timestampNs - firstTimestampNs_;
             frame.dequeuedNs = monotonicNs();
+            lastFrameNs_ = frame.dequeuedNs;
             ++counters_.frames;
             out = session_->pool().publish(*newest);
-            return true;
+            return NextResult::Frame;
         } catch (const DeviceLost& lost) {
-            MARQ_LOG(Error) << describe() << ": device lost (" << std::strerror(lost.errnum)
-                            << "); reconnecting";
-            session_->markLost();
-            // Our caller's previous frame is the usual last user of the old
-            // buffers: let it go so the old device node can close before the
-            // driver comes back (otherwise it re-registers under a new name).
-            out.reset();
-            retired_.push_back(std::move(session_));
-            std::erase_if(retired_,
-                          [](const std::unique_ptr<Session>& old) { return old->idle(); });
+            deviceLost(lost.errnum, out);
+            return NextResult::NotYet;
         }
     }
 }

@@ -56,7 +56,7 @@ CaptureRun measure(const SourceConfig& config, long maxFrames, int passes, int r
         std::uint64_t expected = 0;
         for (long n = 0; maxFrames < 0 || n < maxFrames; ++n) {
             const std::int64_t before = monotonicNs();
-            if (!source->next(frame)) break;
+            if (!nextFrame(*source, frame)) break;
             const std::int64_t after = monotonicNs();
             nextUs.push_back(static_cast<double>(after - before) * 1e-3);
             if (frame->dequeuedNs > 0)

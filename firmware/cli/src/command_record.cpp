@@ -1,5 +1,4 @@
-#include <atomic>
-#include <csignal>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <optional>
@@ -13,6 +12,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/command_line.h"
 #include "marq/base/error.h"
+#include "marq/base/event_loop.h"
 #include "marq/base/log.h"
 #include "marq/capture/raw_recording.h"
 #include "marq/capture/y4m_writer.h"
@@ -20,8 +20,22 @@
 namespace marq::app {
 namespace {
 
-std::atomic<bool> stopRecording{false};
-void requestStop(int) { stopRecording.store(true); }
+/// The next frame, waiting on the source's descriptor and the stop
+/// eventfd together; false at the end of the stream or on a stop.
+bool nextRecorded(capture::FrameSource& source, capture::FrameRef& frame, EventLoop& events,
+                  std::size_t slot) {
+    for (;;) {
+        const int fd = source.waitFd();
+        events.rewatch(slot, fd);
+        if (events.wait(fd >= 0 ? EventLoop::kForever : std::chrono::milliseconds(0)).stop)
+            return false;
+        switch (source.next(frame, std::chrono::milliseconds(0))) {
+            case capture::NextResult::Frame: return true;
+            case capture::NextResult::Ended: return false;
+            case capture::NextResult::NotYet: break;
+        }
+    }
+}
 
 }  // namespace
 
@@ -63,14 +77,10 @@ int commandRecord(int argc, char** argv) {
     }
     if (source.type == "y4m" && source.path.empty())
         throw args.usageError("marq record: give an INPUT or a --config with a source");
-    source.setStopFlag(&stopRecording);
     const long limit = args.integer("frames", -1);
-
-    struct sigaction action {};
-    action.sa_handler = requestStop;
-    sigemptyset(&action.sa_mask);
-    sigaction(SIGINT, &action, nullptr);
-    sigaction(SIGTERM, &action, nullptr);
+    EventLoop events;
+    events.stopOnSignals();
+    const std::size_t sourceSlot = events.watch(-1);
 
     auto input = openSource(source);
     const capture::StreamInfo info = input->info();
@@ -105,7 +115,7 @@ int commandRecord(int argc, char** argv) {
     FrameLuma luma;  // packed RGB sources: converted for the tracker, not for the recording
     capture::FrameRef frame;
     long frames = 0;
-    while ((limit < 0 || frames < limit) && !stopRecording.load() && input->next(frame)) {
+    while ((limit < 0 || frames < limit) && nextRecorded(*input, frame, events, sourceSlot)) {
         if (raw) raw->write(*frame);
         if (y4m) y4m->write(*frame);
         if (tracker) {

@@ -35,7 +35,7 @@ public:
                 source = std::make_unique<capture::Y4mSource>(path);
             }
             capture::FrameRef frame;
-            while (source->next(frame)) report(input, *frame);
+            while (nextFrame(*source, frame)) report(input, *frame);
         } else if (path.extension() == ".pgm") {
             const capture::StillImage image = capture::StillImage::loadPgm(path);
             report(input, image.frame());

@@ -28,11 +28,6 @@ struct SourceConfig {
     /// Clockwise quarter turn (90 or 270) the camera cannot make itself:
     /// done by capture::RotatingSource, the one copying pass; 0 otherwise.
     int turnDegrees = 0;
-    /// Checked by live sources while they wait; true ends the stream.
-    void setStopFlag(const std::atomic<bool>* stop) {
-        v4l2.stop = stop;
-        libcamera.stop = stop;
-    }
     bool live() const { return type == "v4l2" || type == "libcamera"; }
 };
 

@@ -14,6 +14,9 @@
 ///   when the previous one is answered).
 /// - Late in the frame, replies and notices are taken (never waiting), and
 ///   heartbeat, pose and visible markers are published best effort.
+/// - Between frames (the loop's timer, while no frame comes) replies are
+///   taken and the heartbeat goes on; its status says "camera lost" while
+///   the camera is away, else whether a server is reachable.
 /// - Without a server, requests are queued (and journaled with an offline
 ///   directory) and the frame loop runs on; the client sends them the moment
 ///   a server appears.
@@ -43,6 +46,7 @@ struct DeviceStateCounters {
     std::uint64_t updatesAnswered = 0;  ///< ... and acknowledged by the server
     std::uint64_t failures = 0;         ///< requests the server refused
     std::uint64_t telemetryFrames = 0;  ///< frames whose telemetry was written
+    std::uint64_t idleHeartbeats = 0;   ///< heartbeats written between frames
 };
 
 class DeviceState final : public FrameNetwork {
@@ -57,6 +61,7 @@ public:
     void sendRequests() override;
     void receiveReplies(std::uint64_t sequence,
                         std::span<const track::Detection> detections) override;
+    void idle(capture::SourceState source) override;
 
     bool serverReachable() const;
     const std::string& device() const { return device_; }
@@ -68,6 +73,9 @@ public:
 
 private:
     void checkReply();
+    /// Polls the connection, notes a change of reachability and takes replies.
+    void service();
+    const std::string& heartbeatStatus() const;
     void logFailure(const char* what, const std::string& message);
 
     std::string device_, xpath_;
@@ -83,7 +91,8 @@ private:
     std::uint64_t sequence_ = 0;
     std::vector<std::int32_t> visible_, sent_;
     std::string markersText_;
-    std::string heartbeatStatus_;
+    std::string serverStatus_;  ///< "starting", "online" or "offline"
+    bool cameraLost_ = false;
     std::int64_t lastFrameNs_ = 0;
     float fps_ = 0;
     bool wasReachable_ = false;

@@ -4,9 +4,12 @@
 /// video, tracking, render (video background + 3D scene), 2D overlay,
 /// present — in one place.
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
+#include <vector>
 
 #include "marq/app/stats.h"
 #include "marq/app/ui_input.h"
@@ -56,9 +59,9 @@ using FrameObserver = std::function<void(const capture::Frame&, std::span<const 
 using UiEventObserver = std::function<void(std::span<const gfx::ui::UiEvent>)>;
 
 /// The shared state's part of a frame (thesis chapter 5, figure 5.7): the
-/// frame's requests go out before video and tracking, and the replies are
-/// taken after the picture is presented, so the network round trip overlaps
-/// the frame's work instead of adding to it. Neither call may block.
+/// frame's requests go out before tracking, and the replies are taken after
+/// the picture is presented, so the network round trip overlaps the frame's
+/// work instead of adding to it. No call may block.
 class FrameNetwork {
 public:
     virtual ~FrameNetwork() = default;
@@ -67,6 +70,10 @@ public:
     /// Late: takes replies and notices; `detections` are this frame's.
     virtual void receiveReplies(std::uint64_t sequence,
                                 std::span<const track::Detection> detections) = 0;
+    /// On the loop's timer when no frame came since its last tick (the
+    /// camera is away or slow): takes replies and keeps the telemetry
+    /// going, with what the source does.
+    virtual void idle(capture::SourceState source) = 0;
 };
 
 class FrameLoop {
@@ -98,8 +105,18 @@ public:
     /// valid for the call.
     void setUiEventObserver(UiEventObserver observer) { uiEvents_ = std::move(observer); }
 
-    /// Runs one frame; false at the end of the stream.
+    /// Waits up to `timeout` for the source's next frame (capture::FrameSource
+    /// contracts) and, when one came, runs it through the pipeline.
+    capture::NextResult step(std::chrono::milliseconds timeout);
+    /// Waits without limit for the next frame and runs it; false at the end
+    /// of the stream. For tools and tests that run a stream to its end.
     bool runFrame();
+    /// While the camera is lost: a plain dark picture with "camera lost" on
+    /// it, presented like a frame (nothing without a compositor). The text
+    /// needs the UI font (kDefaultFont); without it the picture stays plain
+    /// and a warning says why, once. Returns the picture (valid until the
+    /// next frame is drawn; empty without a compositor).
+    gfx::FramebufferView showCameraLost();
 
 private:
     capture::FrameSource& source_;
@@ -123,7 +140,13 @@ private:
     /// times: what the profiling overlay shows for the stages after it.
     std::int64_t lastOverlayNs_ = 0, lastPresentNs_ = 0, lastNetworkNs_ = 0, lastFrameNs_ = 0;
     capture::FrameRef frame_;
-    FrameLuma luma_;  ///< packed RGB frames' luminance, converted into one reused plane
+    FrameLuma luma_;
+    /// showCameraLost()'s picture and its text layer, made on first use.
+    std::vector<std::uint8_t> lostPixels_;
+    capture::Frame lostFrame_;
+    std::unique_ptr<gfx::ui::Screen> lostScreen_;
+    bool lostScreenTried_ =
+        false;  ///< packed RGB frames' luminance, converted into one reused plane
 };
 
 }  // namespace marq::app

@@ -1,9 +1,11 @@
 #pragma once
 /// \file
 /// The capture room's one interface: something that delivers frames in order.
-/// Backends (recorded video now; V4L2 and libcamera later) live in one folder
-/// each and are created by name.
+/// Backends (recorded video, V4L2, libcamera, the turning pass) live in one
+/// folder each.
 
+#include <chrono>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -26,22 +28,72 @@ enum class Pacing {
     RealTime,          ///< wait until the frame's timestamp (from the first next())
 };
 
+/// What one FrameSource::next() call gave.
+enum class NextResult {
+    Frame,   ///< `frame` now holds the next frame
+    NotYet,  ///< no frame within the timeout; call again (a live source may be reconnecting)
+    Ended,   ///< the end of the stream: every later call says so too
+};
+
+/// What a source does between frames; a file is always Streaming.
+enum class SourceState {
+    Streaming,  ///< frames arrive (or will, when their time comes)
+    Lost,       ///< the device went away; the source tries to open it again
+};
+
+struct SourceHealth {
+    SourceState state = SourceState::Streaming;
+    /// Attempts to open a lost device so far (successful ones included).
+    /// They are the loop's progress while no frame can come: marqd feeds its
+    /// watchdog on each, not on the clock.
+    std::uint64_t reconnectAttempts = 0;
+};
+
+/// Contracts every source keeps:
+/// - next() never waits longer than its timeout (a few ms of work past it at
+///   most, e.g. one reconnect attempt); a timeout of zero only looks.
+/// - It never blocks on anything but its own descriptor (waitFd()) or, for
+///   a paced file, the clock: a device that went away is a state of the
+///   source (health()), retried on a schedule by later calls, not a call
+///   that blocks until it is back.
+/// - Thread: one consumer thread calls next(); FrameRefs may be released on
+///   any thread.
 class FrameSource {
 public:
+    /// Wait without limit (a finite source's next() returns Frame or Ended).
+    static constexpr std::chrono::milliseconds kForever{-1};
+
     virtual ~FrameSource() = default;
 
     virtual const StreamInfo& info() const = 0;
 
-    /// Replaces `frame` with a reference to the next frame and returns true,
-    /// (a live source may release `frame` early while it recovers a device),
-    /// or returns false at the end of the stream (`frame` is then unchanged).
-    /// The buffer goes back to the source when the last copy of the reference
-    /// is released. Throws marq::Error on malformed input (naming the frame
-    /// and byte). Must not allocate or copy pixels.
-    virtual bool next(FrameRef& frame) = 0;
+    /// Waits up to `timeout` (kForever: no limit) for the next frame.
+    /// Frame: `frame` is replaced with a reference to it. NotYet: nothing
+    /// within the timeout; `frame` is unchanged, except that a live source
+    /// releases it when its device is lost (so the old device node can
+    /// close before the driver comes back). Ended: the end of the stream,
+    /// `frame` unchanged. The buffer goes back to the source when the last
+    /// copy of the reference is released. Throws marq::Error on malformed
+    /// input (naming the frame and byte). Must not allocate or copy pixels.
+    virtual NextResult next(FrameRef& frame, std::chrono::milliseconds timeout) = 0;
+
+    /// A descriptor that becomes readable when next() has something to do
+    /// (a filled camera buffer, a reconnect attempt due, a paced frame's
+    /// time); -1 when next(frame, 0) is always worth calling (a file read
+    /// as fast as possible). It may change after any next() call (a new
+    /// device node after a reconnect): ask again before each wait. Owned by
+    /// the source.
+    virtual int waitFd() const { return -1; }
+
+    virtual SourceHealth health() const { return {}; }
 
     /// A short human description ("y4m:/path/file.y4m").
     virtual std::string describe() const = 0;
 };
+
+/// Waits without limit for the next frame: true with one, false at the end.
+/// For tools and tests that read a stream to its end; a daemon's loop calls
+/// next() with a timeout instead.
+bool nextFrame(FrameSource& source, FrameRef& frame);
 
 }  // namespace marq::capture

@@ -48,8 +48,6 @@ struct LibcameraConfig {
     std::optional<int> exposureUs;  ///< manual exposure (turns auto exposure off)
     std::optional<float> analogueGain;
     std::chrono::milliseconds frameTimeout{3000};  ///< no frame for this long is an error
-    /// Checked while waiting; when it becomes true next() returns false.
-    const std::atomic<bool>* stop = nullptr;
 };
 
 struct LibcameraCounters {
@@ -71,7 +69,11 @@ public:
     LibcameraSource& operator=(const LibcameraSource&) = delete;
 
     const StreamInfo& info() const override;
-    bool next(FrameRef& out) override;
+    /// NotYet when no request completed within `timeout`; throws marq::Error
+    /// once no frame came for frameTimeout.
+    NextResult next(FrameRef& out, std::chrono::milliseconds timeout) override;
+    /// An eventfd libcamera's thread counts up for every completed request.
+    int waitFd() const override;
     std::string describe() const override;
 
     const LibcameraCounters& counters() const { return counters_; }

@@ -57,7 +57,9 @@ public:
     RawSource& operator=(const RawSource&) = delete;
 
     const StreamInfo& info() const override;
-    bool next(FrameRef& out) override;
+    NextResult next(FrameRef& out, std::chrono::milliseconds timeout) override;
+    /// With real-time pacing a timerfd for the next frame's time; -1 otherwise.
+    int waitFd() const override;
     std::string describe() const override;
 
 private:

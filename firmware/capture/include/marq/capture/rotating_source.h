@@ -42,11 +42,16 @@ public:
     RotatingSource& operator=(const RotatingSource&) = delete;
 
     const StreamInfo& info() const override { return info_; }
-    /// Releases `frame`, takes the inner source's next frame, turns it into a
-    /// free buffer and releases the inner frame. Throws marq::Error when every
+    /// Takes the inner source's next frame (within `timeout`), releases
+    /// `frame`, turns the inner frame into a free buffer and releases the
+    /// inner frame. NotYet and Ended are the inner source's (a lost camera
+    /// releases `frame` as the camera would). Throws marq::Error when every
     /// buffer is still held by consumers (they keep more frames than they
     /// said they would).
-    bool next(FrameRef& frame) override;
+    NextResult next(FrameRef& frame, std::chrono::milliseconds timeout) override;
+    /// The inner source's.
+    int waitFd() const override { return inner_->waitFd(); }
+    SourceHealth health() const override { return inner_->health(); }
     std::string describe() const override;
 
     int degrees() const { return degrees_; }

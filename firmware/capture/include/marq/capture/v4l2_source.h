@@ -7,10 +7,14 @@
 /// When the consumer is slower than the camera, next() takes the newest
 /// frame and gives older ones straight back to the driver (counted as
 /// drops); the driver always has buffers to fill. If the device disappears
-/// (unplug, driver reset) next() logs it, retries with back-off and resumes
-/// on the same or a re-appeared device node without the process restarting.
+/// (unplug, driver reset) the source is Lost (health()): next() logs it and
+/// returns NotYet, later calls try to open the device again on a schedule
+/// (at once, then 100 ms doubling up to maxBackoff; one non-blocking attempt
+/// per call at most, waitFd() is a timerfd for the next one), and streaming
+/// resumes on the same or a re-appeared device node without the process
+/// restarting. A device that is there but sends nothing is logged every
+/// frameTimeout (counted as a stall) and stays Streaming.
 
-#include <atomic>
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
@@ -19,6 +23,7 @@
 #include <span>
 #include <vector>
 
+#include "marq/base/unique_fd.h"
 #include "marq/capture/frame_source.h"
 #include "marq/capture/mode_selection.h"
 
@@ -51,16 +56,17 @@ struct V4l2Config {
     bool horizontalFlip = false;
     bool verticalFlip = false;
     std::chrono::milliseconds frameTimeout{2000};  ///< no frame for this long is a stall
+    /// Longest wait between reconnect attempts; below a service watchdog's
+    /// period, since attempts are what keeps it fed while the camera is away.
     std::chrono::milliseconds maxBackoff{5000};
-    /// Checked while waiting; when it becomes true next() returns false.
-    const std::atomic<bool>* stop = nullptr;
 };
 
 struct V4l2Counters {
-    std::uint64_t frames = 0;      ///< delivered by next()
-    std::uint64_t dropped = 0;     ///< dequeued but superseded by a newer frame
-    std::uint64_t reconnects = 0;  ///< successful restarts after the device was lost
-    std::uint64_t stalls = 0;      ///< frameTimeout expiries
+    std::uint64_t frames = 0;             ///< delivered by next()
+    std::uint64_t dropped = 0;            ///< dequeued but superseded by a newer frame
+    std::uint64_t reconnects = 0;         ///< successful restarts after the device was lost
+    std::uint64_t reconnectAttempts = 0;  ///< attempts to open a lost device, successful or not
+    std::uint64_t stalls = 0;             ///< frameTimeout expiries
 };
 
 /// The V4L2 pixel formats (V4L2_PIX_FMT_*) that carry `format`, the
@@ -90,19 +96,32 @@ public:
     V4l2Source& operator=(const V4l2Source&) = delete;
 
     const StreamInfo& info() const override;
-    bool next(FrameRef& out) override;
+    NextResult next(FrameRef& out, std::chrono::milliseconds timeout) override;
+    /// The device node while streaming; a timerfd for the next reconnect
+    /// attempt while Lost.
+    int waitFd() const override;
+    SourceHealth health() const override;
     std::string describe() const override;
 
     const V4l2Counters& counters() const { return counters_; }
 
 private:
     class Session;
-    void reconnect();
+    void deviceLost(int errnum, FrameRef& out);
+    void scheduleAttempt(std::int64_t atNs);
+    /// One attempt to open the lost device; true when it streams again.
+    bool tryReconnect();
+    void noteWaiting(std::int64_t nowNs);
 
     V4l2Config config_;
     StreamInfo info_;
     V4l2Counters counters_;
     std::int64_t firstTimestampNs_ = 0;
+    std::int64_t lastFrameNs_ = 0;  ///< last frame (or stall report), monotonic
+    UniqueFd reconnectTimer_;       ///< fires when the next reconnect attempt is due
+    std::int64_t nextAttemptNs_ = 0;
+    std::chrono::milliseconds backoff_{100};
+    std::uint64_t outageAttempts_ = 0;  ///< attempts since the device was lost
     std::unique_ptr<Session> session_;
     /// Sessions lost to an unplug whose buffers consumers still hold.
     std::vector<std::unique_ptr<Session>> retired_;
