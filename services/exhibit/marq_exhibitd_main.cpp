@@ -9,9 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cerrno>
-#include <csignal>
 #include <cstdio>
 #include <fstream>
 #include <functional>
@@ -27,6 +25,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/command_line.h"
 #include "marq/base/error.h"
+#include "marq/base/event_loop.h"
 #include "marq/base/log.h"
 #include "marq/base/unique_fd.h"
 #include "marq/hal/gpio.h"
@@ -38,17 +37,6 @@
 namespace {
 
 using namespace marq;
-
-int wakeWriteFd = -1;
-std::atomic<bool> stopRequested{false};
-
-void onStopSignal(int) {
-    stopRequested.store(true);
-    if (wakeWriteFd >= 0) {
-        const char byte = 1;
-        [[maybe_unused]] const ssize_t n = ::write(wakeWriteFd, &byte, 1);
-    }
-}
 
 // The lines the controller owns: every exhibit's switch and mode output,
 // and the status lamp.
@@ -129,15 +117,10 @@ int main(int argc, char** argv) {
             return 0;
         }
 
-        int pipeFds[2];
-        if (pipe2(pipeFds, O_CLOEXEC | O_NONBLOCK) != 0) throw Error::fromErrno("pipe2", errno);
-        const UniqueFd wakeRead(pipeFds[0]), wakeWrite(pipeFds[1]);
-        wakeWriteFd = pipeFds[1];
-        struct sigaction action {};
-        action.sa_handler = onStopSignal;
-        sigemptyset(&action.sa_mask);
-        sigaction(SIGTERM, &action, nullptr);
-        sigaction(SIGINT, &action, nullptr);
+        // SIGTERM/SIGINT write the loop's stop eventfd, which the line wait
+        // polls with the control FIFO.
+        EventLoop events;
+        events.stopOnSignals();
 
         UniqueFd control;
         if (const auto path = args.value("control")) {
@@ -219,12 +202,12 @@ int main(int argc, char** argv) {
 
         std::string pending;
         std::uint64_t edgesBefore = lines.edgeCount();
-        std::vector<int> wakeFds{wakeRead.get()};
+        std::vector<int> wakeFds{events.stopFd()};
         if (control.get() >= 0) wakeFds.push_back(control.get());
         // DDS has no descriptor to wake us: with the state server the loop
         // looks at the network every 50 ms (a command's latency bound).
         const std::int64_t waitNs = config.network ? 50'000'000 : 500'000'000;
-        while (!stopRequested.load()) {
+        while (!events.stopRequested()) {
             // Woken by edges, debounce deadlines, commands and signals; at
             // least twice a second for the watchdog.
             const auto changes = lines.wait(waitNs, wakeFds);

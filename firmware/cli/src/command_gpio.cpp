@@ -7,8 +7,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <atomic>
-#include <csignal>
 #include <cstdio>
 #include <optional>
 #include <string>
@@ -18,6 +16,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/command_line.h"
 #include "marq/base/error.h"
+#include "marq/base/event_loop.h"
 #include "marq/base/unique_fd.h"
 #include "marq/hal/board.h"
 #include "marq/hal/gpio.h"
@@ -25,37 +24,6 @@
 namespace marq::app {
 namespace {
 
-// A signal ends watch and set --hold: the handler writes to a pipe that the
-// waits poll, so the lines are driven safe and released on the way out.
-int wakeWriteFd = -1;
-std::atomic<bool> stopRequested{false};
-
-void onStopSignal(int) {
-    stopRequested.store(true);
-    if (wakeWriteFd >= 0) {
-        const char byte = 1;
-        [[maybe_unused]] const ssize_t n = ::write(wakeWriteFd, &byte, 1);
-    }
-}
-
-struct StopPipe {
-    UniqueFd read, write;
-    StopPipe() {
-        int fds[2];
-        if (pipe2(fds, O_CLOEXEC | O_NONBLOCK) != 0) throw Error::fromErrno("pipe2", errno);
-        read = UniqueFd(fds[0]);
-        write = UniqueFd(fds[1]);
-        wakeWriteFd = fds[1];
-        struct sigaction action {};
-        action.sa_handler = onStopSignal;
-        sigemptyset(&action.sa_mask);
-        sigaction(SIGTERM, &action, nullptr);
-        sigaction(SIGINT, &action, nullptr);
-    }
-    ~StopPipe() { wakeWriteFd = -1; }
-    StopPipe(const StopPipe&) = delete;
-    StopPipe& operator=(const StopPipe&) = delete;
-};
 
 void addCommonOptions(ArgParser& args) {
     args.option("board", "FILE", "board file (bsp/boards/*.yaml) naming the lines");
@@ -191,7 +159,11 @@ int gpioSet(int argc, char** argv) {
         specs.push_back(std::move(spec));
         values.push_back(value);
     }
-    const StopPipe stop;
+    // A signal ends the wait: it writes the event loop's stop eventfd, which
+    // the line waits poll too, so the lines are driven safe and released on
+    // the way out.
+    EventLoop stop;
+    stop.stopOnSignals();
     hal::GpioLines lines(std::move(specs), "marq-gpio");
     for (std::size_t i = 0; i < values.size(); ++i) {
         lines.set(i, values[i]);
@@ -202,10 +174,10 @@ int gpioSet(int argc, char** argv) {
     if (args.has("hold") || holdMs > 0) {
         const std::int64_t until =
             args.has("hold") ? -1 : monotonicNs() + static_cast<std::int64_t>(holdMs) * 1'000'000;
-        while (!stopRequested.load()) {
+        while (!stop.stopRequested()) {
             const std::int64_t left = until < 0 ? -1 : until - monotonicNs();
             if (until >= 0 && left <= 0) break;
-            lines.wait(left, stop.read.get());
+            lines.wait(left, stop.stopFd());
         }
     }
     // Lines set by address keep their value until released (their "safe"
@@ -240,7 +212,11 @@ int gpioWatch(int argc, char** argv) {
             spec.debounceNs = 20'000'000;
         specs.push_back(std::move(spec));
     }
-    const StopPipe stop;
+    // A signal ends the wait: it writes the event loop's stop eventfd, which
+    // the line waits poll too, so the lines are driven safe and released on
+    // the way out.
+    EventLoop stop;
+    stop.stopOnSignals();
     hal::GpioLines lines(std::move(specs), "marq-gpio");
     std::string state = "watching";
     for (std::size_t i = 0; i < lines.specs().size(); ++i)
@@ -254,10 +230,10 @@ int gpioWatch(int argc, char** argv) {
         timeoutMs > 0 ? monotonicNs() + static_cast<std::int64_t>(timeoutMs) * 1'000'000 : -1;
     long seen = 0;
     std::uint64_t edgesBefore = 0;
-    while (!stopRequested.load() && (count <= 0 || seen < count)) {
+    while (!stop.stopRequested() && (count <= 0 || seen < count)) {
         const std::int64_t left = until < 0 ? -1 : until - monotonicNs();
         if (until >= 0 && left <= 0) break;
-        for (const auto& c : lines.wait(left, stop.read.get())) {
+        for (const auto& c : lines.wait(left, stop.stopFd())) {
             const std::int64_t now = monotonicNs();
             std::printf(
                 "change %s %d edges=%llu bounce_ms=%.1f latency_ms=%.1f\n",

@@ -2,8 +2,7 @@
 // events through the board's key map and the multitouch (protocol B) tap
 // recogniser, printed as UI actions.
 
-#include <poll.h>
-
+#include <chrono>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -13,6 +12,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/command_line.h"
 #include "marq/base/error.h"
+#include "marq/base/event_loop.h"
 #include "marq/hal/board.h"
 #include "marq/hal/input.h"
 
@@ -28,8 +28,8 @@ int inputWatch(int argc, char** argv) {
                    "  action NAME touch slot=S x=X y=Y\n"
                    "The left soft key cancels and the right one confirms (thesis 7.5.2); taps\n"
                    "on the soft-key bar at the bottom of the screen do the same. First prints\n"
-                   "'watching PATH (NAME)...'. Ends after --count actions, --timeout-ms or\n"
-                   "when a device goes away.");
+                   "'watching PATH (NAME)...'. Ends after --count actions, --timeout-ms,\n"
+                   "on SIGTERM/SIGINT or when a device goes away.");
     args.option("board", "FILE", "board file with the key map and touch screen (required)");
     args.option("device", "PATH", "an evdev device instead of the board's (repeatable: A,B)");
     args.integerOption("count", "N", "stop after N actions", 0);
@@ -73,26 +73,23 @@ int inputWatch(int argc, char** argv) {
     const long timeoutMs = args.integer("timeout-ms", 0);
     const std::int64_t until =
         timeoutMs > 0 ? monotonicNs() + static_cast<std::int64_t>(timeoutMs) * 1'000'000 : -1;
-    std::vector<pollfd> fds;
-    fds.reserve(devices.size());
-    for (const auto& d : devices) fds.push_back({d->fd(), POLLIN, 0});
+    // One wait for the devices and the stop eventfd SIGTERM/SIGINT write.
+    EventLoop loop;
+    loop.stopOnSignals();
+    for (const auto& d : devices) loop.watch(d->fd());
     std::vector<hal::RawInputEvent> events;
     std::vector<hal::UiEvent> actions;
     long seen = 0;
     while (count <= 0 || seen < count) {
-        int waitMs = -1;
+        std::chrono::milliseconds wait = EventLoop::kForever;
         if (until >= 0) {
             const std::int64_t left = until - monotonicNs();
             if (left <= 0) break;
-            waitMs = static_cast<int>((left + 999'999) / 1'000'000);
+            wait = std::chrono::milliseconds((left + 999'999) / 1'000'000);
         }
-        const int ready = poll(fds.data(), fds.size(), waitMs);
-        if (ready < 0) {
-            if (errno == EINTR) continue;
-            throw Error::fromErrno("poll", errno);
-        }
+        if (loop.wait(wait).stop) break;
         for (std::size_t i = 0; i < devices.size(); ++i) {
-            if ((fds[i].revents & (POLLIN | POLLERR | POLLHUP)) == 0) continue;
+            if (!loop.readable(i)) continue;
             events.clear();
             const bool alive = devices[i]->read(events);
             actions.clear();
