@@ -11,6 +11,8 @@ int commandSynth(int argc, char** argv);
 int commandRecord(int argc, char** argv);
 int commandBench(int argc, char** argv);
 int commandState(int argc, char** argv);
+int commandTelemetry(int argc, char** argv);
+int commandTelemetry(int argc, char** argv);
 int commandGpio(int argc, char** argv);
 int commandInput(int argc, char** argv);
 

@@ -29,6 +29,8 @@ constexpr Command kCommands[] = {
     {"bench", "measure a subsystem and print a table (capture, ...)", marq::app::commandBench},
     {"state", "query, change and watch the shared game state (marq-stated)",
      marq::app::commandState},
+    {"telemetry", "watch the heartbeats devices publish (camera lost, fps)",
+     marq::app::commandTelemetry},
     {"gpio", "GPIO lines: list, get, set, watch, safe (board files, libgpiod)",
      marq::app::commandGpio},
     {"input", "show the UI actions of the board's keys and touch screen", marq::app::commandInput},

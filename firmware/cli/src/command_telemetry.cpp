@@ -1,0 +1,72 @@
+// marq telemetry watch: prints the devices' heartbeats (marqd's telemetry,
+// docs/marqd.md) as they arrive, one line each, for a person at a terminal
+// and for scenarios that check what a device reports.
+
+#include <chrono>
+#include <cstdio>
+#include <string>
+
+#include "commands.h"
+#include "marq/base/clock.h"
+#include "marq/base/command_line.h"
+#include "marq/base/error.h"
+#include "marq/base/event_loop.h"
+#include "marq/net/state_transport.h"
+#include "marq/net/telemetry.h"
+
+namespace marq::app {
+namespace {
+
+// DDS gives no descriptor to wait on: the listener is read every 50 ms,
+// faster than a heartbeat's 100 ms while a device has no frames.
+constexpr std::chrono::milliseconds kReadEvery{50};
+
+int telemetryWatch(int argc, char** argv) {
+    ArgParser args("marq telemetry watch",
+                   "Prints the heartbeats devices publish (docs/marqd.md, \"Telemetry\"), one\n"
+                   "line each:\n"
+                   "  heartbeat DEVICE frame=N fps=F status=STATUS\n"
+                   "STATUS is the device's: online, offline, starting or camera lost. Ends on\n"
+                   "SIGTERM/SIGINT, after --count heartbeats or --timeout-ms.");
+    args.option("config", "FILE", "read the 'dds:' section (as marqd's or marq-stated's)");
+    args.option("device", "NAME", "only this device's heartbeats");
+    args.integerOption("count", "N", "stop after N heartbeats", 0);
+    args.integerOption("timeout-ms", "MS", "stop after MS milliseconds", 0);
+    if (!args.parse(argc, argv)) return kExitOk;
+    net::TransportConfig transport;
+    if (const auto file = args.value("config")) transport = net::loadTransportConfig(*file);
+    const std::string device = args.value("device").value_or("");
+    const long count = args.integer("count", 0);
+    const long timeoutMs = args.integer("timeout-ms", 0);
+    const std::int64_t until =
+        timeoutMs > 0 ? monotonicNs() + static_cast<std::int64_t>(timeoutMs) * 1'000'000 : -1;
+
+    net::TelemetryListener listener(transport);
+    EventLoop loop;
+    loop.stopOnSignals();
+    loop.setTick(kReadEvery);
+    long seen = 0;
+    while ((count <= 0 || seen < count) && (until < 0 || monotonicNs() < until)) {
+        if (loop.wait(EventLoop::kForever).stop) break;
+        for (const auto& h : listener.takeHeartbeats()) {
+            if (!device.empty() && h.device != device) continue;
+            std::printf("heartbeat %s frame=%u fps=%.1f status=%s\n", h.device.c_str(), h.frame,
+                        static_cast<double>(h.fps), h.status.c_str());
+            ++seen;
+            if (count > 0 && seen >= count) break;
+        }
+        std::fflush(stdout);
+    }
+    return kExitOk;
+}
+
+}  // namespace
+
+int commandTelemetry(int argc, char** argv) {
+    ArgParser args("marq telemetry", "The heartbeats devices publish over DDS.");
+    args.command("watch", "print every heartbeat as it arrives");
+    if (!args.parse(argc, argv)) return kExitOk;
+    return telemetryWatch(args.commandArgc(), args.commandArgv());
+}
+
+}  // namespace marq::app
