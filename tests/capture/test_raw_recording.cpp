@@ -4,6 +4,7 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -183,3 +184,22 @@ TEST(RawRecording, BrokenFilesAreClearErrors) {
 }
 
 }  // namespace
+
+TEST(RawRecording, PacedReplaySaysNotYetUntilTheRecordedTimeThenEnded) {
+    const auto file = temp("paced.raw");
+    {
+        // Timestamps 33.4 ms apart (infoFor's 30000/1001 fps).
+        RawRecorder recorder(file, infoFor(8, 4, PixelFormat::Grey));
+        for (int n = 0; n < 2; ++n) recorder.write(PaddedFrame(8, 4, PixelFormat::Grey, n).frame);
+    }
+    RawSource source(file, marq::capture::Pacing::RealTime);
+    ASSERT_GE(source.waitFd(), 0);
+    FrameRef frame;
+    ASSERT_EQ(source.next(frame, std::chrono::milliseconds(0)), marq::capture::NextResult::Frame);
+    EXPECT_EQ(source.next(frame, std::chrono::milliseconds(0)), marq::capture::NextResult::NotYet);
+    EXPECT_EQ(frame->sequence, 0U);
+    ASSERT_EQ(source.next(frame, std::chrono::milliseconds(1000)),
+              marq::capture::NextResult::Frame);
+    EXPECT_EQ(frame->sequence, 1U);
+    EXPECT_EQ(source.next(frame, std::chrono::milliseconds(0)), marq::capture::NextResult::Ended);
+}

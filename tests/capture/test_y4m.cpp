@@ -352,6 +352,8 @@ TEST(Y4m, PacedNextSaysNotYetWithinItsTimeoutAndEndedAtTheEnd) {
     const auto file = writeVideo(dir / "paced.y4m", 4, 4, PixelFormat::Grey, 2, 10, 1);
     Y4mSource source(file, Pacing::RealTime);
     ASSERT_GE(source.waitFd(), 0) << "a paced file waits on a timerfd";
+    pollfd first{source.waitFd(), POLLIN, 0};
+    ASSERT_EQ(::poll(&first, 1, 0), 1) << "a loop waiting on it must ask for the first frame";
     FrameRef frame;
     ASSERT_EQ(source.next(frame, std::chrono::milliseconds(0)), NextResult::Frame);
     EXPECT_EQ(frame->sequence, 0U);

@@ -26,6 +26,7 @@ public:
         if (pacing != Pacing::RealTime) return;
         timer_ = UniqueFd(::timerfd_create(CLOCK_MONOTONIC, TFD_CLOEXEC | TFD_NONBLOCK));
         if (timer_.get() < 0) throw Error::fromErrno("pacing: timerfd_create", errno);
+        arm(1);  // the first frame is due at once: a caller waiting on fd() asks for it
     }
 
     /// -1 without pacing (always due).
