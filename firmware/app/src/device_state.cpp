@@ -156,6 +156,9 @@ void DeviceState::service() {
 
 void DeviceState::idle(capture::SourceState source) {
     cameraLost_ = source == capture::SourceState::Lost;
+    // Whatever is due goes out (the element, a refused update sent again):
+    // the shared state does not wait for the camera.
+    sendRequests();
     service();
     // The last frame's number; no frames means no rate.
     if (telemetry_) {

@@ -182,8 +182,10 @@ gfx::FramebufferView FrameLoop::showCameraLost() {
     if (!lostScreenTried_) {
         lostScreenTried_ = true;
         try {
-            lostScreen_ = std::make_unique<gfx::ui::Screen>(
-                gfx::ui::ScreenOptions{info.width, info.height, {}, false, 0.5});
+            gfx::ui::ScreenOptions options;
+            options.width = info.width;
+            options.height = info.height;
+            lostScreen_ = std::make_unique<gfx::ui::Screen>(options);
             const gfx::scene::SceneText text{
                 "camera lost",
                 {static_cast<float>(info.width) / 2, static_cast<float>(info.height) / 2},
