@@ -119,8 +119,8 @@ int main(int argc, char** argv) {
 
         // SIGTERM/SIGINT write the loop's stop eventfd, which the line wait
         // polls with the control FIFO.
-        EventLoop events;
-        events.stopOnSignals();
+        EventLoop eventLoop;
+        eventLoop.stopOnSignals();
 
         UniqueFd control;
         if (const auto path = args.value("control")) {
@@ -202,12 +202,12 @@ int main(int argc, char** argv) {
 
         std::string pending;
         std::uint64_t edgesBefore = lines.edgeCount();
-        std::vector<int> wakeFds{events.stopFd()};
+        std::vector<int> wakeFds{eventLoop.stopFd()};
         if (control.get() >= 0) wakeFds.push_back(control.get());
         // DDS has no descriptor to wake us: with the state server the loop
         // looks at the network every 50 ms (a command's latency bound).
         const std::int64_t waitNs = config.network ? 50'000'000 : 500'000'000;
-        while (!events.stopRequested()) {
+        while (!eventLoop.stopRequested()) {
             // Woken by edges, debounce deadlines, commands and signals; at
             // least twice a second for the watchdog.
             const auto changes = lines.wait(waitNs, wakeFds);
