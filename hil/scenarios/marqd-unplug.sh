@@ -158,13 +158,15 @@ check() {
     expect reconnected "marqd did not stream again" grep -q "streaming again" "$out/marqd-journal.txt"
     expect telemetry-lost "no heartbeat said 'camera lost'" \
         grep -q "status=camera lost" "$out/telemetry.txt"
-    # Telemetry the whole time: the heartbeats' arrival is not logged with
-    # times, so count them: the 100 ms timer gives about 10 a second while the
-    # camera is away; at least 2 a second over the 30 s outage.
-    local lost_beats
+    # Telemetry the whole time: no gap between heartbeats (the sender's
+    # clock) longer than 1 s from the first to the last one; the loop's
+    # 100 ms timer sends about 10 a second while the camera is away.
+    local lost_beats gap
     lost_beats=$(grep -c "status=camera lost" "$out/telemetry.txt" 2>/dev/null || echo 0)
-    expect telemetry-continues "only $lost_beats 'camera lost' heartbeats over the 30 s outage" \
-        [ "$lost_beats" -ge 60 ]
+    gap=$(awk '{ sub("time=", "", $3); if (last != "" && $3 - last > max) max = $3 - last; last = $3 }
+               END { printf "%.3f", max + 0 }' "$out/telemetry.txt" 2>/dev/null)
+    expect telemetry-continues "the longest gap between heartbeats was ${gap} s ($lost_beats 'camera lost' ones)" \
+        awk -v g="$gap" -v n="$lost_beats" 'BEGIN { exit !(g > 0 && g <= 1.0 && n >= 20) }'
     expect telemetry-back "no heartbeat after the camera came back" \
         bash -c "tail -n 5 '$out/telemetry.txt' | grep -qv 'status=camera lost'"
     expect tracking-resumes "frames at the reconnect $(fact frames-at-reconnect), at the end $(fact frames-after)" \
@@ -173,5 +175,5 @@ check() {
         grep -q '"id"' "$out/after-reconnect.jsonl"
     expect clean-stop "stop: $(fact stop)" [ "$(fact stop)" = "inactive result=success status=0" ]
     echo "    $(grep -m1 'streaming again' "$out/marqd-journal.txt" 2>/dev/null)"
-    echo "    'camera lost' heartbeats: $lost_beats; unplugged at $(fact unplugged-at) s, replugged at $(fact replugged-at) s"
+    echo "    $(wc -l <"$out/telemetry.txt" 2>/dev/null) heartbeats, $lost_beats 'camera lost', longest gap ${gap} s; unplugged at $(fact unplugged-at) s, replugged at $(fact replugged-at) s"
 }

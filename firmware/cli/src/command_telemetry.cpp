@@ -23,11 +23,17 @@ constexpr std::chrono::milliseconds kReadEvery{50};
 
 int telemetryWatch(int argc, char** argv) {
     ArgParser args("marq telemetry watch",
-                   "Prints the heartbeats devices publish (docs/marqd.md, \"Telemetry\"), one\n"
-                   "line each:\n"
-                   "  heartbeat DEVICE frame=N fps=F status=STATUS\n"
-                   "STATUS is the device's: online, offline, starting or camera lost. Ends on\n"
-                   "SIGTERM/SIGINT, after --count heartbeats or --timeout-ms.");
+                   "Prints the heartbeats devices publish (docs/marqd.md, \"Shared state\"),
+"
+                   "one line each:
+"
+                   "  heartbeat DEVICE time=T frame=N fps=F status=STATUS
+"
+                   "T is the sender's clock (seconds since 1970), STATUS the device's: online,
+"
+                   "offline, starting or camera lost. Ends on SIGTERM/SIGINT, after --count
+"
+                   "heartbeats or --timeout-ms.");
     args.option("config", "FILE", "read the 'dds:' section (as marqd's or marq-stated's)");
     args.option("device", "NAME", "only this device's heartbeats");
     args.integerOption("count", "N", "stop after N heartbeats", 0);
@@ -50,8 +56,9 @@ int telemetryWatch(int argc, char** argv) {
         if (loop.wait(EventLoop::kForever).stop) break;
         for (const auto& h : listener.takeHeartbeats()) {
             if (!device.empty() && h.device != device) continue;
-            std::printf("heartbeat %s frame=%u fps=%.1f status=%s\n", h.device.c_str(), h.frame,
-                        static_cast<double>(h.fps), h.status.c_str());
+            std::printf("heartbeat %s time=%.3f frame=%u fps=%.1f status=%s\n", h.device.c_str(),
+                        static_cast<double>(h.timeNs) * 1e-9, h.frame, static_cast<double>(h.fps),
+                        h.status.c_str());
             ++seen;
             if (count > 0 && seen >= count) break;
         }
