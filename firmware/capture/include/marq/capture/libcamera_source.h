@@ -26,27 +26,14 @@
 #include <string>
 #include <vector>
 
+#include "marq/capture/camera_config.h"
 #include "marq/capture/frame_source.h"
 
 namespace marq::capture {
 
-struct LibcameraConfig {
-    /// Camera id (as `cam -l` prints it), a substring of it, or its index
-    /// ("0"); empty takes the first camera.
-    std::string camera;
-    int width = 640;
-    int height = 480;
-    /// In order of preference; the first the camera accepts unchanged is used
-    /// (if none is, whatever libcamera adjusts to, when marq reads it).
-    std::vector<PixelFormat> formats{PixelFormat::Grey,  PixelFormat::Nv12,  PixelFormat::Yuv420,
-                                     PixelFormat::Rgb24, PixelFormat::Bgr24, PixelFormat::Rgb565};
-    int buffers = 4;
-    /// Applied by the camera pipeline where it can (sensor flips), else refused.
-    int rotationDegrees = 0;  ///< 0 or 180
-    bool horizontalFlip = false;
-    bool verticalFlip = false;
-    std::optional<int> exposureUs;  ///< manual exposure (turns auto exposure off)
-    std::optional<float> analogueGain;
+/// The camera configuration as libcamera reads it (camera, size, formats,
+/// buffers, orientation, exposureUs, analogueGain).
+struct LibcameraConfig : CameraConfig {
     std::chrono::milliseconds frameTimeout{3000};  ///< no frame for this long is an error
 };
 

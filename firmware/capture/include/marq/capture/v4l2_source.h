@@ -24,37 +24,14 @@
 #include <vector>
 
 #include "marq/base/unique_fd.h"
+#include "marq/capture/camera_config.h"
 #include "marq/capture/frame_source.h"
 #include "marq/capture/mode_selection.h"
 
 namespace marq::capture {
 
-struct V4l2Config {
-    std::filesystem::path device = "/dev/video0";
-    int width = 640;  ///< wanted size; the closest mode is chosen (mode_selection.h)
-    int height = 480;
-    /// In order of preference; the first the device offers is used. Planar
-    /// luminance first: it reaches the tracker without any conversion; packed
-    /// RGB last: it costs a table pass per frame (app::FrameLuma).
-    std::vector<PixelFormat> formats{PixelFormat::Grey,  PixelFormat::Nv12,  PixelFormat::Yuv420,
-                                     PixelFormat::Yuyv,  PixelFormat::Rgb24, PixelFormat::Bgr24,
-                                     PixelFormat::Rgb565};
-    int buffers = 4;
-    /// Frame sizes to choose from instead of the ones the driver enumerates,
-    /// for drivers that report modes they cannot deliver (or none at all).
-    std::vector<FrameSize> modes;
-    std::optional<int> fps;    ///< frame interval request; driver default otherwise
-    bool exportDmabuf = true;  ///< VIDIOC_EXPBUF every plane (for KMS/EGL import)
-    std::optional<int>
-        exposure;             ///< V4L2_CID_EXPOSURE_ABSOLUTE, 100 µs units; sets manual exposure
-    std::optional<int> gain;  ///< V4L2_CID_GAIN
-    bool lockAutoExposure = false;  ///< V4L2_CID_3A_LOCK with V4L2_LOCK_EXPOSURE
-    /// Orientation overrides for sensors mounted upside down or mirrored,
-    /// applied by the driver (V4L2_CID_HFLIP / V4L2_CID_VFLIP), so frames
-    /// still reach the tracker in place. 180 is both flips.
-    int rotationDegrees = 0;  ///< 0 or 180
-    bool horizontalFlip = false;
-    bool verticalFlip = false;
+/// The camera configuration as V4L2 reads it, and its reconnect timing.
+struct V4l2Config : CameraConfig {
     std::chrono::milliseconds frameTimeout{2000};  ///< no frame for this long is a stall
     /// Longest wait between reconnect attempts; below a service watchdog's
     /// period, since attempts are what keeps it fed while the camera is away.
