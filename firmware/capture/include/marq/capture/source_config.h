@@ -1,0 +1,53 @@
+#pragma once
+/// \file
+/// The `source:` section of the pipeline configuration: which frame source
+/// and how it is set up. Read from its table (sourceSection(), the keys,
+/// ranges and docs of docs/config.md "source"); opened by openSource()
+/// (source_factory.h).
+
+#include <atomic>
+#include <filesystem>
+#include <string_view>
+
+#include "marq/capture/camera_config.h"
+#include "marq/capture/frame_source.h"
+
+namespace marq::config {
+template <typename S>
+class Section;
+}  // namespace marq::config
+
+namespace marq::capture {
+
+enum class SourceKind {
+    Y4m,       ///< recorded video, YUV4MPEG2 (y4m_source.h)
+    Raw,       ///< recorded video, marq record's raw format (raw_recording.h)
+    V4l2,      ///< a camera through V4L2 (v4l2_source.h)
+    Libcamera  ///< a camera through libcamera (libcamera_source.h), when built with it
+};
+
+/// "y4m", "raw", "v4l2", "libcamera": the names source.type takes.
+std::string_view sourceKindName(SourceKind kind);
+
+/// A recording's kind by its file name: raw for ".raw", y4m otherwise.
+SourceKind recordingKind(const std::filesystem::path& file);
+
+struct SourceConfig {
+    SourceKind kind = SourceKind::Y4m;
+    std::filesystem::path path;                ///< recordings
+    Pacing pacing = Pacing::AsFastAsPossible;  ///< recordings
+    bool loop = false;                         ///< recordings: restart at the end
+    CameraConfig camera;                       ///< cameras (both backends)
+    /// Clockwise quarter turn (90 or 270) the camera cannot make itself:
+    /// done by capture::RotatingSource, the one copying pass; 0 otherwise.
+    int turnDegrees = 0;
+
+    /// Checked by live sources while they wait; true ends the stream.
+    void setStopFlag(const std::atomic<bool>* stop) { camera.stop = stop; }
+    bool live() const { return kind == SourceKind::V4l2 || kind == SourceKind::Libcamera; }
+};
+
+/// The table of the `source:` section. Built on first use; immutable after.
+const config::Section<SourceConfig>& sourceSection();
+
+}  // namespace marq::capture
