@@ -1,5 +1,5 @@
 marq_add_room(track
-  SOURCES tracker.cpp apriltag/apriltag_tracker.cpp pose/marker_pose.cpp
+  SOURCES tracker.cpp tracker_config.cpp apriltag/apriltag_tracker.cpp pose/marker_pose.cpp
           pose/square_pose.cpp pose/point_pose.cpp pose/fixed_pose.cpp
           marq/marq_tracker.cpp marq/quad_detector.cpp marq/detector_scratch.cpp marq/threshold.cpp
           marq/contour.cpp marq/quad_fit.cpp marq/corner_refine.cpp marq/marker_decode.cpp marq/roi.cpp

@@ -19,6 +19,11 @@
 #include "marq/track/pose.h"
 #include "marq/track/pose_filter.h"
 
+namespace marq::config {
+template <typename S>
+class Section;
+}  // namespace marq::config
+
 namespace marq::track {
 
 struct TrackerConfig {
@@ -89,6 +94,10 @@ public:
     /// (apriltag); the marq backend's stages: docs/tracker.md.
     virtual std::span<const StageTime> stageTimes() const { return {}; }
 };
+
+/// The table of the configuration's `tracker:` section (keys, ranges, units,
+/// docs; marq/base/config_table.h). Built on first use; immutable after.
+const config::Section<TrackerConfig>& trackerSection();
 
 /// Throws marq::Error for an unknown backend or invalid configuration.
 std::unique_ptr<Tracker> createTracker(const TrackerConfig& config);
