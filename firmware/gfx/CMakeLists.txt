@@ -11,6 +11,9 @@ set(_gfx_sources
   sinks/frame_sink.cpp sinks/y4m_sink.cpp sinks/png_sink.cpp
   widgets/layout_choice.cpp)
 set(_gfx_private_deps PNG::PNG)
+# The compositor: and display: sections of the pipeline configuration.
+list(APPEND _gfx_sources display_config.cpp)
+list(APPEND _gfx_private_deps yaml-cpp)
 # Scene files (scene/scene_file.cpp); libpugixml-dev, as firmware/net.
 find_package(pugixml 1.11 REQUIRED)
 list(APPEND _gfx_private_deps pugixml::pugixml)
