@@ -61,7 +61,7 @@ TEST(FrameLoop, RunsEveryStageOnEveryFrame) {
 
 TEST(FrameLoop, WithoutACompositorRendersNothing) {
     auto config = smallVideoConfig();
-    config.compose = false;
+    config.compositor.enabled = false;
     config.maxFrames = 5;
     const auto stats = marq::app::runPipeline(config, {});
     EXPECT_EQ(stats.frames(), 5u);
@@ -162,7 +162,7 @@ TEST(FrameLoop, RecordsDequeueToTrackingLatencyForLiveSources) {
 
 TEST(FrameLoop, RecordedVideoHasNoCaptureLatency) {
     auto config = smallVideoConfig();
-    config.compose = false;
+    config.compositor.enabled = false;
     config.maxFrames = 3;
     const auto stats = marq::app::runPipeline(config, {});
     EXPECT_FALSE(stats.stagePercentiles(marq::app::Stage::CaptureLatency).present);

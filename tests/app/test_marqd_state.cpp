@@ -63,7 +63,7 @@ TEST(MarqdState, DeviceElementAndTelemetryFollowTheVisibleMarkers) {
     config.source.path = generated("small.y4m");
     config.calibration = generated("small.calib.yaml");
     config.tracker.markerSizeM = 0.08;
-    config.compose = false;
+    config.compositor.enabled = false;
     config.state.enabled = true;
     config.state.device = "kiosk1";
     config.state.offlineDirectory = dir.path() / "device";

@@ -24,6 +24,7 @@
 #include "marq/app/pipeline.h"
 #include "marq/base/error.h"
 #include "marq/capture/libcamera_source.h"
+#include "marq/capture/source_factory.h"
 #include "marq/capture/v4l2_source.h"
 #include "support/alloc_counter.h"
 
@@ -271,20 +272,20 @@ TEST(V4l2Device, OrientationOverridesAreApplied) {
 
     // Quarter turns are the pipeline's pass (source.rotation 90/270): the
     // vertical bars become horizontal, in order for 90, reversed for 270.
-    app::SourceConfig quarter;
-    quarter.type = "v4l2";
-    quarter.v4l2 = config;
+    SourceConfig quarter;
+    quarter.kind = SourceKind::V4l2;
+    quarter.camera = config;
     quarter.turnDegrees = 90;
     std::vector<double> rows90, rows270;
     {
-        const auto source = app::openSource(quarter);
+        const auto source = openSource(quarter);
         ASSERT_EQ(source->info().height, static_cast<int>(upright.size()));
         rows90 = middleRowMeans(*source);
     }  // closed: the node allows one streaming user
     EXPECT_LT(meanAbsDifference(upright, rows90, false), 6.0) << "rotation 90";
     quarter.turnDegrees = 270;
     {
-        const auto source = app::openSource(quarter);
+        const auto source = openSource(quarter);
         rows270 = middleRowMeans(*source);
     }
     EXPECT_LT(meanAbsDifference(upright, rows270, true), 6.0) << "rotation 270";

@@ -225,7 +225,7 @@ TEST(PackedRgbReplay, FrameLoopRunsRgbRecordingsWithoutAllocatingPerFrame) {
         const std::string name(pixelFormatName(format));
         SCOPED_TRACE(name);
         app::PipelineConfig config;
-        config.source.type = "raw";
+        config.source.kind = SourceKind::Raw;
         config.source.path = convertClip(clip.grey, format, clip.dir / (name + ".raw"));
         config.source.loop = true;
         auto pipeline = app::buildPipeline(config);

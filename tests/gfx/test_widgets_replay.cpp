@@ -33,7 +33,7 @@ TEST(UiConfig, ReplayDrawsTheRedFrameWhileMarkersAreSeenAndTheProfiler) {
         << "\ndisplay:\n  profiling: true\n";
     const PipelineConfig config = loadPipelineConfig(file);
     ASSERT_TRUE(config.ui.has_value());
-    EXPECT_TRUE(config.profiling);
+    EXPECT_TRUE(config.display.profiling);
     Pipeline pipeline = buildPipeline(config);
     ASSERT_NE(pipeline.ui, nullptr);
     EXPECT_EQ(pipeline.ui->layoutArea(), (gfx::Rect{0, 0, 320, 240}));

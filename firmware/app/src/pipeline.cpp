@@ -5,45 +5,10 @@
 #include "marq/base/calibration.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
-#include "marq/capture/raw_recording.h"
-#include "marq/capture/rotating_source.h"
-#include "marq/capture/y4m_source.h"
+#include "marq/capture/source_factory.h"
 #include "marq/gfx/scene_file.h"
 
 namespace marq::app {
-
-namespace {
-
-std::unique_ptr<capture::FrameSource> turned(std::unique_ptr<capture::FrameSource> camera,
-                                             int degrees) {
-    if (degrees == 0) return camera;
-    MARQ_LOG(Notice) << camera->describe() << ": turning every frame by " << degrees
-                     << " degrees (the camera cannot): one copying pass per frame";
-    return std::make_unique<capture::RotatingSource>(std::move(camera), degrees);
-}
-
-}  // namespace
-
-std::unique_ptr<capture::FrameSource> openSource(const SourceConfig& config) {
-    if (config.type == "v4l2")
-        return turned(std::make_unique<capture::V4l2Source>(config.v4l2), config.turnDegrees);
-    if (config.type == "libcamera") {
-#ifdef MARQ_WITH_LIBCAMERA
-        return turned(std::make_unique<capture::LibcameraSource>(config.libcamera),
-                      config.turnDegrees);
-#else
-        throw Error(
-            "source.type libcamera: this build has no libcamera backend "
-            "(configure with MARQ_WITH_LIBCAMERA=ON and libcamera-dev)");
-#endif
-    }
-    if (config.path.empty()) throw Error("no video source given (source.path or VIDEO)");
-    if (config.type == "y4m")
-        return std::make_unique<capture::Y4mSource>(config.path, config.pacing, config.loop);
-    if (config.type == "raw")
-        return std::make_unique<capture::RawSource>(config.path, config.pacing, config.loop);
-    throw Error("unknown source type '" + config.type + "' (known: y4m, raw, v4l2, libcamera)");
-}
 
 CameraModel cameraForVideo(const CameraModel& calibration, int width, int height) {
     if (calibration.width == width && calibration.height == height) return calibration;
@@ -62,7 +27,7 @@ CameraModel cameraForVideo(const CameraModel& calibration, int width, int height
 
 Pipeline buildPipeline(const PipelineConfig& config) {
     Pipeline pipeline;
-    pipeline.source = openSource(config.source);
+    pipeline.source = capture::openSource(config.source);
     const capture::StreamInfo& info = pipeline.source->info();
     MARQ_LOG(Info) << "source " << pipeline.source->describe() << ": " << info.width << "x"
                    << info.height << " " << capture::pixelFormatName(info.format);
@@ -79,11 +44,11 @@ Pipeline buildPipeline(const PipelineConfig& config) {
     }
     pipeline.tracker = track::createTracker(trackerConfig);
 
-    if (config.compose) {
+    if (config.compositor.enabled) {
         gfx::CompositorConfig compositorConfig;
-        compositorConfig.backend = config.compositorBackend;
-        compositorConfig.device = config.compositorDevice;
-        compositorConfig.planes = config.compositorPlanes;
+        compositorConfig.backend = config.compositor.backend;
+        compositorConfig.device = config.compositor.device;
+        compositorConfig.planes = config.compositor.planes;
         compositorConfig.width = info.width;
         compositorConfig.height = info.height;
         compositorConfig.camera = pipeline.camera;
@@ -96,12 +61,12 @@ Pipeline buildPipeline(const PipelineConfig& config) {
             pipeline.scene = gfx::scene::loadSceneFile(*config.scene,
                                                        {pipeline.camera, info.width, info.height});
         }
-        if (config.ui || config.profiling) {
+        if (config.ui || config.display.profiling) {
             gfx::ui::ScreenOptions options;
             options.width = info.width;
             options.height = info.height;
-            options.profiling = config.profiling;
-            if (config.font) options.font = *config.font;
+            options.profiling = config.display.profiling;
+            if (config.display.font) options.font = *config.display.font;
             pipeline.ui = config.ui ? gfx::ui::Screen::load(*config.ui, options)
                                     : std::make_unique<gfx::ui::Screen>(options);
         }

@@ -19,6 +19,7 @@
 #include "marq/base/error.h"
 #include "marq/capture/frame_source.h"
 #include "marq/capture/rotating_source.h"
+#include "marq/capture/source_factory.h"
 
 namespace marq::app {
 namespace {
@@ -36,14 +37,15 @@ struct CaptureRun {
     std::uint32_t checksum = 0;  ///< keeps the luminance reads from being optimised away
 };
 
-CaptureRun measure(const SourceConfig& config, long maxFrames, int passes, int rotateDegrees) {
+CaptureRun measure(const capture::SourceConfig& config, long maxFrames, int passes,
+                   int rotateDegrees) {
     CaptureRun run;
     std::vector<double> nextUs, latencyUs;
     nextUs.reserve(4096);
     latencyUs.reserve(4096);
     const std::int64_t start = monotonicNs();
     for (int pass = 0; pass < passes; ++pass) {
-        std::unique_ptr<capture::FrameSource> source = openSource(config);
+        std::unique_ptr<capture::FrameSource> source = capture::openSource(config);
         if (rotateDegrees != 0)
             source = std::make_unique<capture::RotatingSource>(std::move(source), rotateDegrees);
         const auto& info = source->info();
@@ -104,16 +106,16 @@ int benchCapture(int argc, char** argv) {
     if (passes < 1) throw args.usageError("marq bench capture: --passes must be at least 1");
     const int rotate = capture::checkedQuarterTurn(static_cast<int>(args.integer("rotate", 0)));
 
-    std::vector<SourceConfig> sources;
+    std::vector<capture::SourceConfig> sources;
     for (const auto& input : args.positionals()) {
-        SourceConfig source;
+        capture::SourceConfig source;
         source.path = input;
-        source.type = source.path.extension() == ".raw" ? "raw" : "y4m";
+        source.kind = capture::recordingKind(source.path);
         sources.push_back(source);
     }
     if (const auto file = args.value("config")) sources.push_back(loadPipelineConfig(*file).source);
     if (sources.empty()) {
-        SourceConfig demo;
+        capture::SourceConfig demo;
         demo.path = ensureDemoVideo();
         sources.push_back(demo);
     }
@@ -124,7 +126,7 @@ int benchCapture(int argc, char** argv) {
         " gaps | dequeue→consumer p50 µs | p95 µs |\n");
     std::printf("|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n");
     for (const auto& source : sources) {
-        const bool live = source.type != "y4m" && source.type != "raw";
+        const bool live = source.live();
         const CaptureRun run = measure(source, live && frames < 0 ? 300 : frames,
                                        live ? 1 : static_cast<int>(passes), rotate);
         std::string latency = "-", latency95 = "-";

@@ -15,6 +15,7 @@
 #include "marq/base/event_loop.h"
 #include "marq/base/log.h"
 #include "marq/capture/raw_recording.h"
+#include "marq/capture/source_factory.h"
 #include "marq/capture/y4m_writer.h"
 
 namespace marq::app {
@@ -64,25 +65,25 @@ int commandRecord(int argc, char** argv) {
     if (target.extension() != ".raw" && target.extension() != ".y4m")
         throw args.usageError("marq record: --out must end in .raw or .y4m, got " +
                               target.string());
-    SourceConfig source;
+    capture::SourceConfig source;
     std::optional<PipelineConfig> pipeline;
     if (const auto file = args.value("config")) {
         pipeline = loadPipelineConfig(*file);
         source = pipeline->source;
     }
     if (!args.positionals().empty()) {
-        source = SourceConfig{};
+        source = capture::SourceConfig{};
         source.path = args.positionals().front();
-        source.type = source.path.extension() == ".raw" ? "raw" : "y4m";
+        source.kind = capture::recordingKind(source.path);
     }
-    if (source.type == "y4m" && source.path.empty())
+    if (!source.live() && source.path.empty())
         throw args.usageError("marq record: give an INPUT or a --config with a source");
     const long limit = args.integer("frames", -1);
     EventLoop events;
     events.stopOnSignals();
     const std::size_t sourceSlot = events.watch(-1);
 
-    auto input = openSource(source);
+    auto input = capture::openSource(source);
     const capture::StreamInfo info = input->info();
     std::unique_ptr<capture::RawRecorder> raw;
     std::unique_ptr<capture::Y4mWriter> y4m;

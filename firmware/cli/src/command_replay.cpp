@@ -49,7 +49,7 @@ int commandReplay(int argc, char** argv) {
         MARQ_LOG(Notice) << "replaying the demo video " << config.source.path.string();
     } else if (!args.positionals().empty()) {
         config.source.path = args.positionals().front();
-        config.source.type = config.source.path.extension() == ".raw" ? "raw" : "y4m";
+        config.source.kind = capture::recordingKind(config.source.path);
     }
     if (const auto calib = args.value("calib")) {
         config.calibration = *calib;
@@ -67,9 +67,9 @@ int commandReplay(int argc, char** argv) {
     if (args.has("max-frames")) config.maxFrames = args.integer("max-frames", -1);
     if (args.has("realtime")) config.source.pacing = capture::Pacing::RealTime;
     if (args.has("loop")) config.source.loop = true;
-    if (args.has("no-compose")) config.compose = false;
+    if (args.has("no-compose")) config.compositor.enabled = false;
     if (const auto ui = args.value("ui")) config.ui = *ui;
-    if (args.has("profiling")) config.profiling = true;
+    if (args.has("profiling")) config.display.profiling = true;
 
     const bool tty = ::isatty(STDERR_FILENO) != 0;
     std::int64_t lastProgress = monotonicNs();

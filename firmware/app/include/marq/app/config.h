@@ -2,6 +2,9 @@
 /// \file
 /// The pipeline configuration shared by `marq replay` (file + options) and
 /// marqd (file). YAML; unknown keys and bad values are errors with the line.
+/// Each room reads its own section from its table (capture: source, track:
+/// tracker, gfx: compositor and display); the app composes them and reads
+/// the run's own keys. The same tables write docs/config.md's reference.
 
 #include <filesystem>
 #include <optional>
@@ -9,27 +12,12 @@
 #include <vector>
 
 #include "marq/base/log.h"
-#include "marq/capture/frame_source.h"
-#include "marq/capture/libcamera_source.h"
-#include "marq/capture/v4l2_source.h"
+#include "marq/capture/source_config.h"
+#include "marq/gfx/display_config.h"
 #include "marq/net/state_transport.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
-
-struct SourceConfig {
-    /// "y4m" or "raw" (recorded video), "v4l2" or "libcamera" (a camera)
-    std::string type = "y4m";
-    std::filesystem::path path;                                  ///< y4m
-    capture::Pacing pacing = capture::Pacing::AsFastAsPossible;  ///< y4m
-    bool loop = false;                                           ///< y4m
-    capture::V4l2Config v4l2;                                    ///< v4l2
-    capture::LibcameraConfig libcamera;                          ///< libcamera
-    /// Clockwise quarter turn (90 or 270) the camera cannot make itself:
-    /// done by capture::RotatingSource, the one copying pass; 0 otherwise.
-    int turnDegrees = 0;
-    bool live() const { return type == "v4l2" || type == "libcamera"; }
-};
 
 /// The `state:` section: this device in the shared game state (marq-stated
 /// over DDS, docs/marqd.md "Shared state"). Off by default, so the demo
@@ -61,14 +49,11 @@ struct InputConfig {
 };
 
 struct PipelineConfig {
-    SourceConfig source;
+    capture::SourceConfig source;
     std::optional<std::filesystem::path> calibration;
     track::TrackerConfig tracker;  ///< camera is filled in from `calibration`
-    std::string compositorBackend = "software";
-    std::string compositorDevice;  ///< kms: /dev/dri/cardN; empty = first connected display
-    std::string compositorPlanes = "auto";        ///< kms: auto (overlay plane when offered) or one
-    bool compose = true;                          ///< false: tracking only
-    std::optional<std::filesystem::path> output;  ///< .y4m file or PNG directory
+    gfx::CompositorSettings compositor;
+    std::optional<std::filesystem::path> output;          ///< .y4m file or PNG directory
     std::optional<std::filesystem::path> statsFile;       ///< JSON written at the end
     std::optional<std::filesystem::path> detectionsFile;  ///< JSON lines, one per frame
     long maxFrames = -1;  ///< stop after this many frames; -1 = no limit
@@ -77,11 +62,8 @@ struct PipelineConfig {
     std::optional<std::filesystem::path> scene;
     /// XML UI file for the 2D widget layer (docs/widgets.md).
     std::optional<std::filesystem::path> ui;
-    /// display.profiling: fps and per-stage milliseconds drawn on the picture.
-    bool profiling = false;
+    gfx::DisplaySettings display;
     InputConfig input;
-    /// display.font: the widget layer's font; empty: the UI file's or DejaVu Sans.
-    std::optional<std::filesystem::path> font;
     StateConfig state;
     /// debug.stall_after_frames, a test aid: marqd's loop stops making
     /// progress after this many frames (no frames, no watchdog pings) so a
@@ -92,5 +74,9 @@ struct PipelineConfig {
 /// Reads a YAML configuration (see docs/config.md). Relative paths in it are
 /// relative to the file's directory. Throws marq::Error "FILE:LINE: ...".
 PipelineConfig loadPipelineConfig(const std::filesystem::path& file);
+
+/// The reference part of docs/config.md: every section's table of keys,
+/// value types, defaults and meanings, as Markdown.
+std::string pipelineConfigReference();
 
 }  // namespace marq::app

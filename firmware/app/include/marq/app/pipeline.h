@@ -37,9 +37,6 @@ struct Pipeline {
 /// Throws marq::Error naming what is wrong (file, key, option).
 Pipeline buildPipeline(const PipelineConfig& config);
 
-/// Opens a frame source by type ("y4m").
-std::unique_ptr<capture::FrameSource> openSource(const SourceConfig& config);
-
 /// The calibration for a video of width x height: scaled when the sizes
 /// differ with the same aspect ratio; an error when the aspect differs.
 CameraModel cameraForVideo(const CameraModel& calibration, int width, int height);
