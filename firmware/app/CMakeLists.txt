@@ -13,4 +13,9 @@ endif()
 add_executable(marqd src/marqd_main.cpp)
 target_link_libraries(marqd PRIVATE marq::app marq::hal)
 
+# The reference part of docs/config.md from the configuration tables; the
+# docs_config_reference test keeps the page equal to them (not installed).
+add_executable(marq-config-doc src/config_doc_main.cpp)
+target_link_libraries(marq-config-doc PRIVATE marq::app)
+
 install(TARGETS marqd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
