@@ -1,0 +1,61 @@
+// The capture factory: a source by kind, and clear errors for what it
+// cannot open (no file, no device, a backend this build lacks).
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "marq/base/error.h"
+#include "marq/capture/source_factory.h"
+
+namespace marq::capture {
+namespace {
+
+using ::testing::HasSubstr;
+using ::testing::ThrowsMessage;
+
+TEST(SourceFactory, ARecordingNeedsAFile) {
+    for (SourceKind kind : {SourceKind::Y4m, SourceKind::Raw}) {
+        SourceConfig config;
+        config.kind = kind;
+        EXPECT_THAT([&] { openSource(config); },
+                    ThrowsMessage<Error>(HasSubstr("no video source given")));
+    }
+}
+
+TEST(SourceFactory, ACameraIsOpenedByItsBackend) {
+    SourceConfig config;
+    config.kind = SourceKind::V4l2;
+    config.camera.device = "/dev/marq-no-such-camera";
+    EXPECT_THAT([&] { openSource(config); },
+                ThrowsMessage<Error>(HasSubstr("cannot open /dev/marq-no-such-camera")));
+}
+
+TEST(SourceFactory, ABackendNotBuiltInSaysHowToGetIt) {
+    const std::vector<SourceKind> kinds = availableSourceKinds();
+    const bool hasLibcamera =
+        std::find(kinds.begin(), kinds.end(), SourceKind::Libcamera) != kinds.end();
+#ifdef MARQ_WITH_LIBCAMERA
+    EXPECT_TRUE(hasLibcamera);
+#else
+    EXPECT_FALSE(hasLibcamera);
+    SourceConfig config;
+    config.kind = SourceKind::Libcamera;
+    EXPECT_THAT([&] { openSource(config); },
+                ThrowsMessage<Error>(HasSubstr(
+                    "source.type libcamera: this build has no libcamera backend (configure "
+                    "with MARQ_WITH_LIBCAMERA=ON and libcamera-dev)")));
+#endif
+    for (SourceKind kind : {SourceKind::Y4m, SourceKind::Raw, SourceKind::V4l2})
+        EXPECT_NE(std::find(kinds.begin(), kinds.end(), kind), kinds.end()) << sourceKindName(kind);
+}
+
+TEST(SourceFactory, RecordingKindFollowsTheExtension) {
+    EXPECT_EQ(recordingKind("session.raw"), SourceKind::Raw);
+    EXPECT_EQ(recordingKind("demo.y4m"), SourceKind::Y4m);
+    EXPECT_EQ(sourceKindName(SourceKind::Libcamera), "libcamera");
+}
+
+}  // namespace
+}  // namespace marq::capture
