@@ -77,6 +77,19 @@ TEST(ConfigTable, ErrorsCarryLineRangeUnitAndNames) {
     }
 }
 
+// A struct filled in code meets the same ranges as one read from a file.
+TEST(ConfigTable, ChecksValuesSetInCode) {
+    Settings settings;
+    EXPECT_NO_THROW(settingsSection().check(settings));
+    settings.count = 64;
+    EXPECT_THAT([&] { settingsSection().check(settings); },
+                ThrowsMessage<Error>(HasSubstr("demo.count must be 2..32 (buffers), got 64")));
+    settings.count = 4;
+    settings.scale = 2.5;
+    EXPECT_THAT([&] { settingsSection().check(settings); },
+                ThrowsMessage<Error>(HasSubstr("demo.scale must be in (0, 1], got 2.5")));
+}
+
 TEST(ConfigTable, MarkdownListsEveryKey) {
     const std::string md = settingsSection().markdown();
     EXPECT_THAT(md, HasSubstr("### `demo`\n\nA demonstration section."));

@@ -108,6 +108,9 @@ struct Key {
     /// The value of a default-constructed S, for the docs; null: no default shown.
     std::function<std::string(const S&)> defaultText;
     std::optional<Condition<S>> condition;
+    /// Checks a value set in code (not read from a file) against the range;
+    /// null for keys without one.
+    std::function<void(const S&, const std::string& dotted)> check;
     /// The nested section's docs (tracker.pose_filter); null for plain keys.
     std::function<std::string(const std::string& where)> nestedMarkdown;
 
@@ -158,6 +161,16 @@ public:
             }
         }
         if (after_) after_(reader, node, out);
+    }
+
+    /// Checks a struct filled in code against the table's ranges, so a room
+    /// that takes the struct directly (track::createTracker) enforces the
+    /// same ranges as the file; throws marq::Error "tracker.threads must be
+    /// 1..64, got 0" without a line.
+    void check(const S& settings, const std::string& where = {}) const {
+        const std::string at = where.empty() ? name_ : where;
+        for (const Key<S>& key : keys_)
+            if (key.check) key.check(settings, at.empty() ? key.name : at + "." + key.name);
     }
 
     /// The reference of this section (and its nested ones) as Markdown:
@@ -317,6 +330,7 @@ struct Keys {
             std::invoke(ref, s) = value;
         };
         key.defaultText = [ref](const S& s) { return valueText(std::invoke(ref, s)); };
+        key.check = rangeCheck(ref, range, key.unit);
         return key;
     }
 
@@ -333,6 +347,7 @@ struct Keys {
             std::invoke(ref, s) = static_cast<T>(value);
         };
         key.defaultText = [ref](const S& s) { return valueText(std::invoke(ref, s)); };
+        key.check = rangeCheck(ref, range, key.unit);
         return key;
     }
 
@@ -451,6 +466,9 @@ struct Keys {
             table.read(f.reader, f.node, std::invoke(ref, s), f.name);
         };
         key.nestedMarkdown = [&table](const std::string& where) { return table.markdown(where); };
+        key.check = [ref, &table](const S& s, const std::string& dotted) {
+            table.check(std::invoke(ref, s), dotted);
+        };
         return key;
     }
 
@@ -474,11 +492,33 @@ struct Keys {
     static void checkRange(const Field& f, double value, const Range& range,
                            const std::string& unit) {
         if (range.contains(value)) return;
-        f.fail(f.name + " must be " + range.text() + (unit.empty() ? "" : " (" + unit + ")") +
-               ", got " + f.node.Scalar());
+        f.fail(f.name + " must be " + range.text() + unitText(unit) + ", got " + f.node.Scalar());
     }
 
 private:
+    static std::string unitText(const std::string& unit) {
+        return unit.empty() ? std::string() : " (" + unit + ")";
+    }
+
+    template <typename Ref>
+    static std::function<void(const S&, const std::string&)> rangeCheck(Ref ref, Range range,
+                                                                        std::string unit) {
+        if (range.unbounded()) return {};
+        return [ref, range, unit](const S& s, const std::string& dotted) {
+            const auto& value = std::invoke(ref, s);
+            double number = 0;
+            if constexpr (detail::IsOptional<std::remove_cvref_t<decltype(value)>>::value) {
+                if (!value) return;
+                number = static_cast<double>(*value);
+            } else {
+                number = static_cast<double>(value);
+            }
+            if (!range.contains(number))
+                throw Error(dotted + " must be " + range.text() + unitText(unit) + ", got " +
+                            formatNumber(number));
+        };
+    }
+
     template <typename T>
     static std::string valueText(const T& value) {
         if constexpr (detail::IsOptional<T>::value) {
