@@ -5,6 +5,7 @@
 
 #include "apriltag/apriltag_tracker.h"
 #include "filter/pose_layer.h"
+#include "marq/base/config_table.h"
 #include "marq/base/error.h"
 #include "marq/marq_tracker.h"
 
@@ -13,14 +14,9 @@ namespace {
 
 /// createTracker once the boards' template patterns are in the list.
 std::unique_ptr<Tracker> createWithPatterns(const TrackerConfig& config) {
-    if (config.markerSizeM && !(*config.markerSizeM > 0))
-        throw Error("marker size must be positive, got " + std::to_string(*config.markerSizeM));
-    if (config.maxBitErrors < 0 || config.maxBitErrors > 3)
-        throw Error("max bit errors must be 0..3, got " + std::to_string(config.maxBitErrors));
-    if (config.threads < 1 || config.threads > 64)
-        throw Error("tracker threads must be 1..64, got " + std::to_string(config.threads));
-    if (!(config.decimate >= 1.0f && config.decimate <= 8.0f))
-        throw Error("tracker decimate must be 1..8, got " + std::to_string(config.decimate));
+    // The ranges of the configuration's tracker section (tracker_config.cpp),
+    // for configurations built in code.
+    trackerSection().check(config);
     if (config.families.empty()) throw Error("no marker family configured");
     if (config.fixedThreshold < 1 || config.fixedThreshold > 254)
         throw Error("fixed threshold must be 1..254, got " + std::to_string(config.fixedThreshold));

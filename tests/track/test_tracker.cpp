@@ -133,6 +133,33 @@ TEST(MarqTracker, FindsMoreThanTheReferenceUnderNoiseBlurLowLightAndVignetting) 
     EXPECT_LT(acc.worstCornerPx, 1.0);
 }
 
+// Configurations built in code meet the ranges of the configuration file's
+// tracker section (the same table), with the key's name in the message.
+TEST(Tracker, RefusesOutOfRangeSettingsByTheirConfigurationKey) {
+    struct Case {
+        void (*set)(marq::track::TrackerConfig&);
+        const char* message;
+    };
+    const Case cases[] = {
+        {[](marq::track::TrackerConfig& c) { c.maxBitErrors = 4; },
+         "tracker.max_bit_errors must be 0..3, got 4"},
+        {[](marq::track::TrackerConfig& c) { c.threads = 0; },
+         "tracker.threads must be 1..64, got 0"},
+        {[](marq::track::TrackerConfig& c) { c.fullFrameInterval = 0; },
+         "tracker.full_frame_interval must be 1..1000 (frames), got 0"},
+        {[](marq::track::TrackerConfig& c) { c.templateMinConfidence = 0; },
+         "tracker.template_min_confidence must be in (0, 1] (correlation), got 0"},
+        {[](marq::track::TrackerConfig& c) { c.markerSizeM = -0.1; },
+         "tracker.marker_size must be positive (metres), got -0.1"},
+    };
+    for (const Case& c : cases) {
+        marq::track::TrackerConfig config;
+        c.set(config);
+        EXPECT_THAT([&] { marq::track::createTracker(config); },
+                    ::testing::ThrowsMessage<marq::Error>(::testing::HasSubstr(c.message)));
+    }
+}
+
 TEST(AprilTagTracker, EmptyPictureHasNoDetections) {
     std::vector<std::uint8_t> grey(320 * 240, 128);
     auto tracker = marq::track::createTracker({});

@@ -20,12 +20,6 @@ QuadDetectorConfig detectorConfigOf(const TrackerConfig& config) {
     }
     out.fixedThreshold = config.fixedThreshold;
     out.maxBitErrors = config.maxBitErrors;
-    if (config.fullFrameInterval < 1 || config.fullFrameInterval > 1000)
-        throw Error("tracker full frame interval must be 1..1000, got " +
-                    std::to_string(config.fullFrameInterval));
-    if (config.roiMarginPx < 0 || config.roiMarginPx > 4096)
-        throw Error("tracker roi margin must be 0..4096 px, got " +
-                    std::to_string(config.roiMarginPx));
     out.fullFrameInterval = config.fullFrameInterval;
     out.roiMarginPx = config.roiMarginPx;
     return out;
@@ -55,9 +49,6 @@ TemplateMatcher templatesOf(const TrackerConfig& config) {
     if (wanted != !config.templateFiles.empty())
         throw Error(wanted ? "the template family needs template files (tracker templates)"
                            : "template files given but the template family is not configured");
-    if (!(config.templateMinConfidence > 0 && config.templateMinConfidence <= 1))
-        throw Error("template minimum confidence must be in (0, 1], got " +
-                    std::to_string(config.templateMinConfidence));
     std::vector<TemplatePattern> patterns;
     for (const std::string& file : config.templateFiles)
         patterns.push_back(loadTemplatePattern(file));
