@@ -288,6 +288,7 @@ struct Choice {
 template <typename T>
 std::vector<std::string> choiceNames(const std::vector<Choice<T>>& choices) {
     std::vector<std::string> names;
+    names.reserve(choices.size());
     for (const auto& c : choices) names.push_back(c.name);
     return names;
 }
@@ -318,12 +319,12 @@ std::string choiceName(const std::vector<Choice<T>>& choices, const T& value) {
 template <typename S>
 struct Keys {
     template <typename Ref>
-    static Key<S> integer(std::string name, Ref ref, Range range, std::string unit,
-                          std::string doc) {
+    static Key<S> integer(const std::string& name, Ref ref, Range range, const std::string& unit,
+                          const std::string& doc) {
         using M = detail::MemberType<S, Ref>;
         using T = detail::ValueOf<M>;
         static_assert(std::is_integral_v<T> && !std::is_same_v<T, bool>);
-        Key<S> key = make(std::move(name), "integer", range, {}, std::move(unit), std::move(doc));
+        Key<S> key = make(name, "integer", range, {}, unit, doc);
         key.read = [ref, range, unit = key.unit](const Field& f, S& s) {
             const auto value = f.reader.scalar<T>(f.node, f.name, expected("an integer", unit));
             checkRange(f, static_cast<double>(value), range, unit);
@@ -335,12 +336,12 @@ struct Keys {
     }
 
     template <typename Ref>
-    static Key<S> number(std::string name, Ref ref, Range range, std::string unit,
-                         std::string doc) {
+    static Key<S> number(const std::string& name, Ref ref, Range range, const std::string& unit,
+                         const std::string& doc) {
         using M = detail::MemberType<S, Ref>;
         using T = detail::ValueOf<M>;
         static_assert(std::is_floating_point_v<T>);
-        Key<S> key = make(std::move(name), "number", range, {}, std::move(unit), std::move(doc));
+        Key<S> key = make(name, "number", range, {}, unit, doc);
         key.read = [ref, range, unit = key.unit](const Field& f, S& s) {
             const auto value = f.reader.scalar<double>(f.node, f.name, expected("a number", unit));
             checkRange(f, value, range, unit);
@@ -352,8 +353,8 @@ struct Keys {
     }
 
     template <typename Ref>
-    static Key<S> boolean(std::string name, Ref ref, std::string doc) {
-        Key<S> key = make(std::move(name), "true or false", {}, {}, {}, std::move(doc));
+    static Key<S> boolean(const std::string& name, Ref ref, const std::string& doc) {
+        Key<S> key = make(name, "true or false", {}, {}, {}, doc);
         key.read = [ref](const Field& f, S& s) {
             std::invoke(ref, s) = f.reader.scalar<bool>(f.node, f.name, "true or false");
         };
@@ -364,10 +365,10 @@ struct Keys {
     /// A string; `problem` (optional) returns why a value is refused, or
     /// empty when it is fine.
     template <typename Ref>
-    static Key<S> text(std::string name, Ref ref, std::string doc,
+    static Key<S> text(const std::string& name, Ref ref, const std::string& doc,
                        std::function<std::string(const std::string&)> problem = {}) {
-        Key<S> key = make(std::move(name), "string", {}, {}, {}, std::move(doc));
-        key.read = [ref, problem](const Field& f, S& s) {
+        Key<S> key = make(name, "string", {}, {}, {}, doc);
+        key.read = [ref, problem = std::move(problem)](const Field& f, S& s) {
             auto value = f.reader.scalar<std::string>(f.node, f.name, "a string");
             if (problem) {
                 const std::string why = problem(value);
@@ -384,8 +385,8 @@ struct Keys {
 
     /// A file or directory; relative to the configuration file's directory.
     template <typename Ref>
-    static Key<S> path(std::string name, Ref ref, std::string doc) {
-        Key<S> key = make(std::move(name), "path", {}, {}, {}, std::move(doc));
+    static Key<S> path(const std::string& name, Ref ref, const std::string& doc) {
+        Key<S> key = make(name, "path", {}, {}, {}, doc);
         key.read = [ref](const Field& f, S& s) {
             using M = detail::MemberType<S, Ref>;
             const std::filesystem::path p = f.reader.path(f.node, f.name);
@@ -400,10 +401,9 @@ struct Keys {
 
     /// One of `choices`, by name.
     template <typename Ref, typename T = detail::MemberType<S, Ref>>
-    static Key<S> choice(std::string name, Ref ref, std::vector<Choice<T>> choices,
-                         std::string doc) {
-        Key<S> key = make(std::move(name), "one of " + joinNames(choiceNames(choices)), {}, {}, {},
-                          std::move(doc));
+    static Key<S> choice(const std::string& name, Ref ref, std::vector<Choice<T>> choices,
+                         const std::string& doc) {
+        Key<S> key = make(name, "one of " + joinNames(choiceNames(choices)), {}, {}, {}, doc);
         key.read = [ref, choices](const Field& f, S& s) {
             std::invoke(ref, s) = parseChoice(f, choices);
         };
@@ -417,15 +417,17 @@ struct Keys {
     /// gets the item's line); `itemText` prints the default list (optional).
     template <typename Ref, typename Item = typename detail::MemberType<S, Ref>::value_type>
     static Key<S> list(
-        std::string name, Ref ref, std::string itemType,
-        std::function<std::type_identity_t<Item>(const Field&)> parseItem, std::string doc,
+        const std::string& name, Ref ref, std::string itemType,
+        std::function<std::type_identity_t<Item>(const Field&)> parseItem, const std::string& doc,
         std::function<std::string(const std::type_identity_t<Item>&)> itemText = {}) {
-        Key<S> key = make(std::move(name), "list of " + itemType, {}, {}, {}, std::move(doc));
-        key.read = [ref, parseItem, itemType](const Field& f, S& s) {
+        Key<S> key = make(name, "list of " + itemType, {}, {}, {}, doc);
+        key.read = [ref, parseItem, itemType = std::move(itemType)](const Field& f, S& s) {
             if (!f.node.IsSequence()) f.fail(f.name + " must be a list of " + itemType);
             std::vector<Item> items;
-            for (const auto& node : f.node) {
-                const Field item{f.reader, node, f.name, f.section};
+            for (const auto& entry : f.node) {
+                // The entry is a node and a (key, value) pair; a list item is the node.
+                const Field item{f.reader, static_cast<const YAML::Node&>(entry), f.name,
+                                 f.section};
                 try {
                     items.push_back(parseItem(item));
                 } catch (const Error& e) {
@@ -437,7 +439,9 @@ struct Keys {
         if (itemText) {
             key.defaultText = [ref, itemText](const S& s) {
                 std::vector<std::string> names;
-                for (const auto& item : std::invoke(ref, s)) names.push_back(itemText(item));
+                const auto& items = std::invoke(ref, s);
+                names.reserve(items.size());
+                for (const auto& item : items) names.push_back(itemText(item));
                 return names.empty() ? std::string("[]") : "[" + joinNames(names) + "]";
             };
         }
@@ -447,12 +451,11 @@ struct Keys {
     /// A key whose reading is particular (a value split over two members, a
     /// file loaded as it is read); `type`, `rangeText` and `unit` are for the
     /// docs and the reader's messages.
-    static Key<S> custom(std::string name, std::string type, std::string rangeText,
-                         std::string unit, std::string doc,
-                         std::function<void(const Field&, S&)> read,
+    static Key<S> custom(const std::string& name, const std::string& type,
+                         const std::string& rangeText, const std::string& unit,
+                         const std::string& doc, std::function<void(const Field&, S&)> read,
                          std::function<std::string(const S&)> defaultText = {}) {
-        Key<S> key = make(std::move(name), std::move(type), {}, std::move(rangeText),
-                          std::move(unit), std::move(doc));
+        Key<S> key = make(name, type, {}, rangeText, unit, doc);
         key.read = std::move(read);
         key.defaultText = std::move(defaultText);
         return key;
@@ -460,8 +463,8 @@ struct Keys {
 
     /// A nested mapping read by its own table (tracker.pose_filter).
     template <typename Ref, typename T = detail::MemberType<S, Ref>>
-    static Key<S> section(std::string name, Ref ref, const Section<T>& table) {
-        Key<S> key = make(std::move(name), "mapping", {}, {}, {}, "See below.");
+    static Key<S> section(const std::string& name, Ref ref, const Section<T>& table) {
+        Key<S> key = make(name, "mapping", {}, {}, {}, "See below.");
         key.read = [ref, &table](const Field& f, S& s) {
             table.read(f.reader, f.node, std::invoke(ref, s), f.name);
         };
@@ -472,15 +475,16 @@ struct Keys {
         return key;
     }
 
-    static Key<S> make(std::string name, std::string type, Range range, std::string rangeText,
-                       std::string unit, std::string doc) {
+    static Key<S> make(const std::string& name, const std::string& type, Range range,
+                       const std::string& rangeText, const std::string& unit,
+                       const std::string& doc) {
         Key<S> key;
-        key.name = std::move(name);
-        key.type = std::move(type);
+        key.name = name;
+        key.type = type;
         key.range = range;
-        key.rangeText = std::move(rangeText);
-        key.unit = std::move(unit);
-        key.doc = std::move(doc);
+        key.rangeText = rangeText;
+        key.unit = unit;
+        key.doc = doc;
         return key;
     }
 
@@ -502,7 +506,7 @@ private:
 
     template <typename Ref>
     static std::function<void(const S&, const std::string&)> rangeCheck(Ref ref, Range range,
-                                                                        std::string unit) {
+                                                                        const std::string& unit) {
         if (range.unbounded()) return {};
         return [ref, range, unit](const S& s, const std::string& dotted) {
             const auto& value = std::invoke(ref, s);
