@@ -6,7 +6,6 @@
 /// configuration for the other type. Backend-only tuning (timeouts) lives in
 /// V4l2Config and LibcameraConfig, which extend this struct.
 
-#include <atomic>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -50,8 +49,6 @@ struct CameraConfig {
     int rotationDegrees = 0;  ///< 0 or 180
     bool horizontalFlip = false;
     bool verticalFlip = false;
-    /// Checked while waiting; when it becomes true next() returns false.
-    const std::atomic<bool>* stop = nullptr;
 };
 
 }  // namespace marq::capture

@@ -5,7 +5,6 @@
 /// ranges and docs of docs/config.md "source"); opened by openSource()
 /// (source_factory.h).
 
-#include <atomic>
 #include <filesystem>
 #include <string_view>
 
@@ -42,8 +41,6 @@ struct SourceConfig {
     /// done by capture::RotatingSource, the one copying pass; 0 otherwise.
     int turnDegrees = 0;
 
-    /// Checked by live sources while they wait; true ends the stream.
-    void setStopFlag(const std::atomic<bool>* stop) { camera.stop = stop; }
     bool live() const { return kind == SourceKind::V4l2 || kind == SourceKind::Libcamera; }
 };
 
