@@ -23,16 +23,11 @@ constexpr std::chrono::milliseconds kReadEvery{50};
 
 int telemetryWatch(int argc, char** argv) {
     ArgParser args("marq telemetry watch",
-                   "Prints the heartbeats devices publish (docs/marqd.md, \"Shared state\"),
-"
-                   "one line each:
-"
-                   "  heartbeat DEVICE time=T frame=N fps=F status=STATUS
-"
-                   "T is the sender's clock (seconds since 1970), STATUS the device's: online,
-"
-                   "offline, starting or camera lost. Ends on SIGTERM/SIGINT, after --count
-"
+                   "Prints the heartbeats devices publish (docs/marqd.md, \"Shared state\"),\n"
+                   "one line each:\n"
+                   "  heartbeat DEVICE time=T frame=N fps=F status=STATUS\n"
+                   "T is the sender's clock (seconds since 1970), STATUS the device's: online,\n"
+                   "offline, starting or camera lost. Ends on SIGTERM/SIGINT, after --count\n"
                    "heartbeats or --timeout-ms.");
     args.option("config", "FILE", "read the 'dds:' section (as marqd's or marq-stated's)");
     args.option("device", "NAME", "only this device's heartbeats");
