@@ -17,14 +17,16 @@ endmacro()
 # Debian multiarch cross build), so find the header and library directly.
 find_path(APRILTAG_INCLUDE_DIR apriltag/apriltag.h)
 find_library(APRILTAG_LIBRARY NAMES apriltag libapriltag.so.3)
-# image_u8 and the other common/ helpers live in the utils library.
+# image_u8 and the other common/ helpers: Debian splits them into a utils
+# library; upstream (the Yocto recipe) builds them into libapriltag itself.
 find_library(APRILTAG_UTILS_LIBRARY NAMES apriltag-utils libapriltag-utils.so.3)
-if(NOT APRILTAG_INCLUDE_DIR OR NOT APRILTAG_LIBRARY OR NOT APRILTAG_UTILS_LIBRARY)
+if(NOT APRILTAG_INCLUDE_DIR OR NOT APRILTAG_LIBRARY)
   message(FATAL_ERROR "libapriltag not found: install libapriltag-dev (scripts/setup does)")
 endif()
 add_library(marq_apriltag_external INTERFACE)
 target_include_directories(marq_apriltag_external SYSTEM INTERFACE ${APRILTAG_INCLUDE_DIR})
-target_link_libraries(marq_apriltag_external INTERFACE ${APRILTAG_LIBRARY} ${APRILTAG_UTILS_LIBRARY}
+target_link_libraries(marq_apriltag_external INTERFACE ${APRILTAG_LIBRARY}
+                      $<$<BOOL:${APRILTAG_UTILS_LIBRARY}>:${APRILTAG_UTILS_LIBRARY}>
                       Threads::Threads m)
 add_library(Apriltag::apriltag ALIAS marq_apriltag_external)
 
