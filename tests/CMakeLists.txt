@@ -58,6 +58,7 @@ add_subdirectory(net)
 add_subdirectory(hal)
 add_subdirectory(hil)
 add_subdirectory(install)
+add_subdirectory(yocto)
 
 # Lint: the code passes the repository's .clang-format and .clang-tidy.
 if(NOT CMAKE_CROSSCOMPILING)

@@ -1,0 +1,36 @@
+# meta-marq (recipes/) against the real layers, offline (tests/yocto/check,
+# docs/install.md). Host trees only: bitbake runs on the build host. Skipped
+# (exit 77) when ../shared/yocto is absent.
+#
+# Budget: 10 minutes of CI. A cold parse of one release x machine takes
+# 4.5 to 7 minutes on 2 cores, so CI checks one pair fully (wrynose,
+# qemuarm64) and every kas file's configuration; `tests/yocto/check` with no
+# arguments runs every pair.
+# The recipe's configuration really builds: its EXTRA_OECMAKE -D options in
+# a cross tree of its own (build-yocto-aarch64, sharing this tree's ccache
+# objects), the unit tests under qemu-user. In the aarch64 tree, whose set-up
+# (scripts/setup-cross) provides the cross compiler and arm64 libraries.
+if(CMAKE_CROSSCOMPILING)
+  if(CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
+    add_test(NAME yocto_recipe_options_aarch64
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/recipe-options-build wrynose:qemuarm64)
+    set_tests_properties(yocto_recipe_options_aarch64 PROPERTIES
+      LABELS yocto SKIP_RETURN_CODE 77 TIMEOUT 2400 RESOURCE_LOCK yocto_build
+      ENVIRONMENT "MARQ_HOST_MARQ=${MARQ_HOST_MARQ}")
+  endif()
+  return()
+endif()
+
+set(_yocto_check ${CMAKE_CURRENT_SOURCE_DIR}/check)
+
+add_test(NAME yocto_kas_files
+  COMMAND ${_yocto_check} scarthgap:qemuarm64 scarthgap:raspberrypi4-64 scarthgap:raspberrypi5
+          wrynose:qemuarm64 wrynose:raspberrypi4-64 wrynose:raspberrypi5)
+set_tests_properties(yocto_kas_files PROPERTIES
+  LABELS yocto ENVIRONMENT "MARQ_YOCTO_CHECKS=kas" SKIP_RETURN_CODE 77
+  TIMEOUT 600 RESOURCE_LOCK yocto_build)
+
+add_test(NAME yocto_wrynose_qemuarm64 COMMAND ${_yocto_check} wrynose:qemuarm64)
+set_tests_properties(yocto_wrynose_qemuarm64 PROPERTIES
+  LABELS yocto ENVIRONMENT "MARQ_YOCTO_CHECKS=parse graph env" SKIP_RETURN_CODE 77
+  TIMEOUT 1500 RESOURCE_LOCK yocto_build)
