@@ -34,3 +34,24 @@ add_test(NAME yocto_wrynose_qemuarm64 COMMAND ${_yocto_check} wrynose:qemuarm64)
 set_tests_properties(yocto_wrynose_qemuarm64 PROPERTIES
   LABELS yocto ENVIRONMENT "MARQ_YOCTO_CHECKS=parse graph env" SKIP_RETURN_CODE 77
   TIMEOUT 1500 RESOURCE_LOCK yocto_build)
+
+# The libcamera backend compiles against the releases that bracket Yocto's
+# (scarthgap 0.4.0, wrynose 0.6.0): Debian 13's 0.4.0 and forky's 0.7.2,
+# fetched by scripts/fetch-libcamera (scripts/test runs it), as the libgpiod
+# v2 backend is checked in tests/hal.
+set(_marq_deps_cache "$ENV{HOME}/.cache/marq/deps")
+if(DEFINED ENV{MARQ_DEPS_CACHE} AND NOT "$ENV{MARQ_DEPS_CACHE}" STREQUAL "")
+  set(_marq_deps_cache "$ENV{MARQ_DEPS_CACHE}")
+endif()
+foreach(pair trixie:0.4.0 forky:0.7.2)
+  string(REPLACE ":" ";" pair "${pair}")
+  list(GET pair 0 suite)
+  list(GET pair 1 version)
+  string(REPLACE "." "_" name "${version}")
+  add_test(NAME lint_libcamera_backend_compiles_${name}
+    COMMAND ${CMAKE_COMMAND} -DCXX=${CMAKE_CXX_COMPILER}
+            -DINCLUDE=${_marq_deps_cache}/libcamera-${suite}/usr/include/libcamera
+            -DVERSION=${version} -DTOP=${PROJECT_SOURCE_DIR}
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/libcamera_compiles.cmake)
+  set_tests_properties(lint_libcamera_backend_compiles_${name} PROPERTIES LABELS "lint;yocto")
+endforeach()
