@@ -92,7 +92,8 @@ CONFFILES:${PN} = "${sysconfdir}/marq/marqd.yaml"
 CONFFILES:${PN}-stated = "${sysconfdir}/marq/marq-stated.yaml"
 CONFFILES:${PN}-exhibitd = "${sysconfdir}/marq/marq-exhibitd.yaml"
 
-SYSTEMD_PACKAGES = "${PN} ${PN}-stated ${PN}-exhibitd"
+# marq-stated exists with the dds option only.
+SYSTEMD_PACKAGES = "${PN} ${PN}-exhibitd ${@bb.utils.contains('PACKAGECONFIG', 'dds', '${PN}-stated', '', d)}"
 SYSTEMD_SERVICE:${PN} = "marqd.service"
 SYSTEMD_SERVICE:${PN}-stated = "marq-stated.service"
 SYSTEMD_SERVICE:${PN}-exhibitd = "marq-exhibitd.service"
