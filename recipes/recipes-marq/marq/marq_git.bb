@@ -17,12 +17,14 @@ MARQ_GIT_BRANCH ??= "main"
 MARQ_SRCREV ??= "${AUTOREV}"
 
 PV = "0.1.0+git"
-# scarthgap has no UNPACKDIR; wrynose makes S = "${WORKDIR}/git" fatal. The
-# git destsuffix and S name the same directory on both.
-UNPACKDIR ??= "${WORKDIR}"
+# scarthgap has no UNPACKDIR (git unpacks into WORKDIR); wrynose unpacks
+# into UNPACKDIR and makes S = "${WORKDIR}/git" fatal. The git destsuffix
+# and S name the same directory on both. A recipe's UNPACKDIR ??= cannot do
+# this: wrynose's bitbake.conf has its own ??= and the last weak default
+# wins, which wrynose then refuses (UNPACKDIR = ${WORKDIR}).
 SRC_URI = "${@'${MARQ_GIT_URI};branch=${MARQ_GIT_BRANCH};destsuffix=marq-git' if d.getVar('MARQ_GIT_URI') else ''}"
 SRCREV = "${MARQ_SRCREV}"
-S = "${UNPACKDIR}/marq-git"
+S = "${@d.getVar('UNPACKDIR') or d.getVar('WORKDIR')}/marq-git"
 
 python () {
     # Without a repository or a checkout there is nothing to build: say which

@@ -7,10 +7,11 @@ LIC_FILES_CHKSUM = "file://LICENSE;md5=ca2dafd1f07f3cd353d0454d3c4d9e80"
 
 # 0.10.x: the API and wire protocol of Debian 12's cyclonedds 0.10.2, which
 # marq is tested against.
-UNPACKDIR ??= "${WORKDIR}"
+# scarthgap unpacks into WORKDIR, wrynose into UNPACKDIR (marq_git.bb says why
+# not UNPACKDIR ??=).
 SRC_URI = "git://github.com/eclipse-cyclonedds/cyclonedds.git;protocol=https;branch=releases/0.10.x;destsuffix=${BP}"
 SRCREV = "2cdd114cbd18340c606573b4cc8dc20cc161ec5a"
-S = "${UNPACKDIR}/${BP}"
+S = "${@d.getVar('UNPACKDIR') or d.getVar('WORKDIR')}/${BP}"
 
 inherit cmake pkgconfig
 

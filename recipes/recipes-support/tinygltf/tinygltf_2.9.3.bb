@@ -5,10 +5,11 @@ HOMEPAGE = "https://github.com/syoyo/tinygltf"
 LICENSE = "MIT"
 LIC_FILES_CHKSUM = "file://LICENSE;md5=82f6e601fc2fd27cbf55d6f5f176d017"
 
-UNPACKDIR ??= "${WORKDIR}"
+# scarthgap unpacks into WORKDIR, wrynose into UNPACKDIR (marq_git.bb says why
+# not UNPACKDIR ??=).
 SRC_URI = "git://github.com/syoyo/tinygltf.git;protocol=https;branch=release;destsuffix=${BP}"
 SRCREV = "fda7422022ff058b1b7b501d373a97b1cc377bfd"
-S = "${UNPACKDIR}/${BP}"
+S = "${@d.getVar('UNPACKDIR') or d.getVar('WORKDIR')}/${BP}"
 
 inherit cmake
 
