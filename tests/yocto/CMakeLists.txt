@@ -6,18 +6,12 @@
 # 4.5 to 7 minutes on 2 cores, so CI checks one pair fully (wrynose,
 # qemuarm64) and every kas file's configuration; `tests/yocto/check` with no
 # arguments runs every pair.
-# The recipe's configuration really builds: its EXTRA_OECMAKE -D options in
-# a cross tree of its own (build-yocto-aarch64, sharing this tree's ccache
-# objects), the unit tests under qemu-user. In the aarch64 tree, whose set-up
-# (scripts/setup-cross) provides the cross compiler and arm64 libraries.
+# The recipe's configuration really builds: tests/yocto/recipe-options-build
+# configures a cross tree of its own with EXTRA_OECMAKE's -D options as
+# `bitbake -e` prints them, builds it and runs its unit tests under
+# qemu-user. It is a full second cross build, so it runs by hand
+# (docs/install.md), not in CTest.
 if(CMAKE_CROSSCOMPILING)
-  if(CMAKE_SYSTEM_PROCESSOR STREQUAL "aarch64")
-    add_test(NAME yocto_recipe_options_aarch64
-      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/recipe-options-build wrynose:qemuarm64)
-    set_tests_properties(yocto_recipe_options_aarch64 PROPERTIES
-      LABELS yocto SKIP_RETURN_CODE 77 TIMEOUT 2400 RESOURCE_LOCK yocto_build
-      ENVIRONMENT "MARQ_HOST_MARQ=${MARQ_HOST_MARQ}")
-  endif()
   return()
 endif()
 
