@@ -24,7 +24,6 @@
 namespace marq::app {
 namespace {
 
-
 void addCommonOptions(ArgParser& args) {
     args.option("board", "FILE", "board file (bsp/boards/*.yaml) naming the lines");
     args.option("chip", "CHIP", "chip for bare offsets (gpiochipN, /dev/gpiochipN or a label)");
