@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "marq/base/config_table.h"
+#include "marq/base/spelling.h"
 
 namespace marq::config {
 namespace {
@@ -114,12 +115,13 @@ TEST(ConfigTable, RangesReadAsTheyCheck) {
 }
 
 TEST(ConfigTable, SuggestionsAreTyposOnly) {
-    EXPECT_EQ(editDistance("pacnig", "pacing"), 1u);  // a transposition
-    EXPECT_EQ(editDistance("sauce", "source"), 2u);
-    EXPECT_EQ(editDistance("", "abc"), 3u);
-    EXPECT_EQ(closestName("sauce", {"source", "stats"}), "source");
-    EXPECT_EQ(closestName("colour", {"type", "path", "loop"}), "");
-    EXPECT_EQ(closestName("fsp", {"fps", "gain"}), "fps");
+    // The tables suggest through marq/base/spelling.h, as the command line does.
+    const std::vector<std::string> source{"source", "stats"}, kinds{"type", "path", "loop"},
+        fps{"fps", "gain"};
+    EXPECT_EQ(marq::editDistance("pacnig", "pacing"), 1u);  // a transposition
+    EXPECT_EQ(marq::closestSpelling("sauce", source), "source");
+    EXPECT_EQ(marq::closestSpelling("colour", kinds), std::nullopt);
+    EXPECT_EQ(marq::closestSpelling("fsp", fps), "fps");
 }
 
 }  // namespace

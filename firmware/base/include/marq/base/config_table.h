@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "marq/base/error.h"
+#include "marq/base/spelling.h"
 #include "marq/base/yaml_reader.h"
 
 namespace marq::config {
@@ -58,14 +59,6 @@ struct Range {
 
 /// Shortest text that reads back as `value` ("0.001", "2.5", "30").
 std::string formatNumber(double value);
-
-/// Optimal-string-alignment distance (Levenshtein plus adjacent
-/// transpositions): "pacnig" is 1 from "pacing".
-std::size_t editDistance(std::string_view a, std::string_view b);
-
-/// The candidate closest to `wrong`, when it is close enough to be a typo:
-/// at most a third of the word's letters differ (at least 1). Empty if none.
-std::string closestName(std::string_view wrong, const std::vector<std::string>& candidates);
 
 /// "a, b, c".
 std::string joinNames(const std::vector<std::string>& names);
@@ -208,7 +201,7 @@ private:
                 reader.fail(entry.first, "'" + key + "' appears twice in " + where);
             seen.push_back(key);
             if (std::find(known.begin(), known.end(), key) != known.end()) continue;
-            const std::string suggestion = closestName(key, known);
+            const std::string suggestion = closestSpelling(key, known).value_or("");
             reader.fail(entry.first,
                         "unknown key '" + key + "' in " + where +
                             (suggestion.empty() ? "" : ", did you mean '" + suggestion + "'?") +
@@ -301,7 +294,7 @@ T parseChoice(const Field& field, const std::vector<Choice<T>>& choices) {
     for (const auto& c : choices)
         if (c.name == text) return c.value;
     const std::vector<std::string> names = choiceNames(choices);
-    const std::string suggestion = closestName(text, names);
+    const std::string suggestion = closestSpelling(text, names).value_or("");
     field.fail(field.name + " '" + text + "' is not known" +
                (suggestion.empty() ? "" : ", did you mean '" + suggestion + "'?") +
                " (known: " + joinNames(names) + ")");
