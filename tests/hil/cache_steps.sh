@@ -373,13 +373,16 @@ standard_cycle() {
     check "interrupted: the next run's artefact is whole" "$valid" "$after"
     check "interrupted: no partial file is left beside it" no_partials
 }
+# Pipelines below end in `grep -c`, not `grep -q`: under pipefail a grep
+# that stops at its first match kills the writer with SIGPIPE, and the
+# check fails now and then although the text was there.
 no_partials() {
     ! find "$cache" "$T/deps-cache" -name '.partial-*' -o -name '*.tmp' -o -name '*.partial*' \
-        2>/dev/null | grep -q .
+        2>/dev/null | grep -c . >/dev/null
 }
 
 # --- the steps -----------------------------------------------------------------
-valid_tar() { tar -tf "$1" >/dev/null 2>&1 && tar -xOf "$1" ./etc/hostname 2>/dev/null | grep -qx marq-board; }
+valid_tar() { tar -tf "$1" >/dev/null 2>&1 && tar -xOf "$1" ./etc/hostname 2>/dev/null | grep -cx marq-board >/dev/null; }
 case $step in
 rootfs)
     bump_systemd() { echo "252.$RANDOM" >"$T/versions/systemd"; apt_update; }
@@ -441,10 +444,10 @@ initramfs)
     make_builds
     run_step "$board/fetch-kernel" >/dev/null
     listing() { gzip -dc "$1" | cpio -t --quiet 2>/dev/null | sed 's|^\./||'; }
-    valid_cpio() { listing "$1" | grep -qx init; }
+    valid_cpio() { listing "$1" | grep -cx init >/dev/null; }
     first=$(run_step "$board/make-initramfs")
     check "cold: produces the initramfs" valid_cpio "$first"
-    has() { listing "$1" | grep -qx "$2"; }
+    has() { listing "$1" | grep -cx "$2" >/dev/null; }
     check "cold: the font is in it" has "$first" usr/share/fonts/truetype/dejavu/DejaVuSans.ttf
     check "cold: the DDS plugins are in it" has "$first" usr/lib/aarch64-linux-gnu/libddsc0debian/libdds_security_auth.so
     check "cold: the vimc IPA is in it" has "$first" usr/lib/aarch64-linux-gnu/libcamera/ipa_vimc.so
@@ -482,11 +485,11 @@ image)
     make_builds
     run_step "$board/fetch-kernel" >/dev/null
     valid_image() { tar -xOf "$1" ./etc/marq/marqd.yaml >/dev/null 2>&1 &&
-        tar -tf "$1" | grep -qx ./usr/local/libexec/hil-scenario &&
-        tar -tf "$1" | grep -qx ./usr/lib/systemd/system/marqd.service &&
+        tar -tf "$1" | grep -cx ./usr/local/libexec/hil-scenario >/dev/null &&
+        tar -tf "$1" | grep -cx ./usr/lib/systemd/system/marqd.service >/dev/null &&
         [ "$(tar -tvf "$1" ./lib | awk '{print $NF}')" = usr/lib ] &&
         tar -tvf "$1" ./etc/systemd/system/multi-user.target.wants/marqd.service |
-            grep -q -- '-> /lib/systemd/system/marqd.service$'; }
+            grep -c -- '-> /lib/systemd/system/marqd.service$' >/dev/null; }
     first=$(run_step "$board/make-image")
     check "cold: produces the image" valid_image "$first"
     check "cold: a library the rootfs lacks is copied in" sh -c "tar -tf '$first' | grep -qx ./usr/lib/aarch64-linux-gnu/libmarqfake-a.so.1"
