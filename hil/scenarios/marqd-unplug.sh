@@ -13,6 +13,11 @@
 description="vivid unplugged for 30 s under the marqd unit: not killed (watchdog fed by reconnect attempts), telemetry says camera lost, tracking resumes"
 board=full
 timeout=900
+# 16 of 17 checks pass on the board; markers-after fails when marqd's
+# reconnect attempt reaches the rebound vivid before the player: vivid then
+# refuses the player's VIDIOC_S_DV_TIMINGS (EBUSY, capture streaming) and
+# marqd streams the default webcam input, with no markers in it.
+not_in_all="the player loses the race to marqd's reconnect after the rebind (markers-after)"
 width=640 height=480 frames=30
 
 prepare() {
