@@ -13,11 +13,6 @@
 description="vivid unplugged for 30 s under the marqd unit: not killed (watchdog fed by reconnect attempts), telemetry says camera lost, tracking resumes"
 board=full
 timeout=900
-# 16 of 17 checks pass on the board; markers-after fails when marqd's
-# reconnect attempt reaches the rebound vivid before the player: vivid then
-# refuses the player's VIDIOC_S_DV_TIMINGS (EBUSY, capture streaming) and
-# marqd streams the default webcam input, with no markers in it.
-not_in_all="the player loses the race to marqd's reconnect after the rebind (markers-after)"
 width=640 height=480 frames=30
 
 prepare() {
@@ -111,13 +106,29 @@ f status-during "$(prop StatusText)"
 f during "$(prop ActiveState)/$(prop SubState) pid=$(prop MainPID) restarts=$(prop NRestarts)"
 sleep 15
 [ -e "$cap" ] && f node-gone no || f node-gone yes
+# The player sets vivid's input and timings up before marqd may open the
+# node again (vivid refuses both while the capture streams): until then the
+# rebound capture node is root's alone, as a camera is whose udev rule has
+# not run yet.
+mkdir -p /run/udev/rules.d
+echo 'SUBSYSTEM=="video4linux", ATTR{name}=="vivid-000-vid-cap", GROUP="root", MODE="0600"' \
+    >/run/udev/rules.d/99-hil-hold.rules
+udevadm control --reload
 echo "$pdev" >/sys/bus/platform/drivers/vivid/bind; f bind $?
 f replugged-at "$(cut -d' ' -f1 /proc/uptime)"
-sleep 0.5
+udevadm settle --timeout=10
 nodes
 f nodes-after "$cap" "$out"
 /share/vloop --play "$cap" "$out" /share/clip.yuyv 600 >"$HIL_OUT/play2.txt" 2>&1 &
 player=$!
+for _ in $(seq 50); do
+    grep -q 'vloop: playing' "$HIL_OUT/play2.txt" 2>/dev/null && break
+    sleep 0.1
+done
+rm /run/udev/rules.d/99-hil-hold.rules
+udevadm control --reload
+chgrp video "$cap"
+chmod 0660 "$cap"
 for _ in $(seq 120); do
     journalctl -b -u marqd.service --no-pager _PID="$pid" | grep -q "streaming again" && break
     sleep 0.5
