@@ -14,8 +14,10 @@ set(_gfx_private_deps PNG::PNG)
 # The compositor: and display: sections of the pipeline configuration.
 list(APPEND _gfx_sources display_config.cpp)
 list(APPEND _gfx_private_deps yaml-cpp)
-# Scene files (scene/scene_file.cpp); libpugixml-dev, as firmware/net.
+# Scene files (scene/scene_file.cpp) and UI files (widgets/screen.cpp), both
+# read through xml/reader.cpp; libpugixml-dev, as firmware/net.
 find_package(pugixml 1.11 REQUIRED)
+list(APPEND _gfx_sources xml/reader.cpp)
 list(APPEND _gfx_private_deps pugixml::pugixml)
 if(MARQ_WITH_GLTF)
   list(APPEND _gfx_sources scene/gltf_loader.cpp)

@@ -1,12 +1,12 @@
 // Field types of the scene graph: parsing from and printing to the text of
 // scene files, and copying along connections.
 #include <array>
-#include <charconv>
 #include <cmath>
 #include <sstream>
 
 #include "marq/base/error.h"
 #include "marq/gfx/scene_graph.h"
+#include "xml/scalar.h"
 
 namespace marq::gfx::scene {
 namespace {
@@ -24,13 +24,11 @@ std::optional<std::vector<float>> parseNumbers(std::string_view text) {
         }
         std::size_t end = i;
         while (end < text.size() && !isSeparator(text[end])) ++end;
-        float value = 0;
-        const char* first = text.data() + i;
-        const char* last = text.data() + end;
-        if (*first == '+') ++first;  // from_chars does not take a leading '+'
-        const auto [ptr, ec] = std::from_chars(first, last, value);
-        if (ec != std::errc() || ptr != last || !std::isfinite(value)) return std::nullopt;
-        numbers.push_back(value);
+        std::string_view word = text.substr(i, end - i);
+        if (word.front() == '+') word.remove_prefix(1);  // from_chars does not take a leading '+'
+        const std::optional<float> value = xml::parseScalar<float>(word);
+        if (!value || !std::isfinite(*value)) return std::nullopt;
+        numbers.push_back(*value);
         i = end;
     }
     return numbers;
@@ -127,13 +125,9 @@ void ValueField<T, kType>::set(std::string_view text) {
             throw Error("expected " + what + ", got \"" + std::string(text) + "\"");
         }
     } else if constexpr (kType == FieldType::Int) {
-        int value = 0;
-        const char* last = text.data() + text.size();
-        const auto [ptr, ec] = std::from_chars(text.data(), last, value);
-        if (text.empty() || ec != std::errc() || ptr != last) {
-            throw Error("expected " + what + ", got \"" + std::string(text) + "\"");
-        }
-        setValue(value);
+        const std::optional<int> value = xml::parseScalar<int>(text);
+        if (!value) throw Error("expected " + what + ", got \"" + std::string(text) + "\"");
+        setValue(*value);
     } else if constexpr (kType == FieldType::Float) {
         setValue(numbersOrThrow(text, 1, what)[0]);
     } else if constexpr (kType == FieldType::Vec3) {

@@ -1,19 +1,18 @@
 // The XML scene file reader: pass 1 makes every node and sets its fields,
 // pass 2 resolves USE and Connect, then the nodes are prepared (glTF files
-// loaded). pugixml reports byte offsets; a line table turns them into the
-// line numbers of every message.
+// loaded). The attribute reader (xml/reader.h, shared with UI files) gives
+// every message its line.
 #include "marq/gfx/scene_file.h"
 
-#include <algorithm>
+#include <array>
 #include <cerrno>
 #include <cstring>
 #include <fstream>
 #include <map>
-#include <pugixml.hpp>
 #include <sstream>
 
 #include "marq/base/error.h"
-#include "xml/line_table.h"
+#include "xml/reader.h"
 
 namespace marq::gfx::scene {
 namespace {
@@ -23,8 +22,6 @@ constexpr std::string_view kConnect = "Connect";
 // Loading and traversal recurse per level; a limit far above any real scene
 // keeps a hostile or broken file from exhausting the stack.
 constexpr int kMaxDepth = 256;
-
-using xml::LineTable;
 
 std::string fieldNames(const Node& node) {
     std::string names;
@@ -41,16 +38,11 @@ std::string knownTypes() {
 class Loader {
 public:
     Loader(std::string_view text, std::filesystem::path file, const SceneContext& context)
-        : text_(text), lines_(text), file_(std::move(file)), context_(context) {}
+        : xml_(text, std::move(file)), context_(context) {}
 
     std::unique_ptr<Scene> load() {
-        pugi::xml_document doc;
-        const pugi::xml_parse_result parsed =
-            doc.load_buffer(text_.data(), text_.size(), pugi::parse_default, pugi::encoding_utf8);
-        if (!parsed)
-            fail(parsed.offset, std::string("not well-formed XML: ") + parsed.description());
-        const pugi::xml_node top = doc.document_element();
-        if (!top) fail(0, "no root element: a scene file is <Scene> ... </Scene>");
+        const pugi::xml_node top = xml_.root();
+        if (!top) xml_.failAt(0, "no root element: a scene file is <Scene> ... </Scene>");
         if (std::string_view(top.name()) != "Scene") {
             fail(top, "the root element is <" + std::string(top.name()) + ">, expected <Scene>");
         }
@@ -63,13 +55,13 @@ public:
         resolveUses();
         resolveConnections();
         PrepareContext prepare;
-        prepare.directory = file_.parent_path();
+        prepare.directory = xml_.file().parent_path();
         prepare.context = &scene_->context();
         try {
             scene_->prepare(prepare);
         } catch (const NodeError& e) {
             const auto line = lineOf_.find(&e.node());
-            throw Error::atLine(file_, line == lineOf_.end() ? 0 : line->second, e.reason());
+            throw Error::atLine(xml_.file(), line == lineOf_.end() ? 0 : line->second, e.reason());
         }
         return std::move(scene_);
     }
@@ -89,15 +81,10 @@ private:
         Field* field;
     };
 
-    [[noreturn]] void fail(std::ptrdiff_t offset, const std::string& what) const {
-        throw Error::atLine(file_, lines_.lineAt(offset), what);
-    }
     [[noreturn]] void fail(const pugi::xml_node& element, const std::string& what) const {
-        fail(element.offset_debug(), what);
+        xml_.fail(element, what);
     }
-    int lineOf(const pugi::xml_node& element) const {
-        return lines_.lineAt(element.offset_debug());
-    }
+    int lineOf(const pugi::xml_node& element) const { return xml_.lineOf(element); }
 
     void buildChildren(const pugi::xml_node& element, Node& parent, int depth) {
         for (const pugi::xml_node child : element.children()) {
@@ -120,7 +107,8 @@ private:
     void build(const pugi::xml_node& element, Node& parent, int depth) {
         const std::string_view type = element.name();
         if (type == kUse) {
-            requireOnly(element, {"node"});
+            static constexpr std::array<std::string_view, 1> kUseAttributes = {"node"};
+            xml_.checkAttributes(element, kUseAttributes);
             const std::string name = element.attribute("node").value();
             if (name.empty()) fail(element, "<USE> needs node=\"NAME\" (a DEF elsewhere)");
             requireGroup(element, parent);
@@ -129,7 +117,8 @@ private:
             return;
         }
         if (type == kConnect) {
-            requireOnly(element, {"from", "to"});
+            static constexpr std::array<std::string_view, 2> kConnectAttributes = {"from", "to"};
+            xml_.checkAttributes(element, kConnectAttributes);
             PendingConnection c{element.attribute("from").value(), element.attribute("to").value(),
                                 lineOf(element)};
             if (c.from.empty() || c.to.empty()) {
@@ -166,15 +155,6 @@ private:
         buildChildren(element, node, depth + 1);
     }
 
-    void requireOnly(const pugi::xml_node& element, std::initializer_list<std::string_view> names) {
-        for (const pugi::xml_attribute a : element.attributes()) {
-            if (std::find(names.begin(), names.end(), std::string_view(a.name())) == names.end()) {
-                fail(element,
-                     "<" + std::string(element.name()) + "> has no attribute \"" + a.name() + "\"");
-            }
-        }
-    }
-
     void requireGroup(const pugi::xml_node& element, const Node& parent) {
         if (!parent.isGroup()) {
             fail(element, "<" + std::string(parent.typeName()) +
@@ -202,7 +182,7 @@ private:
             const auto found = defs_.find(use.name);
             if (found == defs_.end()) {
                 throw Error::atLine(
-                    file_, use.line,
+                    xml_.file(), use.line,
                     "USE of \"" + use.name + "\": no node has DEF=\"" + use.name + "\"");
             }
             use.parent->addChild(*found->second);
@@ -212,7 +192,7 @@ private:
     FieldRef fieldRef(const std::string& ref, const char* role, int line) const {
         const std::size_t dot = ref.find('.');
         if (dot == std::string::npos || dot == 0 || dot + 1 == ref.size()) {
-            throw Error::atLine(file_, line,
+            throw Error::atLine(xml_.file(), line,
                                 std::string("connection ") + role + " \"" + ref +
                                     "\": expected NODE.FIELD (a DEF name and one of its fields)");
         }
@@ -220,13 +200,13 @@ private:
         const std::string fieldName = ref.substr(dot + 1);
         const auto found = defs_.find(nodeName);
         if (found == defs_.end()) {
-            throw Error::atLine(file_, line,
+            throw Error::atLine(xml_.file(), line,
                                 std::string("connection ") + role + " \"" + ref +
                                     "\": no node has DEF=\"" + nodeName + "\"");
         }
         Field* f = found->second->field(fieldName);
         if (f == nullptr) {
-            throw Error::atLine(file_, line,
+            throw Error::atLine(xml_.file(), line,
                                 std::string("connection ") + role + " \"" + ref + "\": <" +
                                     std::string(found->second->typeName()) + "> has no field \"" +
                                     fieldName + "\" (fields: " + fieldNames(*found->second) + ")");
@@ -241,15 +221,13 @@ private:
             try {
                 scene_->connect(*from.field, *to.field);
             } catch (const Error& e) {
-                throw Error::atLine(file_, c.line,
+                throw Error::atLine(xml_.file(), c.line,
                                     "connection " + c.from + " -> " + c.to + ": " + e.what());
             }
         }
     }
 
-    std::string_view text_;
-    LineTable lines_;
-    std::filesystem::path file_;
+    xml::Reader xml_;
     SceneContext context_;
     std::unique_ptr<Scene> scene_;
     std::map<std::string, Node*, std::less<>> defs_;
