@@ -702,13 +702,9 @@ struct Screen::Impl {
     const std::vector<std::unique_ptr<Widget>>& scope() const {
         return dialog.empty() ? widgets : dialog;
     }
-    static bool focusable(Widget& w) {
-        return w.visible &&
-               (dynamic_cast<Button*>(&w) != nullptr || dynamic_cast<Ring*>(&w) != nullptr);
-    }
+    static bool focusable(Widget& w) { return w.visible && w.focusable(); }
     static void highlight(Widget* w, bool on) {
-        if (auto* button = dynamic_cast<Button*>(w)) button->setFocused(on);
-        if (auto* ring = dynamic_cast<Ring*>(w)) ring->setFocused(on);
+        if (w != nullptr) w->setFocused(on);
     }
     void focusOn(Widget* w) {
         if (w == focus) return;
@@ -1014,7 +1010,7 @@ void Screen::setVisible(std::string_view id, bool visible) {
 void Screen::setFocused(std::string_view id, bool focused) {
     Impl& s = *impl_;
     Widget& w = s.find(id, "");
-    if (dynamic_cast<Button*>(&w) == nullptr && dynamic_cast<Ring*>(&w) == nullptr) {
+    if (!w.focusable()) {
         throw Error("ui: widget \"" + std::string(id) + "\" is a " + std::string(w.kind()) +
                     ", which cannot take the focus (a Button or Ring can)");
     }

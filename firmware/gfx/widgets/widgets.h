@@ -33,6 +33,11 @@ public:
     virtual Rect bounds() = 0;
     virtual void draw(Layer& layer) = 0;
     virtual std::string_view kind() const = 0;
+    /// Buttons and rings take the focus (widgets/focus.h) and show it; the
+    /// other widgets ignore the focus.
+    virtual bool focusable() const { return false; }
+    virtual void setFocused(bool /*focused*/) {}
+    virtual bool focused() const { return false; }
 
     std::string id;
     /// The id as the UI file spells it: outlives the widget (dialog widgets
@@ -102,8 +107,9 @@ public:
 
     Button(FontFace& face, Rect rect);
     void setText(std::string_view text);
-    void setFocused(bool focused);
-    bool focused() const { return focused_; }
+    bool focusable() const override { return true; }
+    void setFocused(bool focused) override;
+    bool focused() const override { return focused_; }
     std::span<const ButtonAction> actions() const { return {actions_.data(), actionCount_}; }
     /// False when all kMaxActions are taken.
     bool addAction(ButtonAction action);
@@ -208,9 +214,10 @@ public:
     const Item* item(int index) const;
     /// The slot whose bubble is drawn at (x, y), front-most first; -1: none.
     int slotAt(float x, float y) const;
+    bool focusable() const override { return true; }
     /// Focused: the front bubble's outline is the focus colour, 3 px.
-    void setFocused(bool focused);
-    bool focused() const { return focused_; }
+    void setFocused(bool focused) override;
+    bool focused() const override { return focused_; }
     int slotCount() const { return slots_; }
     /// Where slot k's bubble is drawn now, and its radius.
     struct Placement {
