@@ -28,7 +28,7 @@ endif()
 # The widget layer's text (docs/widgets.md); libfreetype-dev.
 if(MARQ_WITH_FREETYPE)
   list(APPEND _gfx_sources widgets/text.cpp widgets/image.cpp widgets/widgets.cpp
-                           widgets/screen.cpp)
+                           widgets/focus.cpp widgets/screen.cpp)
   list(APPEND _gfx_private_deps PkgConfig::MARQ_FREETYPE)
 else()
   list(APPEND _gfx_sources widgets/ui_unavailable.cpp)

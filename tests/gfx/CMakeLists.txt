@@ -36,6 +36,9 @@ if(MARQ_WITH_FREETYPE)
   target_include_directories(test_widgets PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
 endif()
 if(MARQ_WITH_FREETYPE)
+  # Focus navigation's state machine on its own, over widgets without fonts.
+  marq_add_test(test_ui_focus SOURCES test_ui_focus.cpp LIBS marq::gfx)
+  target_include_directories(test_ui_focus PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
   # Keys and taps driving the widget layer (docs/widgets.md, "Input"); the
   # app test feeds recorded evdev events through a board's real key map.
   marq_add_test(test_widgets_input SOURCES test_widgets_input.cpp
