@@ -14,7 +14,7 @@ set(_gfx_private_deps PNG::PNG)
 # The compositor: and display: sections of the pipeline configuration.
 list(APPEND _gfx_sources display_config.cpp)
 list(APPEND _gfx_private_deps yaml-cpp)
-# Scene files (scene/scene_file.cpp) and UI files (widgets/screen.cpp), both
+# Scene files (scene/scene_file.cpp) and UI files (widgets/ui_file.cpp), both
 # read through xml/reader.cpp; libpugixml-dev, as firmware/net.
 find_package(pugixml 1.11 REQUIRED)
 list(APPEND _gfx_sources xml/reader.cpp)
@@ -28,7 +28,8 @@ endif()
 # The widget layer's text (docs/widgets.md); libfreetype-dev.
 if(MARQ_WITH_FREETYPE)
   list(APPEND _gfx_sources widgets/text.cpp widgets/image.cpp widgets/widgets.cpp
-                           widgets/focus.cpp widgets/screen.cpp)
+                           widgets/ui_file.cpp widgets/focus.cpp widgets/dialogs.cpp
+                           widgets/screen.cpp)
   list(APPEND _gfx_private_deps PkgConfig::MARQ_FREETYPE)
 else()
   list(APPEND _gfx_sources widgets/ui_unavailable.cpp)
