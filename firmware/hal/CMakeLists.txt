@@ -14,7 +14,7 @@ endif()
 
 marq_add_room(hal
   SOURCES src/service_notifier.cpp src/debounce.cpp src/gpio_lines.cpp ${_marq_gpio_backend}
-          src/key_map.cpp src/input.cpp src/board_file.cpp
+          src/key_map.cpp src/input.cpp src/input_config.cpp src/board_file.cpp
   PUBLIC_DEPS marq::base
   PRIVATE_DEPS yaml-cpp)
 if(MARQ_WITH_SYSTEMD)

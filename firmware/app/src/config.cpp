@@ -24,25 +24,6 @@ const config::Section<PipelineConfig>& cameraSection() {
     return section;
 }
 
-const config::Section<InputConfig>& inputSection() {
-    using K = config::Keys<InputConfig>;
-    static const config::Section<InputConfig> section(
-        "input", "Keys and touch drive the UI (docs/widgets.md, \"Input\"); needs `ui`.",
-        {K::path("board", &InputConfig::board,
-                 "Board file: key map, soft keys, touch screen, device names (docs/boards.md); "
-                 "required."),
-         K::list(
-             "devices", &InputConfig::devices, "strings",
-             [](const Field& f) {
-                 return f.reader.scalar<std::string>(f.node, f.name, "a string");
-             },
-             "These evdev devices instead of the board's named ones.")},
-        {}, [](const YamlReader& r, const YAML::Node& node, InputConfig& input) {
-            if (!input.board) r.fail(node, "input needs 'board' (the key map)");
-        });
-    return section;
-}
-
 // The device name is a session name on the server and part of an XPath.
 std::string deviceNameProblem(const std::string& name) {
     if (name.empty() || name.find_first_of("/\n'\"") != std::string::npos)
@@ -99,7 +80,7 @@ const config::Section<PipelineConfig>& rootSection() {
                     "every marker."),
          Keys::path("ui", &PipelineConfig::ui,
                     "2D widget layer: UI file with a layout per screen size (docs/widgets.md)."),
-         Keys::section("input", &PipelineConfig::input, inputSection()),
+         Keys::section("input", &PipelineConfig::input, hal::inputSection()),
          Keys::section("display", &PipelineConfig::display, gfx::displaySection()),
          Keys::path("stats", &PipelineConfig::statsFile, "JSON written at the end of the run."),
          Keys::path("detections", &PipelineConfig::detectionsFile, "JSON lines, one per frame."),

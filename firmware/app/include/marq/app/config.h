@@ -3,8 +3,9 @@
 /// The pipeline configuration shared by `marq replay` (file + options) and
 /// marqd (file). YAML; unknown keys and bad values are errors with the line.
 /// Each room reads its own section from its table (capture: source, track:
-/// tracker, gfx: compositor and display); the app composes them and reads
-/// the run's own keys. The same tables write docs/config.md's reference.
+/// tracker, gfx: compositor and display, hal: input); the app composes them
+/// and reads the run's own keys. The same tables write docs/config.md's
+/// reference.
 
 #include <filesystem>
 #include <optional>
@@ -14,6 +15,7 @@
 #include "marq/base/log.h"
 #include "marq/capture/source_config.h"
 #include "marq/gfx/display_config.h"
+#include "marq/hal/input_config.h"
 #include "marq/net/state_transport.h"
 #include "marq/track/tracker.h"
 
@@ -38,16 +40,6 @@ struct StateConfig {
     net::TransportConfig transport;
 };
 
-/// The `input:` section: the board's keys and touch screen driving the
-/// widget layer (docs/widgets.md, "Input").
-struct InputConfig {
-    /// Board file with the key map, soft keys, touch screen and the input
-    /// devices' names (docs/boards.md); none: no input.
-    std::optional<std::filesystem::path> board;
-    /// evdev devices read instead of the board's named ones.
-    std::vector<std::string> devices;
-};
-
 struct PipelineConfig {
     capture::SourceConfig source;
     std::optional<std::filesystem::path> calibration;
@@ -63,7 +55,7 @@ struct PipelineConfig {
     /// XML UI file for the 2D widget layer (docs/widgets.md).
     std::optional<std::filesystem::path> ui;
     gfx::DisplaySettings display;
-    InputConfig input;
+    hal::InputConfig input;
     StateConfig state;
     /// debug.stall_after_frames, a test aid: marqd's loop stops making
     /// progress after this many frames (no frames, no watchdog pings) so a
