@@ -6,7 +6,8 @@
 find_package(pugixml 1.11 REQUIRED)  # XPath 1.0 and the DOM (libpugixml-dev)
 
 set(marq_net_sources operation.cpp state_document.cpp batch.cpp wire.cpp script.cpp watch.cpp
-    file_io.cpp journal.cpp snapshot.cpp state_store.cpp request_session.cpp state_service.cpp)
+    file_io.cpp journal.cpp snapshot.cpp state_store.cpp request_session.cpp state_service.cpp
+    state_config.cpp)
 if(MARQ_WITH_DDS)
   list(APPEND marq_net_sources dds/dds_entity.cpp dds/transport.cpp dds/state_server.cpp
        dds/state_client.cpp dds/telemetry.cpp dds/provision.cpp)
@@ -14,7 +15,9 @@ endif()
 
 marq_add_room(net
   SOURCES ${marq_net_sources}
-  PUBLIC_DEPS marq::base pugixml::pugixml)
+  PUBLIC_DEPS marq::base pugixml::pugixml
+  # The state: section's table (state_config.cpp) and, with DDS, the dds: one.
+  PRIVATE_DEPS yaml-cpp)
 
 if(MARQ_WITH_DDS)
   # marq_state.h/.c from the IDL, into this directory's build tree.
@@ -23,7 +26,7 @@ if(MARQ_WITH_DDS)
   # Generated code is not ours to lint or warn about: its directory is a system one.
   set_target_properties(marq_net_idl PROPERTIES
     INTERFACE_SYSTEM_INCLUDE_DIRECTORIES "${CMAKE_CURRENT_BINARY_DIR}")
-  target_link_libraries(marq_net PUBLIC CycloneDDS::ddsc PRIVATE marq_net_idl yaml-cpp)
+  target_link_libraries(marq_net PUBLIC CycloneDDS::ddsc PRIVATE marq_net_idl)
   target_compile_definitions(marq_net PUBLIC MARQ_WITH_DDS=1)
   # Tests reach the generated types and the protocol to send malformed requests.
   set(MARQ_NET_DDS_PRIVATE_INCLUDES "${CMAKE_CURRENT_SOURCE_DIR}/dds" CACHE INTERNAL "")

@@ -24,31 +24,6 @@ const config::Section<PipelineConfig>& cameraSection() {
     return section;
 }
 
-// The device name is a session name on the server and part of an XPath.
-std::string deviceNameProblem(const std::string& name) {
-    if (name.empty() || name.find_first_of("/\n'\"") != std::string::npos)
-        return "must be a non-empty name without / or quotes";
-    return {};
-}
-
-const config::Section<StateConfig>& stateSection() {
-    using K = config::Keys<StateConfig>;
-    static const config::Section<StateConfig> section(
-        "state", "This device in the shared game state (below, \"Shared state\").",
-        {K::boolean("enabled", &StateConfig::enabled, "Join marq-stated over DDS."),
-         K::text("device", &StateConfig::device,
-                 "Session name on the server, telemetry key, element id; none: the host name.",
-                 deviceNameProblem),
-         K::text("group", &StateConfig::group,
-                 "Interest group: DDS partition marq.g.GROUP of the device's changes."),
-         K::path("offline_directory", &StateConfig::offlineDirectory,
-                 "Journal of requests made while no server is reachable (fdatasync); none: "
-                 "kept in memory only."),
-         K::boolean("telemetry", &StateConfig::telemetry,
-                    "Heartbeat, pose and visible markers each frame, best effort.")});
-    return section;
-}
-
 const config::Section<PipelineConfig>& debugSection() {
     static const config::Section<PipelineConfig> section(
         "debug", "Test aids (below, \"Test aids\"); never set on a device.",
@@ -88,7 +63,7 @@ const config::Section<PipelineConfig>& rootSection() {
                        "Stop after N frames; -1: no limit."),
          Keys::custom("log_level", "one of", "error, warning, notice, info, debug", "",
                       "MARQ_LOG_LEVEL wins.", readLogLevel),
-         Keys::section("state", &PipelineConfig::state, stateSection()),
+         Keys::section("state", &PipelineConfig::state, net::stateSection()),
          Keys::custom("dds", "mapping", "", "",
                       "The transport, read by the net room (below, \"Shared state\").", leaveToNet),
          Keys::section("debug", Self{}, debugSection())});

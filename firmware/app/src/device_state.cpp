@@ -21,7 +21,7 @@ std::string hostName() {
     return host;
 }
 
-net::ClientOptions clientOptions(const StateConfig& config, const std::string& device) {
+net::ClientOptions clientOptions(const net::StateConfig& config, const std::string& device) {
     net::ClientOptions o;
     o.session = device;
     o.group = config.group;
@@ -34,7 +34,7 @@ constexpr std::size_t kMarkerCapacity = 256;
 
 }  // namespace
 
-DeviceState::DeviceState(const StateConfig& config)
+DeviceState::DeviceState(const net::StateConfig& config)
     : device_(config.device.empty() ? hostName() : config.device),
       xpath_("/Game/Devices/Device[@id='" + device_ + "']"),
       connection_(std::make_shared<net::StateConnection>(config.transport)),

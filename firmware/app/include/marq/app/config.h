@@ -3,42 +3,22 @@
 /// The pipeline configuration shared by `marq replay` (file + options) and
 /// marqd (file). YAML; unknown keys and bad values are errors with the line.
 /// Each room reads its own section from its table (capture: source, track:
-/// tracker, gfx: compositor and display, hal: input); the app composes them
-/// and reads the run's own keys. The same tables write docs/config.md's
-/// reference.
+/// tracker, gfx: compositor and display, hal: input, net: state and dds);
+/// the app composes them and reads the run's own keys. The same tables
+/// write docs/config.md's reference.
 
 #include <filesystem>
 #include <optional>
 #include <string>
-#include <vector>
 
 #include "marq/base/log.h"
 #include "marq/capture/source_config.h"
 #include "marq/gfx/display_config.h"
 #include "marq/hal/input_config.h"
-#include "marq/net/state_transport.h"
+#include "marq/net/state_config.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
-
-/// The `state:` section: this device in the shared game state (marq-stated
-/// over DDS, docs/marqd.md "Shared state"). Off by default, so the demo
-/// needs no server.
-struct StateConfig {
-    bool enabled = false;
-    /// Session name on the server and telemetry key; empty: the host name.
-    std::string device;
-    /// Interest group (DDS partition marq.g.<group>) of the device's changes.
-    std::string group = "default";
-    /// Journal of requests made while no server is reachable; empty: kept
-    /// in memory only (lost at exit).
-    std::filesystem::path offlineDirectory;
-    /// Heartbeat, pose and visible markers every frame, best effort.
-    bool telemetry = true;
-    /// The file's `dds:` section (domain, peers, interfaces, security), the
-    /// same one marq-stated and `marq state` read.
-    net::TransportConfig transport;
-};
 
 struct PipelineConfig {
     capture::SourceConfig source;
@@ -56,7 +36,7 @@ struct PipelineConfig {
     std::optional<std::filesystem::path> ui;
     gfx::DisplaySettings display;
     hal::InputConfig input;
-    StateConfig state;
+    net::StateConfig state;
     /// debug.stall_after_frames, a test aid: marqd's loop stops making
     /// progress after this many frames (no frames, no watchdog pings) so a
     /// board test can watch systemd's WatchdogSec restart it. -1: never.

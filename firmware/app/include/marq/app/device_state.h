@@ -53,7 +53,7 @@ class DeviceState final : public FrameNetwork {
 public:
     /// Joins the DDS domain (no server needed). Throws marq::Error for a bad
     /// offline directory or DDS configuration.
-    explicit DeviceState(const StateConfig& config);
+    explicit DeviceState(const net::StateConfig& config);
     ~DeviceState() override;
     DeviceState(const DeviceState&) = delete;
     DeviceState& operator=(const DeviceState&) = delete;
