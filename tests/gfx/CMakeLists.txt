@@ -18,8 +18,10 @@ if(MARQ_WITH_KMS AND MARQ_WITH_EGL)
   marq_add_test(test_egl_board SOURCES test_egl_board.cpp LIBS marq::gfx)
   target_include_directories(test_egl_board PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
 endif()
-# The scene graph, scene files and glTF content (docs/scene.md).
-marq_add_test(test_scene SOURCES test_scene.cpp test_scene_golden.cpp LIBS marq::gfx marq_test_alloc_counter)
+# The scene graph, scene files and glTF content (docs/scene.md), and the XML
+# attribute reader scene and UI files share.
+marq_add_test(test_scene SOURCES test_scene.cpp test_scene_golden.cpp test_xml_reader.cpp
+              LIBS marq::gfx marq_test_alloc_counter)
 target_include_directories(test_scene PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
 # Vertex animation (glTF morph targets) and the GL mesh/texture cache.
 marq_add_test(test_morph SOURCES test_morph.cpp test_morph_golden.cpp test_mesh_cache.cpp LIBS marq::gfx marq_test_alloc_counter)
