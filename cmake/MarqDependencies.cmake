@@ -100,11 +100,71 @@ else()
   _marq_note("shared state (Cyclone DDS)" OFF "CycloneDDS not found")
 endif()
 
+# The libraries this build uses, with the versions found at configure time
+# (pkg-config's modversion or the CMake package's), for every program's
+# --version (marq/base/version.h). FreeType's pkg-config version is its
+# libtool number (24.3.18 for 2.12.1): the release comes from its header.
+find_package(pugixml 1.11 REQUIRED)
+pkg_check_modules(MARQ_APRILTAG_PC QUIET apriltag)
+set(_marq_libraries "")
+macro(_marq_library name version)
+  if("${version}" STREQUAL "")
+    list(APPEND _marq_libraries "${name} unknown")
+  else()
+    list(APPEND _marq_libraries "${name} ${version}")
+  endif()
+endmacro()
+# Without its pkg-config file (Debian's arm64 runtime package in the cross
+# sysroot has none), the version is the one the library's file name carries.
+set(_marq_apriltag_version "${MARQ_APRILTAG_PC_VERSION}")
+if(_marq_apriltag_version STREQUAL "")
+  get_filename_component(_marq_apriltag_file "${APRILTAG_LIBRARY}" REALPATH)
+  if(_marq_apriltag_file MATCHES "\\.so\\.([0-9]+\\.[0-9]+(\\.[0-9]+)?)$")
+    set(_marq_apriltag_version "${CMAKE_MATCH_1}")
+  endif()
+endif()
+_marq_library(apriltag "${_marq_apriltag_version}")
+if(MARQ_WITH_DDS)
+  _marq_library(cyclonedds "${CycloneDDS_VERSION}")
+endif()
+_marq_library(eigen "${Eigen3_VERSION}")
+if(MARQ_WITH_EGL)
+  _marq_library(egl "${MARQ_EGL_egl_VERSION}")
+  _marq_library(gbm "${MARQ_EGL_gbm_VERSION}")
+  _marq_library(glesv2 "${MARQ_EGL_glesv2_VERSION}")
+endif()
+if(MARQ_WITH_FREETYPE)
+  find_package(Freetype QUIET)
+  _marq_library(freetype "${FREETYPE_VERSION_STRING}")
+endif()
+if(MARQ_WITH_LIBCAMERA)
+  _marq_library(libcamera "${LIBCAMERA_VERSION}")
+endif()
+if(MARQ_WITH_KMS)
+  _marq_library(libdrm "${MARQ_LIBDRM_VERSION}")
+endif()
+if(MARQ_WITH_GPIOD)
+  _marq_library(libgpiod "${LIBGPIOD_VERSION}")
+endif()
+_marq_library(libpng "${PNG_VERSION_STRING}")
+if(MARQ_WITH_SYSTEMD)
+  _marq_library(libsystemd "${LIBSYSTEMD_VERSION}")
+endif()
+_marq_library(nlohmann_json "${nlohmann_json_VERSION}")
+_marq_library(pugixml "${pugixml_VERSION}")
+if(MARQ_WITH_GLTF)
+  _marq_library(tinygltf "${MARQ_TINYGLTF_VERSION}")
+endif()
+_marq_library(yaml-cpp "${yaml-cpp_VERSION}")
+list(SORT _marq_libraries)
+list(JOIN _marq_libraries ", " MARQ_BUILD_LIBRARIES)
+
 function(marq_print_summary)
   message(STATUS "marq ${PROJECT_VERSION} configuration:\n"
     "  build type: ${CMAKE_BUILD_TYPE}\n"
     "  tests: ${BUILD_TESTING}\n"
     "  tracker backends: marq (own, fixed point), apriltag (libapriltag ${APRILTAG_LIBRARY})\n"
     "  compositor backends: software (always); kms, egl below\n"
+    "  libraries: ${MARQ_BUILD_LIBRARIES}\n"
     "${_marq_summary}")
 endfunction()

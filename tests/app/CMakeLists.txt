@@ -19,8 +19,9 @@ marq_add_test(test_programs SOURCES test_programs.cpp
 marq_add_test(test_command_lines SOURCES test_command_lines.cpp LABELS programs)
 target_compile_definitions(test_command_lines PRIVATE
   MARQ_PROJECT_VERSION="${PROJECT_VERSION}"
-  MARQ_EXHIBITD_BINARY="$<TARGET_FILE:marq-exhibitd>")
-add_dependencies(test_command_lines marq marqd marq-exhibitd)
+  MARQ_EXHIBITD_BINARY="$<TARGET_FILE:marq-exhibitd>"
+  MARQ_CONFIG_DOC_BINARY="$<TARGET_FILE:marq-config-doc>")
+add_dependencies(test_command_lines marq marqd marq-exhibitd marq-config-doc)
 if(MARQ_WITH_DDS)
   target_compile_definitions(test_command_lines PRIVATE
     MARQ_STATED_BINARY="$<TARGET_FILE:marq-stated>")

@@ -6,8 +6,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -32,6 +34,7 @@ std::vector<Program> everyProgram() {
         {{kMarq}, "marq"},
         {{MARQD_BINARY}, "marqd"},
         {{MARQ_EXHIBITD_BINARY}, "marq-exhibitd"},
+        {{MARQ_CONFIG_DOC_BINARY}, "marq-config-doc"},
     };
 #ifdef MARQ_STATED_BINARY
     programs.push_back({{MARQ_STATED_BINARY}, "marq-stated"});
@@ -66,6 +69,7 @@ TEST(CommandLines, EveryProgramAnswersHelp) {
 }
 
 TEST(CommandLines, EveryProgramAnswersVersion) {
+    std::string build;  // what follows the first line: the same for all (ArgParser::version())
     for (const Program& p : everyProgram()) {
         for (const char* option : {"--version", "-V"}) {
             const auto r = runProgram(with(p.argv, option));
@@ -73,8 +77,46 @@ TEST(CommandLines, EveryProgramAnswersVersion) {
             const std::string program = p.name.substr(0, p.name.find(' '));
             EXPECT_EQ(r.out.substr(0, r.out.find('\n')), program + " " + kVersion) << p.name;
             EXPECT_THAT(r.out, HasSubstr("backends: capture: y4m raw v4l2")) << p.name;
+            const std::string rest = r.out.substr(r.out.find('\n'));
+            if (build.empty()) build = rest;
+            EXPECT_EQ(rest, build) << p.name << ": every program prints the same build";
         }
     }
+}
+
+// The version text is three lines: NAME VERSION, backends, libraries. The
+// libraries are "name version" pairs, alphabetical, and name every library a
+// listed backend needs.
+TEST(CommandLines, VersionListsTheLibrariesOfTheBackends) {
+    const auto r = runProgram({MARQD_BINARY, "--version"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::regex format(
+        "marqd [0-9]+\\.[0-9]+\\.[0-9]+\n"
+        "backends: capture: [^\n]+\n"
+        "libraries: [a-z0-9_+-]+ [0-9][0-9A-Za-z.+~-]*(, [a-z0-9_+-]+ [0-9][0-9A-Za-z.+~-]*)*\n");
+    ASSERT_TRUE(std::regex_match(r.out, format)) << r.out;
+    const std::string libraries = r.out.substr(r.out.find("libraries: ") + 11);
+    std::vector<std::string> names;
+    for (std::size_t at = 0; at < libraries.size();) {
+        const std::size_t space = libraries.find(' ', at);
+        names.push_back(libraries.substr(at, space - at));
+        const std::size_t comma = libraries.find(", ", space);
+        at = comma == std::string::npos ? libraries.size() : comma + 2;
+    }
+    EXPECT_TRUE(std::is_sorted(names.begin(), names.end())) << libraries;
+    const auto has = [&](const std::string& name) {
+        return std::find(names.begin(), names.end(), name) != names.end();
+    };
+    for (const char* always :
+         {"apriltag", "eigen", "libpng", "nlohmann_json", "pugixml", "yaml-cpp"})
+        EXPECT_TRUE(has(always)) << always << " missing from: " << libraries;
+    const std::string backends = r.out.substr(0, r.out.find("libraries: "));
+    const std::vector<std::pair<std::string, std::string>> needs{
+        {" libcamera", "libcamera"}, {" kms", "libdrm"},       {" egl", "egl"},
+        {"dds", "cyclonedds"},       {"libgpiod", "libgpiod"}, {"systemd notify", "libsystemd"}};
+    for (const auto& [backend, library] : needs)
+        EXPECT_EQ(backends.find(backend) != std::string::npos, has(library))
+            << "backend '" << backend << "' and library " << library << ": " << r.out;
 }
 
 TEST(CommandLines, UnknownOptionsAreUsageErrorsWithASuggestion) {

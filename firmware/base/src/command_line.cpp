@@ -342,7 +342,8 @@ std::string ArgParser::help() const {
 
 std::string ArgParser::version() const {
     const std::string name = program_.substr(0, program_.find(' '));
-    return name + " " + std::string(kVersion) + "\nbackends: " + std::string(kBuildBackends) + "\n";
+    return name + " " + std::string(kVersion) + "\nbackends: " + std::string(kBuildBackends) +
+           "\nlibraries: " + std::string(kBuildLibraries) + "\n";
 }
 
 }  // namespace marq

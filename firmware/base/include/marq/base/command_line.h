@@ -120,7 +120,7 @@ public:
     char** commandArgv() const { return commandArgv_; }
 
     std::string help() const;
-    /// "marq 0.1.0" and the build's backends.
+    /// "marq 0.1.0", then "backends: ..." and "libraries: ..." (marq/base/version.h).
     std::string version() const;
     /// A UsageError for this program: `message`, then "(see 'PROGRAM --help')".
     UsageError usageError(const std::string& message) const;
