@@ -19,12 +19,13 @@ const std::vector<Choice<SourceKind>>& kindChoices() {
     static const std::vector<Choice<SourceKind>> choices{{"y4m", SourceKind::Y4m},
                                                          {"raw", SourceKind::Raw},
                                                          {"v4l2", SourceKind::V4l2},
-                                                         {"libcamera", SourceKind::Libcamera}};
+                                                         {"libcamera", SourceKind::Libcamera},
+                                                         {"auto", SourceKind::Auto}};
     return choices;
 }
 
 Condition<SourceConfig> camera() {
-    return {[](const SourceConfig& s) { return s.live(); }, "source.type: v4l2 or libcamera"};
+    return {[](const SourceConfig& s) { return s.live(); }, "source.type: v4l2, libcamera or auto"};
 }
 Condition<SourceConfig> v4l2() {
     return {[](const SourceConfig& s) { return s.kind == SourceKind::V4l2; }, "source.type: v4l2"};
@@ -74,7 +75,9 @@ std::vector<config::Key<SourceConfig>> sourceKeys() {
     std::vector<config::Key<SourceConfig>> keys;
     keys.push_back(Keys::choice("type", &SourceConfig::kind, kindChoices(),
                                 "y4m or raw: recorded video (marq record); v4l2 or libcamera: a "
-                                "camera."));
+                                "camera; auto: the first camera that can stream (libcamera's "
+                                "first, else the first V4L2 capture node with one of `formats`; "
+                                "`marq cameras` lists them)."));
     keys.push_back(Keys::path("path", &SourceConfig::path, "The recording.").onlyWhen(recording()));
     keys.push_back(
         Keys::choice("pacing", &SourceConfig::pacing,

@@ -5,6 +5,7 @@
 #include "libcamera/open_libcamera.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
+#include "marq/capture/camera_list.h"
 #include "marq/capture/raw_recording.h"
 #include "marq/capture/rotating_source.h"
 #include "marq/capture/v4l2_source.h"
@@ -33,6 +34,7 @@ std::unique_ptr<FrameSource> openSource(const SourceConfig& config) {
     switch (config.kind) {
         case SourceKind::V4l2:
         case SourceKind::Libcamera: return turned(openCamera(config), config.turnDegrees);
+        case SourceKind::Auto: return openSource(firstCamera(config));
         case SourceKind::Y4m:
         case SourceKind::Raw: break;
     }
@@ -45,6 +47,7 @@ std::unique_ptr<FrameSource> openSource(const SourceConfig& config) {
 std::vector<SourceKind> availableSourceKinds() {
     std::vector<SourceKind> kinds{SourceKind::Y4m, SourceKind::Raw, SourceKind::V4l2};
     if (libcameraAvailable()) kinds.push_back(SourceKind::Libcamera);
+    kinds.push_back(SourceKind::Auto);
     return kinds;
 }
 

@@ -5,7 +5,7 @@ add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_track.c
                     src/command_synth.cpp src/command_record.cpp
                     src/command_bench.cpp src/bench_common.cpp src/bench_capture.cpp src/bench_gfx.cpp
                     src/bench_track.cpp src/bench_pose.cpp
-                    src/command_gpio.cpp src/command_input.cpp)
+                    src/command_gpio.cpp src/command_input.cpp src/command_cameras.cpp)
 target_link_libraries(marq PRIVATE marq::app marq::synth nlohmann_json::nlohmann_json)
 target_link_libraries(marq PRIVATE marq::hal)
 # `marq bench track` runs libapriltag and its pose estimator beside the marq tracker.

@@ -40,7 +40,7 @@ std::vector<Program> everyProgram() {
     programs.push_back({{MARQ_STATED_BINARY}, "marq-stated"});
 #endif
     for (const char* command :
-         {"replay", "track", "synth", "record", "bench", "state", "gpio", "input"})
+         {"replay", "track", "synth", "record", "bench", "state", "gpio", "input", "cameras"})
         programs.push_back({{kMarq, command}, std::string("marq ") + command});
     for (const char* subject : {"capture", "state", "gfx", "track", "pose"})
         programs.push_back({{kMarq, "bench", subject}, std::string("marq bench ") + subject});

@@ -1,17 +1,22 @@
 // The capture factory: a source by kind, and clear errors for what it
-// cannot open (no file, no device, a backend this build lacks).
+// cannot open (no file, no device, a backend this build lacks, no camera
+// for source.type auto); the camera list it chooses from.
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 
 #include "marq/base/error.h"
+#include "marq/capture/camera_list.h"
 #include "marq/capture/source_factory.h"
 
 namespace marq::capture {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::ThrowsMessage;
 
@@ -49,6 +54,31 @@ TEST(SourceFactory, ABackendNotBuiltInSaysHowToGetIt) {
 #endif
     for (SourceKind kind : {SourceKind::Y4m, SourceKind::Raw, SourceKind::V4l2})
         EXPECT_NE(std::find(kinds.begin(), kinds.end(), kind), kinds.end()) << sourceKindName(kind);
+}
+
+// Nodes that are not V4L2 devices are no cameras; the directory's other
+// files are not looked at.
+TEST(CameraList, OnlyVideoCaptureNodesAreCameras) {
+    const auto dir = std::filesystem::temp_directory_path() / "marq-camera-list";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    EXPECT_TRUE(listV4l2Cameras(dir).empty());
+    for (const char* name : {"video0", "video12", "videox", "media0"})
+        std::ofstream(dir / name) << "x";
+    EXPECT_TRUE(listV4l2Cameras(dir).empty()) << "regular files answer no VIDIOC_QUERYCAP";
+    std::filesystem::remove_all(dir);
+    EXPECT_TRUE(listV4l2Cameras(dir).empty()) << "a missing directory has no cameras";
+}
+
+// On a machine without cameras (the build host) auto says so and how to
+// look; with cameras the test has nothing to show.
+TEST(SourceFactory, AutoWithoutACameraSaysSo) {
+    if (!listCameras().empty()) GTEST_SKIP() << "this machine has cameras";
+    SourceConfig config;
+    config.kind = SourceKind::Auto;
+    EXPECT_THAT([&] { openSource(config); },
+                ThrowsMessage<Error>(AllOf(HasSubstr("source.type auto: no camera that can stream"),
+                                           HasSubstr("`marq cameras` lists what there is"))));
 }
 
 TEST(SourceFactory, RecordingKindFollowsTheExtension) {

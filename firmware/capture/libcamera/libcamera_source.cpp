@@ -19,6 +19,7 @@
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/base/unique_fd.h"
+#include "marq/capture/camera_list.h"
 #include "marq/capture/frame_pool.h"
 
 namespace marq::capture {
@@ -462,6 +463,68 @@ std::vector<std::string> LibcameraSource::listCameras() {
     for (const auto& camera : manager.cameras()) ids.push_back(camera->id());
     manager.stop();
     return ids;
+}
+
+namespace {
+
+CameraInfo describeLibcamera(lc::Camera& camera) {
+    CameraInfo info;
+    info.kind = SourceKind::Libcamera;
+    info.id = camera.id();
+    info.driver = "libcamera " + lc::CameraManager::version();
+    info.card = camera.properties().get(lc::properties::Model).value_or(camera.id());
+    if (const auto location = camera.properties().get(lc::properties::Location)) {
+        switch (*location) {
+            case lc::properties::CameraLocationFront: info.bus = "front"; break;
+            case lc::properties::CameraLocationBack: info.bus = "back"; break;
+            default: info.bus = "external"; break;
+        }
+    }
+    info.capabilities = {"libcamera"};
+    const auto configuration = compat::viewfinderConfiguration(camera);
+    if (!configuration || configuration->empty()) {
+        info.problem = "offers no viewfinder stream";
+        return info;
+    }
+    const lc::StreamFormats& formats = configuration->at(0).formats();
+    for (const lc::PixelFormat& pixelFormat : formats.pixelformats()) {
+        CameraFormat format;
+        format.name = pixelFormat.toString();
+        format.readAs = marqFormatOf(pixelFormat);
+        for (const lc::Size& size : formats.sizes(pixelFormat)) {
+            CameraMode mode;
+            mode.width = static_cast<int>(size.width);
+            mode.height = static_cast<int>(size.height);
+            format.modes.push_back(std::move(mode));
+        }
+        if (format.modes.empty()) {
+            const lc::SizeRange range = formats.range(pixelFormat);
+            CameraMode mode;
+            mode.width = static_cast<int>(range.max.width);
+            mode.height = static_cast<int>(range.max.height);
+            mode.range = range.min.toString() + ".." + range.max.toString() + " step " +
+                         std::to_string(range.hStep) + "x" + std::to_string(range.vStep);
+            format.modes.push_back(std::move(mode));
+        }
+        info.formats.push_back(std::move(format));
+    }
+    const bool readable = std::any_of(info.formats.begin(), info.formats.end(),
+                                      [](const CameraFormat& f) { return f.readAs.has_value(); });
+    info.canStream = readable;
+    if (!readable) info.problem = "offers no format marq reads";
+    return info;
+}
+
+}  // namespace
+
+std::vector<CameraInfo> listLibcameraCameras() {
+    lc::CameraManager manager;
+    if (const int rc = manager.start(); rc < 0)
+        throw Error::fromErrno("libcamera: cannot start the camera manager", -rc);
+    std::vector<CameraInfo> cameras;
+    for (const auto& camera : manager.cameras()) cameras.push_back(describeLibcamera(*camera));
+    manager.stop();
+    return cameras;
 }
 
 }  // namespace marq::capture

@@ -3,6 +3,7 @@
 
 #include "libcamera/open_libcamera.h"
 #include "marq/base/error.h"
+#include "marq/capture/camera_list.h"
 
 namespace marq::capture {
 
@@ -13,5 +14,7 @@ std::unique_ptr<FrameSource> openLibcameraSource(const CameraConfig& /*camera*/)
         "source.type libcamera: this build has no libcamera backend "
         "(configure with MARQ_WITH_LIBCAMERA=ON and libcamera-dev)");
 }
+
+std::vector<CameraInfo> listLibcameraCameras() { return {}; }
 
 }  // namespace marq::capture

@@ -34,6 +34,8 @@ constexpr Command kCommands[] = {
     {"gpio", "GPIO lines: list, get, set, watch, safe (board files, libgpiod)",
      marq::app::commandGpio},
     {"input", "show the UI actions of the board's keys and touch screen", marq::app::commandInput},
+    {"cameras", "list the cameras (V4L2, libcamera) with their formats and modes",
+     marq::app::commandCameras},
 };
 
 int run(int argc, char** argv) {

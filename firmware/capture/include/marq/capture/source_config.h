@@ -19,13 +19,17 @@ class Section;
 namespace marq::capture {
 
 enum class SourceKind {
-    Y4m,       ///< recorded video, YUV4MPEG2 (y4m_source.h)
-    Raw,       ///< recorded video, marq record's raw format (raw_recording.h)
-    V4l2,      ///< a camera through V4L2 (v4l2_source.h)
-    Libcamera  ///< a camera through libcamera (libcamera_source.h), when built with it
+    Y4m,        ///< recorded video, YUV4MPEG2 (y4m_source.h)
+    Raw,        ///< recorded video, marq record's raw format (raw_recording.h)
+    V4l2,       ///< a camera through V4L2 (v4l2_source.h)
+    Libcamera,  ///< a camera through libcamera (libcamera_source.h), when built with it
+    /// The first camera that can stream, found when the source opens
+    /// (camera_list.h firstCamera()): libcamera's first, else the first V4L2
+    /// capture node offering one of the formats.
+    Auto
 };
 
-/// "y4m", "raw", "v4l2", "libcamera": the names source.type takes.
+/// "y4m", "raw", "v4l2", "libcamera", "auto": the names source.type takes.
 std::string_view sourceKindName(SourceKind kind);
 
 /// A recording's kind by its file name: raw for ".raw", y4m otherwise.
@@ -41,7 +45,10 @@ struct SourceConfig {
     /// done by capture::RotatingSource, the one copying pass; 0 otherwise.
     int turnDegrees = 0;
 
-    bool live() const { return kind == SourceKind::V4l2 || kind == SourceKind::Libcamera; }
+    bool live() const {
+        return kind == SourceKind::V4l2 || kind == SourceKind::Libcamera ||
+               kind == SourceKind::Auto;
+    }
 };
 
 /// The table of the `source:` section. Built on first use; immutable after.

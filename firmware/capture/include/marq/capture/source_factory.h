@@ -15,6 +15,8 @@ namespace marq::capture {
 /// a quarter turn. Ownership passes to the caller. Throws marq::Error
 /// naming what is wrong: no file for a recording, a device that cannot be
 /// opened, or a backend this build does not have (with how to build it).
+/// source.type auto looks for its camera here (camera_list.h firstCamera()),
+/// and fails when there is none.
 std::unique_ptr<FrameSource> openSource(const SourceConfig& config);
 
 /// The kinds this build can open (libcamera only with MARQ_WITH_LIBCAMERA).
