@@ -4,7 +4,7 @@ marq_add_room(app
   SOURCES src/config.cpp src/frame_loop.cpp src/stats.cpp src/pipeline.cpp
           src/json_output.cpp src/run.cpp src/ui_input.cpp
   PUBLIC_DEPS marq::capture marq::track marq::gfx marq::net marq::hal
-  PRIVATE_DEPS yaml-cpp nlohmann_json::nlohmann_json)
+  PRIVATE_DEPS marq::synth yaml-cpp nlohmann_json::nlohmann_json)
 if(MARQ_WITH_DDS)
   # marqd in the shared game state (state: in the configuration).
   target_sources(marq_app PRIVATE src/device_state.cpp)

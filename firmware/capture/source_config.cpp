@@ -16,11 +16,10 @@ using config::nested;
 using Keys = config::Keys<SourceConfig>;
 
 const std::vector<Choice<SourceKind>>& kindChoices() {
-    static const std::vector<Choice<SourceKind>> choices{{"y4m", SourceKind::Y4m},
-                                                         {"raw", SourceKind::Raw},
-                                                         {"v4l2", SourceKind::V4l2},
-                                                         {"libcamera", SourceKind::Libcamera},
-                                                         {"auto", SourceKind::Auto}};
+    static const std::vector<Choice<SourceKind>> choices{
+        {"y4m", SourceKind::Y4m},   {"raw", SourceKind::Raw},
+        {"v4l2", SourceKind::V4l2}, {"libcamera", SourceKind::Libcamera},
+        {"auto", SourceKind::Auto}, {"demo", SourceKind::Demo}};
     return choices;
 }
 
@@ -35,7 +34,13 @@ Condition<SourceConfig> libcamera() {
             "source.type: libcamera"};
 }
 Condition<SourceConfig> recording() {
-    return {[](const SourceConfig& s) { return !s.live(); }, "source.type: y4m or raw"};
+    return {[](const SourceConfig& s) { return !s.live(); }, "source.type: y4m, raw or demo"};
+}
+Condition<SourceConfig> recordingFile() {
+    return {[](const SourceConfig& s) {
+                return s.kind == SourceKind::Y4m || s.kind == SourceKind::Raw;
+            },
+            "source.type: y4m or raw"};
 }
 
 template <typename Member>
@@ -77,8 +82,11 @@ std::vector<config::Key<SourceConfig>> sourceKeys() {
                                 "y4m or raw: recorded video (marq record); v4l2 or libcamera: a "
                                 "camera; auto: the first camera that can stream (libcamera's "
                                 "first, else the first V4L2 capture node with one of `formats`; "
-                                "`marq cameras` lists them)."));
-    keys.push_back(Keys::path("path", &SourceConfig::path, "The recording.").onlyWhen(recording()));
+                                "`marq cameras` lists them); demo: the built-in demo video, "
+                                "rendered once into the cache, with its calibration and marker "
+                                "size."));
+    keys.push_back(
+        Keys::path("path", &SourceConfig::path, "The recording.").onlyWhen(recordingFile()));
     keys.push_back(
         Keys::choice("pacing", &SourceConfig::pacing,
                      {{"realtime", Pacing::RealTime}, {"fast", Pacing::AsFastAsPossible}},

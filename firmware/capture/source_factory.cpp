@@ -35,6 +35,10 @@ std::unique_ptr<FrameSource> openSource(const SourceConfig& config) {
         case SourceKind::V4l2:
         case SourceKind::Libcamera: return turned(openCamera(config), config.turnDegrees);
         case SourceKind::Auto: return openSource(firstCamera(config));
+        case SourceKind::Demo:
+            throw Error(
+                "source.type demo: the demo video is put in by the program that runs the "
+                "pipeline (marqd, marq replay); give this program a recording instead");
         case SourceKind::Y4m:
         case SourceKind::Raw: break;
     }

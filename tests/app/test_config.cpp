@@ -157,8 +157,9 @@ TEST(PipelineConfig, ErrorsNameTheFileLineAndWhatWasExpected) {
         {"source:\n  pacing: slow\n",
          ":2: source.pacing 'slow' is not known (known: realtime, fast)"},
         {"source:\n  type: usb\n",
-         ":2: source.type 'usb' is not known (known: y4m, raw, v4l2, libcamera)"},
-        {"source:\n  rotation: 180\n", ":2: source.rotation needs source.type: v4l2 or libcamera"},
+         ":2: source.type 'usb' is not known (known: y4m, raw, v4l2, libcamera, auto, demo)"},
+        {"source:\n  rotation: 180\n",
+         ":2: source.rotation needs source.type: v4l2, libcamera or auto"},
         {"source:\n  type: v4l2\n  modes: [640x480, big]\n",
          ":3: source.modes: 'big' is not a size WxH"},
         {"source:\n  type: libcamera\n  modes: [640x480]\n",
@@ -169,9 +170,10 @@ TEST(PipelineConfig, ErrorsNameTheFileLineAndWhatWasExpected) {
          ":3: source.rotation must be 0, 90, 180 or 270"},
         {"source:\n  type: libcamera\n  device: /dev/video0\n",
          ":3: source.device needs source.type: v4l2"},
-        {"source:\n  width: 320\n", ":2: source.width needs source.type: v4l2 or libcamera"},
+        {"source:\n  width: 320\n", ":2: source.width needs source.type: v4l2, libcamera or auto"},
         {"source:\n  device: /dev/video0\n", ":2: source.device needs source.type: v4l2"},
-        {"source:\n  type: v4l2\n  loop: true\n", ":3: source.loop needs source.type: y4m or raw"},
+        {"source:\n  type: v4l2\n  loop: true\n",
+         ":3: source.loop needs source.type: y4m, raw or demo"},
         {"source:\n  type: v4l2\n  formats: [rgb]\n", ":3: unknown pixel format 'rgb'"},
         {"source:\n  type: v4l2\n  buffers: 1\n", ":3: source.buffers must be 2..32"},
         {"tracker:\n  families: [tag99]\n", ":2: unknown marker family 'tag99'"},
@@ -261,10 +263,10 @@ TEST(PipelineConfig, BadEnumNamesListTheAllowedOnes) {
     };
     const Case cases[] = {
         {"source:\n  type: usb\n",
-         ":2: source.type 'usb' is not known (known: y4m, raw, v4l2, libcamera)"},
+         ":2: source.type 'usb' is not known (known: y4m, raw, v4l2, libcamera, auto, demo)"},
         {"source:\n  type: v4l\n",
          ":2: source.type 'v4l' is not known, did you mean 'v4l2'? (known: y4m, raw, v4l2, "
-         "libcamera)"},
+         "libcamera, auto, demo)"},
         {"source:\n  pacing: slow\n",
          ":2: source.pacing 'slow' is not known (known: realtime, fast)"},
         {"tracker:\n  backend: opencv\n",
@@ -311,7 +313,8 @@ TEST(PipelineConfig, ReferenceListsEveryKeyWithRangeAndUnit) {
     EXPECT_THAT(reference, HasSubstr("### `source`"));
     EXPECT_THAT(reference, HasSubstr("### `tracker.pose_filter`"));
     EXPECT_THAT(reference, HasSubstr("| `full_frame_interval` | integer 1..1000, frames | `1` |"));
-    EXPECT_THAT(reference, HasSubstr("| `type` | one of y4m, raw, v4l2, libcamera | `y4m` |"));
+    EXPECT_THAT(reference,
+                HasSubstr("| `type` | one of y4m, raw, v4l2, libcamera, auto, demo | `y4m` |"));
     EXPECT_THAT(reference, HasSubstr("Needs source.type: v4l2."));
 }
 

@@ -56,6 +56,13 @@ TEST(SourceFactory, ABackendNotBuiltInSaysHowToGetIt) {
         EXPECT_NE(std::find(kinds.begin(), kinds.end(), kind), kinds.end()) << sourceKindName(kind);
 }
 
+TEST(SourceFactory, TheDemoIsPutInByTheProgram) {
+    SourceConfig config;
+    config.kind = SourceKind::Demo;
+    EXPECT_THAT([&] { openSource(config); },
+                ThrowsMessage<Error>(HasSubstr("source.type demo: the demo video is put in by")));
+}
+
 // Nodes that are not V4L2 devices are no cameras; the directory's other
 // files are not looked at.
 TEST(CameraList, OnlyVideoCaptureNodesAreCameras) {

@@ -7,6 +7,8 @@
 #include "marq/base/log.h"
 #include "marq/capture/source_factory.h"
 #include "marq/gfx/scene_file.h"
+#include "marq/synth/demo_video.h"
+#include "marq/synth/recorder.h"
 
 namespace marq::app {
 
@@ -25,7 +27,19 @@ CameraModel cameraForVideo(const CameraModel& calibration, int width, int height
     return calibration.scaledTo(width, height);
 }
 
-Pipeline buildPipeline(const PipelineConfig& config) {
+PipelineConfig withDemoVideo(PipelineConfig config) {
+    if (config.source.kind != capture::SourceKind::Demo) return config;
+    config.source.kind = capture::SourceKind::Y4m;
+    config.source.path = synth::ensureDemoVideo();
+    if (!config.calibration)
+        config.calibration = synth::synthOutputsFor(config.source.path).calibration;
+    if (!config.tracker.markerSizeM) config.tracker.markerSizeM = synth::demoMarkerSizeM();
+    MARQ_LOG(Notice) << "source demo: " << config.source.path.string();
+    return config;
+}
+
+Pipeline buildPipeline(const PipelineConfig& configured) {
+    const PipelineConfig config = withDemoVideo(configured);
     Pipeline pipeline;
     pipeline.source = capture::openSource(config.source);
     const capture::StreamInfo& info = pipeline.source->info();

@@ -8,6 +8,7 @@
 #include "marq/base/command_line.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
+#include "marq/synth/demo_video.h"
 #include "marq/synth/recorder.h"
 
 namespace marq::app {
@@ -40,10 +41,13 @@ int commandReplay(int argc, char** argv) {
     if (const auto file = args.value("config")) config = loadPipelineConfig(*file);
     if (config.logLevel && !std::getenv("MARQ_LOG_LEVEL")) setLogLevel(*config.logLevel);
 
-    const bool demo = args.positionals().empty() && config.source.path.empty();
+    const bool demo =
+        args.positionals().empty() && (config.source.kind == capture::SourceKind::Demo ||
+                                       (!config.source.live() && config.source.path.empty()));
     if (demo) {
+        config.source.kind = capture::SourceKind::Y4m;
         config.source.path = ensureDemoVideo();
-        config.tracker.markerSizeM = demoMarkerSizeM();
+        config.tracker.markerSizeM = synth::demoMarkerSizeM();
         if (!args.has("out") && !config.output) config.output = "out/demo/composited.y4m";
         if (!args.has("stats") && !config.statsFile) config.statsFile = "out/demo/stats.json";
         MARQ_LOG(Notice) << "replaying the demo video " << config.source.path.string();

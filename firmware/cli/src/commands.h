@@ -24,11 +24,8 @@ int benchGfx(int argc, char** argv);
 int benchTrack(int argc, char** argv);
 int benchPose(int argc, char** argv);
 
-/// The embedded default input: a synthetic video rendered on first use into
-/// the cache directory ($MARQ_DEMO_DIR, else $XDG_CACHE_HOME/marq, else
-/// ~/.cache/marq). Returns the video path; its calibration sits beside it.
+/// synth::ensureDemoVideo (marq/synth/demo_video.h) with marq's progress
+/// lines on stderr while it renders.
 std::filesystem::path ensureDemoVideo();
-/// Marker size of the demo board, metres.
-double demoMarkerSizeM();
 
 }  // namespace marq::app

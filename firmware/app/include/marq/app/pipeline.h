@@ -34,8 +34,15 @@ struct Pipeline {
     std::unique_ptr<UiInputSource> input;
 };
 
-/// Throws marq::Error naming what is wrong (file, key, option).
+/// Throws marq::Error naming what is wrong (file, key, option). A
+/// source.type demo is the demo video first (withDemoVideo()).
 Pipeline buildPipeline(const PipelineConfig& config);
+
+/// `config` with a source.type demo turned into the y4m demo video
+/// (rendered into the cache on first use, marq/synth/demo_video.h), its
+/// calibration and marker size where the file gives none; other configs
+/// as they are.
+PipelineConfig withDemoVideo(PipelineConfig config);
 
 /// The calibration for a video of width x height: scaled when the sizes
 /// differ with the same aspect ratio; an error when the aspect differs.

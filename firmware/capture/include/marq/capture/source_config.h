@@ -26,10 +26,15 @@ enum class SourceKind {
     /// The first camera that can stream, found when the source opens
     /// (camera_list.h firstCamera()): libcamera's first, else the first V4L2
     /// capture node offering one of the formats.
-    Auto
+    Auto,
+    /// The built-in demo video (marq/synth/demo_video.h), a y4m recording
+    /// rendered on first use. The programs that run the pipeline (marqd,
+    /// marq replay) put its path in before the source opens; openSource()
+    /// refuses it.
+    Demo
 };
 
-/// "y4m", "raw", "v4l2", "libcamera", "auto": the names source.type takes.
+/// "y4m", "raw", "v4l2", "libcamera", "auto", "demo": the names source.type takes.
 std::string_view sourceKindName(SourceKind kind);
 
 /// A recording's kind by its file name: raw for ".raw", y4m otherwise.
@@ -37,9 +42,9 @@ SourceKind recordingKind(const std::filesystem::path& file);
 
 struct SourceConfig {
     SourceKind kind = SourceKind::Y4m;
-    std::filesystem::path path;                ///< recordings
-    Pacing pacing = Pacing::AsFastAsPossible;  ///< recordings
-    bool loop = false;                         ///< recordings: restart at the end
+    std::filesystem::path path;                ///< recordings (y4m, raw)
+    Pacing pacing = Pacing::AsFastAsPossible;  ///< recordings and the demo
+    bool loop = false;                         ///< recordings and the demo: restart at the end
     CameraConfig camera;                       ///< cameras (both backends)
     /// Clockwise quarter turn (90 or 270) the camera cannot make itself:
     /// done by capture::RotatingSource, the one copying pass; 0 otherwise.
