@@ -1,7 +1,7 @@
 # The main loop and the daemon built on it (marqd); the marq tool that also
 # runs it lives in firmware/cli.
 marq_add_room(app
-  SOURCES src/config.cpp src/frame_loop.cpp src/stats.cpp src/pipeline.cpp
+  SOURCES src/config.cpp src/config_check.cpp src/frame_loop.cpp src/stats.cpp src/pipeline.cpp
           src/json_output.cpp src/run.cpp src/ui_input.cpp
   PUBLIC_DEPS marq::capture marq::track marq::gfx marq::net marq::hal
   PRIVATE_DEPS marq::synth yaml-cpp nlohmann_json::nlohmann_json)

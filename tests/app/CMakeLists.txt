@@ -1,4 +1,4 @@
-marq_add_test(test_app SOURCES test_config.cpp test_frame_loop.cpp test_run_loop.cpp
+marq_add_test(test_app SOURCES test_config.cpp test_config_check.cpp test_frame_loop.cpp test_run_loop.cpp
                         test_marqd_stall.cpp
   LIBS marq::app nlohmann_json::nlohmann_json FIXTURES synth_videos)
 add_dependencies(test_app marqd)
@@ -14,6 +14,7 @@ endif()
 marq_add_test(test_programs SOURCES test_programs.cpp
   LIBS marq::capture PNG::PNG nlohmann_json::nlohmann_json FIXTURES synth_videos
   LABELS programs)
+target_compile_definitions(test_programs PRIVATE MARQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Every program's --help, --version and usage errors (exit code 2).
 marq_add_test(test_command_lines SOURCES test_command_lines.cpp LABELS programs)

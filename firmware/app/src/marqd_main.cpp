@@ -3,7 +3,8 @@
 // eventfd); tells systemd when it is ready (after the first frame) and pings
 // the watchdog when the loop makes progress — a frame, or an attempt to
 // reopen a lost camera — never from a timer alone. With `state: enabled` the
-// device joins the shared game state (docs/marqd.md).
+// device joins the shared game state (docs/marqd.md). `--check FILE`
+// validates a configuration without opening any device (config_check.h).
 
 #include <cstdio>
 #include <exception>
@@ -12,6 +13,7 @@
 #include <span>
 #include <string>
 
+#include "marq/app/config_check.h"
 #include "marq/app/run.h"
 #include "marq/base/command_line.h"
 #include "marq/base/error.h"
@@ -22,6 +24,21 @@
 #include "marq/app/device_state.h"
 #endif
 
+namespace {
+
+// marqd --check: the OK line on stdout, or every error on stderr.
+int checkConfig(const std::string& file) {
+    const marq::app::ConfigCheck check = marq::app::checkPipelineConfig(file);
+    if (check.errors.empty()) {
+        std::printf("%s: OK (%s)\n", file.c_str(), check.summary.c_str());
+        return marq::kExitOk;
+    }
+    for (const std::string& error : check.errors) std::fprintf(stderr, "%s\n", error.c_str());
+    return marq::kExitUsage;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
     marq::setLogProgramName("marqd");
     try {
@@ -30,7 +47,11 @@ int main(int argc, char** argv) {
                              "pipeline described by the configuration file (see docs/config.md).");
         args.option("config", "FILE", "pipeline configuration (default /etc/marq/marqd.yaml)")
             .shortName('c');
+        args.option("check", "FILE",
+                    "validate FILE without opening devices: exit 0 and one OK line, or 2 and "
+                    "FILE:LINE errors");
         if (!args.parse(argc - 1, argv + 1)) return 0;
+        if (const auto file = args.value("check")) return checkConfig(*file);
         const std::string configFile = args.value("config").value_or("/etc/marq/marqd.yaml");
         marq::app::PipelineConfig config = marq::app::loadPipelineConfig(configFile);
         if (config.logLevel && !std::getenv("MARQ_LOG_LEVEL")) marq::setLogLevel(*config.logLevel);
