@@ -1,21 +1,29 @@
-# marqd configuration (docs/config.md lists every key).
+# marqd on a device: the first camera that can stream, the marq tracker,
+# the KMS display. docs/config.md lists every key; `marqd --check FILE`
+# validates a change without touching the camera or the display. This file
+# is a conffile: upgrades keep your changes. The demo (no camera needed) is
+# /usr/share/marq/demo.yaml.
 source:
-  type: y4m
-  path: /var/cache/marq/demo-v1.y4m
-  pacing: realtime
-  loop: true
-camera:
-  calibration: /var/cache/marq/demo-v1.calib.yaml
+  # libcamera's first camera (builds with libcamera), else the first V4L2
+  # capture node offering one of `formats`; `marq cameras` lists them. To
+  # pin one: type: v4l2 with device: /dev/videoN, or type: libcamera with
+  # camera_id.
+  type: auto
+  width: 640
+  height: 480
+# Marker poses and the 3D scene need the camera's intrinsics and the
+# markers' size (without them the markers are outlined only):
+# camera:
+#   calibration: /etc/marq/camera.calib.yaml   # OpenCV or ROS camera_info YAML
 tracker:
-  backend: apriltag
+  backend: marq
   families: [tag36h11]
-  marker_size: 0.08
-  max_bit_errors: 2
+  # marker_size: 0.08                   # edge of the black square, metres
 compositor:
-  backend: software
+  backend: kms                          # the first connected display
   enabled: true
 log_level: notice
-# The shared game state (docs/marqd.md "Shared state"): off, so the demo
+# The shared game state (docs/marqd.md "Shared state"): off, so a device
 # needs no server. To join a venue's marq-stated:
 # state:
 #   enabled: true

@@ -308,6 +308,40 @@ TEST(Marqd, NotifiesReadinessAndStopsOnSigterm) {
     EXPECT_GE(stats["frames"].get<int>(), 1);
 }
 
+// marqd --check: one OK line and exit 0 for a good file, FILE:LINE errors
+// and exit 2 for a bad one; the devices it names are never opened.
+TEST(Marqd, CheckValidatesAConfigurationWithoutItsDevices) {
+    const auto dir = scratchDir("marqd-check");
+    const auto good = dir / "good.yaml";
+    std::ofstream(good) << "source:\n  type: v4l2\n  device: /dev/marq-no-such-camera\n"
+                        << "compositor:\n  backend: kms\n  device: /dev/dri/marq-no-such-card\n";
+    auto result = runProgram({kMarqd, "--check", good.string()});
+    EXPECT_EQ(result.exitCode, 0) << result.err;
+    EXPECT_EQ(result.out, good.string() + ": OK (source v4l2, tracker marq, compositor kms)\n");
+    EXPECT_EQ(result.err, "");
+
+    const auto bad = dir / "bad.yaml";
+    std::ofstream(bad) << "source:\n  type: y4m\n  path: missing.y4m\ncamera:\n"
+                       << "  calibration: missing.calib.yaml\n";
+    result = runProgram({kMarqd, "--check", bad.string()});
+    EXPECT_EQ(result.exitCode, 2);
+    EXPECT_EQ(result.out, "");
+    EXPECT_THAT(result.err, HasSubstr(bad.string() + ":3: source.path: no such file"));
+    EXPECT_THAT(result.err, HasSubstr(bad.string() + ":5: camera.calibration: "));
+}
+
+// The shipped demo configuration, as scripts/demo and the installed
+// /usr/share/marq/demo.yaml give it to marqd: the demo video once through.
+TEST(Marqd, RunsTheShippedDemoConfiguration) {
+    const auto result =
+        runProgram({kMarqd, "--config", std::string(MARQ_SOURCE_DIR) + "/services/demo.yaml"},
+                   {{"MARQ_DEMO_DIR", generated("demo").string()}});
+    EXPECT_EQ(result.exitCode, 0) << result.err;
+    EXPECT_THAT(result.err,
+                HasSubstr("source demo: " + (generated("demo") / "demo-v1.y4m").string()));
+    EXPECT_THAT(result.err, HasSubstr("stopped: 150 frames"));
+}
+
 }  // namespace
 
 namespace {

@@ -296,7 +296,8 @@ make_builds() {
     local i=$b/install-tree
     mkdir -p "$i/usr/bin" "$i/lib/systemd/system" "$i/etc/marq"
     cp "$b/firmware/app/marq" "$b/firmware/app/marqd" "$b/services/state/marq-stated" "$i/usr/bin/"
-    echo '[Service]' >"$i/lib/systemd/system/marqd.service"
+    printf '[Service]\nExecStart=/usr/bin/marqd --config /etc/marq/marqd.yaml\n' \
+        >"$i/lib/systemd/system/marqd.service"
     echo 'source: demo' >"$i/etc/marq/marqd.yaml"
     printf '#!/bin/sh\necho helper\n' >"$i/usr/bin/marq-helper.sh"
     chmod +x "$i/usr/bin/marq-helper.sh"

@@ -29,6 +29,8 @@ echo "installed $(find "$dest" -type f | wc -l) files into DESTDIR with --prefix
 check "nothing under $prefix/etc" test ! -e "$dest$prefix/etc"
 [ "$prefix" = /usr/local ] || check "nothing under /usr/local" test ! -e "$dest/usr/local"
 check "the configuration is in $sysconfdir/marq" test -f "$dest$sysconfdir/marq/marqd.yaml"
+check "the demo configuration is in $prefix/share/marq" test -f "$dest$prefix/share/marq/demo.yaml"
+check "no unit renders the demo first" sh -c "! grep -rq 'synth --demo' '$dest$unitdir'"
 check "the sysusers file is in $sysusersdir" test -f "$dest$sysusersdir/marq.conf"
 has_rules() { compgen -G "$dest$udevrulesdir/*.rules" >/dev/null; }
 check "the udev rules are in $udevrulesdir" has_rules
