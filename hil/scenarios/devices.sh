@@ -1,6 +1,7 @@
-# devices: every virtual device of the board appears, and marq runs on it.
+# devices: every virtual device of the board appears, and marq runs on it:
+# `marq cameras` lists vivid's capture nodes with their formats and sizes.
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
-description="vivid, vimc, DRM (virtio-gpu, vkms), gpio-sim, vhci/hci0 appear; marq runs and tracks"
+description="vivid, vimc, DRM (virtio-gpu, vkms), gpio-sim, vhci/hci0 appear; marq cameras lists vivid; marq runs and tracks"
 timeout=150
 
 prepare() {
@@ -55,6 +56,8 @@ marq replay /share/clip.y4m --no-compose --max-frames 5 >"$HIL_OUT/replay.txt" 2
 f marq-replay-status $?
 marqd --help >/dev/null 2>&1
 f marqd-help-status $?
+marq cameras >"$HIL_OUT/cameras.txt" 2>"$HIL_OUT/cameras.err"
+f marq-cameras-status $?
 EOF
 }
 
@@ -80,6 +83,20 @@ check() {
         grep -q '^marq [0-9]' <<<"$(fact marq-version)"
     expect marqd-runs "marqd --help failed (status $(fact marqd-help-status))" \
         [ "$(fact marqd-help-status)" = 0 ]
+    # marq cameras: a vivid capture node (card "vivid", bus platform:vivid-NNN)
+    # that can stream, with a format marq reads and a frame size under it.
+    expect marq-cameras "marq cameras exited with '$(fact marq-cameras-status)': $(head -c 300 "$out/cameras.err" 2>/dev/null)" \
+        [ "$(fact marq-cameras-status)" = 0 ]
+    expect cameras-vivid "marq cameras lists no streaming vivid node with a format and a size: $(head -c 400 "$out/cameras.txt" 2>/dev/null | tr '\n' '|')" \
+        awk 'function done() { if (drv && streams && sized) ok = 1; vivid = drv = streams = fmt = sized = 0 }
+             /^[^ ]/ { done() }
+             /^v4l2 \/dev\/video[0-9]+: vivid$/ { vivid = 1; next }
+             vivid && /^  driver vivid, bus platform:vivid-[0-9]+$/ { drv = 1 }
+             vivid && /^  can stream: yes$/ { streams = 1 }
+             vivid && /^    [A-Z0-9]+ / { fmt = /\(marq reads it as [a-z0-9]+\)$/ }
+             vivid && fmt && /^      [0-9]+x[0-9]+/ { sized = 1 }
+             END { done(); exit !ok }' "$out/cameras.txt"
+    grep -m1 -A4 ': vivid$' "$out/cameras.txt" 2>/dev/null | sed 's/^/    /'
     local line frames markers
     line=$(grep -m1 '^frames ' "$out/replay.txt" 2>/dev/null || true)
     frames=$(sed -n 's/^frames \([0-9]*\),.*/\1/p' <<<"$line")
