@@ -22,6 +22,7 @@ namespace {
 using marq::testing::generated;
 using marq::testing::runProgram;
 using ::testing::HasSubstr;
+using ::testing::StartsWith;
 
 const std::string kMarq = MARQ_BINARY;
 const std::string kMarqd = MARQD_BINARY;
@@ -328,6 +329,18 @@ TEST(Marqd, CheckValidatesAConfigurationWithoutItsDevices) {
     EXPECT_EQ(result.out, "");
     EXPECT_THAT(result.err, HasSubstr(bad.string() + ":3: source.path: no such file"));
     EXPECT_THAT(result.err, HasSubstr(bad.string() + ":5: camera.calibration: "));
+}
+
+// The build host has no camera: marq cameras says so and succeeds. A machine
+// with video nodes has nothing to show here (hil/scenarios/devices.sh lists
+// vivid's on the board).
+TEST(MarqCameras, SaysSoWhenThereIsNone) {
+    for (const auto& entry : std::filesystem::directory_iterator("/dev"))
+        if (entry.path().filename().string().rfind("video", 0) == 0)
+            GTEST_SKIP() << "this machine has " << entry.path();
+    const auto result = runProgram({kMarq, "cameras"});
+    EXPECT_EQ(result.exitCode, 0) << result.err;
+    EXPECT_THAT(result.out, StartsWith("no cameras (no V4L2 video capture node in /dev"));
 }
 
 // The shipped demo configuration, as scripts/demo and the installed
