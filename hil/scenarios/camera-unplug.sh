@@ -32,12 +32,28 @@ f platform-device "$pdev"
 echo "$pdev" >/sys/bus/platform/drivers/vivid/unbind; f unbind $?
 sleep 2
 [ -e "$cap" ] && f node-gone no || f node-gone yes
+# The player sets vivid's input and timings up before marqd may reach the
+# node again (vivid refuses both with EBUSY while the capture streams, and
+# marqd would track vivid's default webcam input). Under a loaded host
+# marqd's retry won that race. This board has no udevd to hold the node, so
+# marqd is paused across the bind and the player's set-up: it has already
+# seen the device lost and retried against the missing node.
+i=0
+while [ $i -lt 100 ] && ! grep -q "device lost" "$HIL_OUT/marqd.log"; do
+    sleep 0.1; i=$((i + 1))
+done
+kill -STOP $daemon
 echo "$pdev" >/sys/bus/platform/drivers/vivid/bind; f bind $?
 sleep 0.5
 nodes
 f nodes-after "$cap" "$out"
 vloop --play "$cap" "$out" /share/clip.yuyv 300 >"$HIL_OUT/play2.txt" 2>&1 &
 player=$!
+i=0
+while [ $i -lt 50 ] && ! grep -q "vloop: playing" "$HIL_OUT/play2.txt"; do
+    sleep 0.1; i=$((i + 1))
+done
+kill -CONT $daemon
 # Run on until 20 frames have come through after the reconnect (the
 # detections file is written under .partial until marqd stops).
 lines() { wc -l <"$HIL_OUT/detections.jsonl.partial" 2>/dev/null || echo 0; }
