@@ -14,6 +14,7 @@ include(CTest)  # provides BUILD_TESTING (ON by default; Yocto recipes pass OFF)
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(MarqDependencies)
 include(MarqRoom)
+include(MarqSanitizers)
 
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow $<$<COMPILE_LANGUAGE:CXX>:-Wnon-virtual-dtor>)
 option(MARQ_WERROR "Treat compiler warnings as errors" OFF)
@@ -26,7 +27,10 @@ marq_refuse_install_prefix_change()
 
 add_subdirectory(firmware)
 add_subdirectory(services)
-if(BUILD_TESTING)
+if(MARQ_FUZZ)
+  # The fuzz tree builds and runs the fuzz targets only (tests/fuzz).
+  add_subdirectory(tests/fuzz)
+elseif(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 

@@ -1,0 +1,6 @@
+<Scene>
+  <Separator DEF="loop">
+    <Cube/>
+    <USE node="loop"/>
+  </Separator>
+</Scene>

@@ -1,0 +1,8 @@
+<Scene>
+  <Separator DEF="left">
+    <Cube/>
+  </Separator>
+  <Separator>
+    <USE node="rihgt"/>
+  </Separator>
+</Scene>
