@@ -1,8 +1,10 @@
 #include "marq/base/log.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <charconv>
 #include <cstdlib>
 #include <string>
 
@@ -31,10 +33,20 @@ std::string& programName() {
     return name;
 }
 
-// journald parses "<N>" prefixes on a service's stderr; JOURNAL_STREAM tells
-// us stderr is connected to it.
+// One decimal number of JOURNAL_STREAM; false unless the whole text is one.
+bool parseDecimal(std::string_view text, unsigned long long& value) {
+    if (text.empty()) return false;
+    const char* last = text.data() + text.size();
+    auto [rest, error] = std::from_chars(text.data(), last, value);
+    return error == std::errc() && rest == last;
+}
+
+// journald parses "<N>" prefixes on a service's stderr. The variable is
+// inherited by children whose stderr was redirected (a shell pipe, a file), so
+// it only counts while it still names stderr's file; decided once, at the
+// first line.
 bool stderrIsJournal() {
-    static const bool journal = std::getenv("JOURNAL_STREAM") != nullptr;
+    static const bool journal = isJournalStream(STDERR_FILENO, std::getenv("JOURNAL_STREAM"));
     return journal;
 }
 
@@ -50,6 +62,21 @@ std::string_view levelWord(LogLevel level) {
 }
 
 }  // namespace
+
+bool isJournalStream(int fd, const char* journalStream) {
+    if (journalStream == nullptr) return false;
+    std::string_view value(journalStream);
+    std::size_t colon = value.find(':');
+    if (colon == std::string_view::npos) return false;
+    unsigned long long device = 0, inode = 0;
+    if (!parseDecimal(value.substr(0, colon), device) ||
+        !parseDecimal(value.substr(colon + 1), inode)) {
+        return false;
+    }
+    struct stat status {};
+    if (::fstat(fd, &status) != 0) return false;
+    return status.st_dev == device && status.st_ino == inode;
+}
 
 void setLogLevel(LogLevel level) { levelStorage().store(static_cast<int>(level)); }
 

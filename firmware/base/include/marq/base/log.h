@@ -1,9 +1,9 @@
 #pragma once
 /// \file
-/// Levelled logging to the systemd journal. Under systemd (JOURNAL_STREAM set)
-/// each line carries an sd-daemon "<N>" priority prefix that journald turns
-/// into the entry's level; on a terminal lines read "marq: warning: ...".
-/// One write(2) per line, so lines from different threads never interleave.
+/// Levelled logging to the systemd journal. When stderr is the journal
+/// (JOURNAL_STREAM names stderr's file, see isJournalStream) each line carries an sd-daemon "<N>"
+/// priority prefix that journald turns into the entry's level; on a terminal lines read "marq:
+/// warning: ...". One write(2) per line, so lines from different threads never interleave.
 
 #include <sstream>
 #include <string_view>
@@ -22,6 +22,13 @@ LogLevel parseLogLevel(std::string_view name);
 void setLogProgramName(std::string_view name);
 
 void logLine(LogLevel level, std::string_view message);
+
+/// True when `journalStream` (JOURNAL_STREAM's value, "DEVICE:INODE" in
+/// decimal, or null) names the file open on `fd`: systemd.exec(5) says to
+/// compare it with fstat(2), since a child whose stderr was redirected
+/// inherits the variable. Decided once per process for stderr, at the first
+/// logged line.
+bool isJournalStream(int fd, const char* journalStream);
 
 class LogMessage {
 public:
