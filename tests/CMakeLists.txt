@@ -12,6 +12,13 @@ get_filename_component(MARQ_SHARED_TESTDATA "${PROJECT_SOURCE_DIR}/../shared/tes
 add_library(marq_test_alloc_counter OBJECT support/alloc_counter.cpp)
 target_include_directories(marq_test_alloc_counter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
+# The labels of every unit test: in the sanitizer tree (MARQ_SANITIZE) also
+# `asan`, so `ctest -L asan` there is the whole unit suite.
+set(MARQ_UNIT_LABELS unit)
+if(MARQ_SANITIZE)
+  list(APPEND MARQ_UNIT_LABELS asan)
+endif()
+
 # marq_add_test(NAME SOURCES ... LIBS ... [FIXTURES ...] [LABELS ...])
 function(marq_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;FIXTURES;LABELS" ${ARGN})
@@ -25,7 +32,7 @@ function(marq_add_test name)
     MARQ_BINARY="$<TARGET_FILE:marq>"
     MARQD_BINARY="$<TARGET_FILE:marqd>"
     MARQ_EMULATOR="${CMAKE_CROSSCOMPILING_EMULATOR}")
-  set(props LABELS "unit;${ARG_LABELS}")
+  set(props LABELS "${MARQ_UNIT_LABELS};${ARG_LABELS}")
   if(ARG_FIXTURES)
     list(APPEND props FIXTURES_REQUIRED "${ARG_FIXTURES}")
   endif()
@@ -46,7 +53,8 @@ endif()
 add_test(NAME generate_test_videos
   COMMAND ${CMAKE_COMMAND} "-DMARQ=${MARQ_TEST_RENDERER}" -DOUT=${MARQ_GENERATED_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/generate_videos.cmake)
-set_tests_properties(generate_test_videos PROPERTIES FIXTURES_SETUP synth_videos LABELS unit)
+set_tests_properties(generate_test_videos PROPERTIES FIXTURES_SETUP synth_videos
+  LABELS "${MARQ_UNIT_LABELS}")
 
 add_subdirectory(base)
 add_subdirectory(capture)

@@ -31,10 +31,10 @@ endif()
 
 # The built-in demo, rendered exactly as `marq replay` does on first use.
 add_test(NAME generate_demo_video COMMAND ${MARQ_TEST_RENDERER} synth --demo)
-set_tests_properties(generate_demo_video PROPERTIES FIXTURES_SETUP synth_videos LABELS unit
+set_tests_properties(generate_demo_video PROPERTIES FIXTURES_SETUP synth_videos LABELS "${MARQ_UNIT_LABELS}"
   ENVIRONMENT "MARQ_DEMO_DIR=${MARQ_GENERATED_DIR}/demo")
 
 # docs/config.md's reference equals what the configuration tables generate.
 add_test(NAME docs_config_reference
   COMMAND marq-config-doc --check ${PROJECT_SOURCE_DIR}/docs/config.md)
-set_tests_properties(docs_config_reference PROPERTIES LABELS unit)
+set_tests_properties(docs_config_reference PROPERTIES LABELS "${MARQ_UNIT_LABELS}")
