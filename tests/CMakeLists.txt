@@ -67,6 +67,7 @@ add_subdirectory(hal)
 add_subdirectory(hil)
 add_subdirectory(install)
 add_subdirectory(yocto)
+add_subdirectory(regressions)
 
 # Lint: the code passes the repository's .clang-format and .clang-tidy.
 if(NOT CMAKE_CROSSCOMPILING)

@@ -136,7 +136,7 @@ void readInput(const Reader& r, const YAML::Node& n, BoardInput& in) {
         if (!keys.IsMap()) r.fail(keys, "input.keys must map key names to actions");
         std::set<std::string> seen;
         for (const auto& entry : keys) {
-            const auto keyNameText = entry.first.as<std::string>();
+            const auto keyNameText = r.key(entry.first, "input.keys");
             if (!seen.insert(keyNameText).second)
                 r.fail(entry.first, "input.keys: " + keyNameText + " appears twice");
             const auto code = keyCode(r, entry.first, "input.keys");
@@ -223,7 +223,7 @@ BoardFile loadBoardFile(const std::filesystem::path& file) {
             if (!lines.IsMap()) r.fail(lines, "gpio.lines must map line names to line settings");
             std::set<std::string> seen;
             for (const auto& entry : lines) {
-                const auto name = entry.first.as<std::string>();
+                const auto name = r.key(entry.first, "gpio.lines");
                 if (!seen.insert(name).second)
                     r.fail(entry.first, "gpio line '" + name + "' appears twice");
                 LineSpec spec = readLine(r, name, entry.second, chip);

@@ -196,7 +196,7 @@ private:
         for (const Key<S>& key : keys_) known.push_back(key.name);
         std::vector<std::string> seen;
         for (const auto& entry : node) {
-            const std::string key = entry.first.as<std::string>();
+            const std::string key = reader.key(entry.first, where);
             if (std::find(seen.begin(), seen.end(), key) != seen.end())
                 reader.fail(entry.first, "'" + key + "' appears twice in " + where);
             seen.push_back(key);

@@ -36,20 +36,28 @@ public:
         throw Error::atLine(file_, line, message);
     }
 
+    /// A mapping key as text. YAML also allows a list or a mapping as a key
+    /// ("? [a, b]: 1"); no marq file has one, so that is an error here
+    /// instead of yaml-cpp's BadConversion escaping the reader.
+    std::string key(const YAML::Node& keyNode, const std::string& where) const {
+        if (!keyNode.IsScalar()) fail(keyNode, "the keys of " + where + " must be names");
+        return keyNode.Scalar();
+    }
+
     /// `map` must be a mapping of known keys, each once.
     void onlyKeys(const YAML::Node& map, const std::string& where,
                   const std::set<std::string>& known) const {
         if (!map.IsMap()) fail(map, "'" + where + "' must be a mapping");
         std::set<std::string> seen;
         for (const auto& entry : map) {
-            const std::string key = entry.first.as<std::string>();
-            if (!seen.insert(key).second)
-                fail(entry.first, "'" + key + "' appears twice in " + where);
-            if (known.count(key) == 0) {
+            const std::string name = key(entry.first, where);
+            if (!seen.insert(name).second)
+                fail(entry.first, "'" + name + "' appears twice in " + where);
+            if (known.count(name) == 0) {
                 std::string list;
                 for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
                 fail(entry.first,
-                     "unknown key '" + key + "' in " + where + " (known: " + list + ")");
+                     "unknown key '" + name + "' in " + where + " (known: " + list + ")");
             }
         }
     }

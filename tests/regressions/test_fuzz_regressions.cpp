@@ -1,0 +1,63 @@
+// Inputs a fuzz target crashed on (tests/data/fuzz/), read by the parser
+// that crashed: each is now a marq::Error with the file and line.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "marq/app/config.h"
+#include "marq/base/error.h"
+#include "marq/hal/board.h"
+#include "marq/net/state_server.h"
+
+namespace {
+
+const std::filesystem::path kInputs = std::filesystem::path(MARQ_TEST_DATA_DIR) / "fuzz";
+
+template <typename Load>
+std::string errorOf(Load load) {
+    try {
+        load();
+    } catch (const marq::Error& e) {
+        return e.what();
+    }
+    return "(accepted)";
+}
+
+std::filesystem::path scratch(const std::string& name, const std::string& text) {
+    std::filesystem::path file = std::filesystem::path(testing::TempDir()) / name;
+    std::ofstream(file) << text;
+    return file;
+}
+
+// fuzz_state_yaml: "? -" makes a list a mapping key; yaml-cpp's
+// BadConversion escaped YamlReader::onlyKeys and ended marq-stated.
+TEST(FuzzRegression, StateConfigWithAListAsKey) {
+    const auto file = kInputs / "state_yaml-list-as-key.yaml";
+    EXPECT_NE(errorOf([&] {
+                  marq::net::loadStateServerConfig(file);
+              }).find(":6: the keys of the configuration must be names"),
+              std::string::npos)
+        << errorOf([&] { marq::net::loadStateServerConfig(file); });
+}
+
+// The same key in the other readers that iterate mappings.
+TEST(FuzzRegression, ListsAsKeysInEveryYamlReader) {
+    const auto pipeline = scratch("list_key_pipeline.yaml", "? [a]\n: 1\n");
+    EXPECT_NE(errorOf([&] { marq::app::loadPipelineConfig(pipeline); }).find(":1: the keys of"),
+              std::string::npos)
+        << errorOf([&] { marq::app::loadPipelineConfig(pipeline); });
+    const auto lines =
+        scratch("list_key_lines.yaml", "board: b\ngpio:\n  lines:\n    ? [a]\n    : 1\n");
+    EXPECT_NE(errorOf([&] { marq::hal::loadBoardFile(lines); }).find(":4: the keys of gpio.lines"),
+              std::string::npos)
+        << errorOf([&] { marq::hal::loadBoardFile(lines); });
+    const auto keys =
+        scratch("list_key_keys.yaml", "board: b\ninput:\n  keys:\n    ? {a: 1}\n    : select\n");
+    EXPECT_NE(errorOf([&] { marq::hal::loadBoardFile(keys); }).find(":4: the keys of input.keys"),
+              std::string::npos)
+        << errorOf([&] { marq::hal::loadBoardFile(keys); });
+}
+
+}  // namespace
