@@ -11,7 +11,8 @@ marq_add_room(track
   PRIVATE_DEPS Apriltag::apriltag yaml-cpp)
 # The detector's per-pixel loops (tile minimum / maximum) are written for the
 # vectorizer, which -O2's cost model leaves off; the stages split out of
-# quad_detector.cpp keep the options they were tuned with.
+# quad_detector.cpp keep the options they were tuned with. GCC's options:
+# clang (the fuzz tree) vectorizes at -O2 already and knows no cost model flag.
 set_source_files_properties(marq/quad_detector.cpp marq/threshold.cpp marq/contour.cpp
   marq/quad_fit.cpp marq/corner_refine.cpp marq/marker_decode.cpp PROPERTIES COMPILE_OPTIONS
-  "$<$<NOT:$<CONFIG:Debug>>:-ftree-vectorize;-fvect-cost-model=dynamic>")
+  "$<$<AND:$<NOT:$<CONFIG:Debug>>,$<CXX_COMPILER_ID:GNU>>:-ftree-vectorize;-fvect-cost-model=dynamic>")
