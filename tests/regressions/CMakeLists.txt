@@ -2,4 +2,4 @@
 # found (tests/data/fuzz/TARGET-what.*): each must now be refused with a
 # marq::Error naming the file and line.
 marq_add_test(test_fuzz_regressions SOURCES test_fuzz_regressions.cpp
-  LIBS marq::app marq::net marq::hal)
+  LIBS marq::app marq::net marq::hal marq_exhibit)

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "exhibit_config.h"
 #include "marq/app/config.h"
 #include "marq/base/error.h"
 #include "marq/hal/board.h"
@@ -58,6 +59,21 @@ TEST(FuzzRegression, ListsAsKeysInEveryYamlReader) {
     EXPECT_NE(errorOf([&] { marq::hal::loadBoardFile(keys); }).find(":4: the keys of input.keys"),
               std::string::npos)
         << errorOf([&] { marq::hal::loadBoardFile(keys); });
+}
+
+// fuzz_exhibit_yaml: "board: /" names a directory; the read failed with
+// std::ios_base::failure, which escaped loadBoardFile and marq-exhibitd.
+TEST(FuzzRegression, ExhibitConfigWhoseBoardIsADirectory) {
+    const auto file = kInputs / "exhibit_yaml-board-is-a-directory.yaml";
+    const std::string error = errorOf([&] { marq::exhibit::loadExhibitConfig(file); });
+    EXPECT_NE(error.find("/: is a directory, not a board file"), std::string::npos) << error;
+}
+
+// The same in the readers built on YamlReader.
+TEST(FuzzRegression, ConfigurationThatIsADirectory) {
+    const std::filesystem::path directory = testing::TempDir();
+    const std::string error = errorOf([&] { marq::app::loadPipelineConfig(directory); });
+    EXPECT_NE(error.find("is a directory, not a configuration file"), std::string::npos) << error;
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 #include <yaml-cpp/yaml.h>
 
+#include <filesystem>
+#include <ios>
 #include <set>
+#include <string>
 
 #include "marq/base/error.h"
 #include "marq/base/yaml_reader.h"
@@ -195,10 +198,16 @@ const LineSpec& BoardFile::line(const std::string& lineName) const {
 
 BoardFile loadBoardFile(const std::filesystem::path& file) {
     YAML::Node root;
+    // A directory opens but fails on the first read (std::ios_base::failure
+    // from yaml-cpp's stream, not a YAML::Exception).
+    if (std::filesystem::is_directory(file))
+        throw Error::inFile(file, "is a directory, not a board file");
     try {
         root = YAML::LoadFile(file.string());
     } catch (const YAML::BadFile&) {
         throw Error::inFile(file, "cannot open board file");
+    } catch (const std::ios_base::failure& e) {
+        throw Error::inFile(file, std::string("cannot read board file: ") + e.what());
     } catch (const YAML::ParserException& e) {
         throw Error::atLine(file, e.mark.line + 1, "YAML syntax error: " + e.msg);
     }

@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <ios>
 #include <set>
 #include <string>
 #include <vector>
@@ -22,10 +23,16 @@ public:
 
     /// The document; a missing file is an error, an empty one a null node.
     YAML::Node load() const {
+        // A directory opens but fails on the first read (std::ios_base::failure
+        // from yaml-cpp's stream, not a YAML::Exception).
+        if (std::filesystem::is_directory(file_))
+            throw Error::inFile(file_, "is a directory, not a configuration file");
         try {
             return YAML::LoadFile(file_.string());
         } catch (const YAML::BadFile&) {
             throw Error::inFile(file_, "cannot open configuration file");
+        } catch (const std::ios_base::failure& e) {
+            throw Error::inFile(file_, std::string("cannot read configuration file: ") + e.what());
         } catch (const YAML::ParserException& e) {
             throw Error::atLine(file_, e.mark.line + 1, "YAML syntax error: " + e.msg);
         }
