@@ -10,6 +10,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -17,13 +18,21 @@
 
 namespace marq::fuzz {
 
-/// This process' scratch directory, made at the first call.
+inline std::filesystem::path scratchPath() {
+    std::filesystem::path base = std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : "/tmp";
+    return base / ("marq-fuzz-" + std::to_string(::getpid()));
+}
+
+/// This process' scratch directory, made at the first call and removed when
+/// the process exits (libFuzzer ends with exit(), also after a find).
 inline const std::filesystem::path& scratchDirectory() {
     static const std::filesystem::path directory = [] {
-        std::filesystem::path base =
-            std::filesystem::is_directory("/dev/shm") ? "/dev/shm" : "/tmp";
-        std::filesystem::path dir = base / ("marq-fuzz-" + std::to_string(::getpid()));
+        std::filesystem::path dir = scratchPath();
         std::filesystem::create_directories(dir);
+        std::atexit([] {
+            std::error_code ignored;
+            std::filesystem::remove_all(scratchPath(), ignored);
+        });
         return dir;
     }();
     return directory;
