@@ -70,6 +70,20 @@ resolve_kernel() {
     kcache=$(kernel_cache "$kabi" "$kver")
 }
 
+# Makes arm64 programs run on the host through qemu-user (binfmt_misc,
+# mounted if needed): the maintainer scripts of arm64 packages that
+# make-rootfs and make-image install.
+binfmt_aarch64() {
+    command -v update-binfmts >/dev/null || die "update-binfmts is missing: run hil/board/host-packages"
+    if [ ! -e /proc/sys/fs/binfmt_misc/register ]; then
+        log "mounting binfmt_misc (maintainer scripts of arm64 packages run through qemu-user)"
+        mount -t binfmt_misc binfmt_misc /proc/sys/fs/binfmt_misc ||
+            die "cannot mount binfmt_misc: run as root"
+    fi
+    [ -e /proc/sys/fs/binfmt_misc/qemu-aarch64 ] || update-binfmts --enable qemu-aarch64 ||
+        die "cannot register qemu-aarch64 with binfmt_misc (qemu-user-static, binfmt-support)"
+}
+
 # Hash of the contents of files, for cache keys.
 hash_files() { sha256sum "$@" | cut -d' ' -f1 | sha256sum | cut -c1-16; }
 

@@ -2,8 +2,9 @@
 # Tests the board's cache steps (hil/board/*, hil/lib/scenario.sh's test
 # clips, scripts/fetch-libgpiod2) with their expensive tools replaced by fast
 # stand-ins placed first in PATH: mmdebstrap, apt-get, apt-cache, dpkg,
-# dpkg-deb, make, depmod, modprobe, the aarch64 binutils and gcc, cmake,
-# mkfs.ext4, curl and the host marq. For each step:
+# dpkg-deb, dpkg-scanpackages, chroot (apt and systemctl in the rootfs),
+# make, depmod, modprobe, the aarch64 binutils and gcc, cmake, mkfs.ext4,
+# curl and the host marq. For each step:
 #   cold         an empty cache produces the artefact;
 #   warm         a second run reuses it (the tool is not called again);
 #   input        a changed input rebuilds it;
@@ -175,6 +176,35 @@ tool cmake <<'EOF'
 mkdir -p "$DESTDIR"
 cp -a "$2/install-tree/." "$DESTDIR/"
 EOF
+# dpkg-scanpackages [--multiversion] . /dev/null: one stanza per package.
+tool dpkg-scanpackages <<'EOF'
+for d in ./*.deb; do printf 'Package: %s\nFilename: %s\n\n' "$(basename "${d%%_*}")" "$d"; done
+EOF
+# chroot ROOT apt-get update|install [-y] [-q] [--...] PKG... | systemctl
+# disable UNIT: installs the stand-in packages (tar archives) of ROOT's
+# /srv/marq-apt and enables their units, as their postinst would.
+tool chroot <<'EOF'
+root=$1
+shift
+wants=$root/etc/systemd/system/multi-user.target.wants
+case "$1 $2" in
+    "apt-get update") [ -f "$root/srv/marq-apt/Packages" ] ;;
+    "apt-get install")
+        shift 2
+        for p in "$@"; do
+            case $p in -*) continue ;; esac
+            deb=$(ls "$root/srv/marq-apt/${p}_"*_arm64.deb) || { echo "E: Unable to locate package $p" >&2; exit 100; }
+            hang
+            tar -C "$root" -xf "$deb" --keep-directory-symlink
+            for u in $(tar -tf "$deb" | sed -n 's|^\./lib/systemd/system/\(.*\.service\)$|\1|p'); do
+                mkdir -p "$wants"
+                ln -sf "/lib/systemd/system/$u" "$wants/$u"
+            done
+        done ;;
+    "systemctl disable") rm -f "$wants/$3" ;;
+    *) echo "fake chroot: $*" >&2; exit 2 ;;
+esac
+EOF
 # mkfs.ext4 -q -F -L LABEL -d ROOT IMAGE SIZE: a tarball of ROOT.
 tool mkfs.ext4 <<'EOF'
 root= img=
@@ -208,7 +238,7 @@ EOF
 
 export PATH="$bin:$PATH"
 export MARQ_HIL_CACHE=$T/cache MARQ_BUILD_AARCH64=$T/build-aarch64 MARQ_BUILD_HOST=$T/build
-export MARQ_ARM64_SYSROOT=$T/sysroot MARQ_DEPS_CACHE=$T/deps-cache
+export MARQ_ARM64_SYSROOT=$T/sysroot MARQ_DEPS_CACHE=$T/deps-cache MARQ_DEBS_ARM64=$T/debs-arm64
 export MARQ_DEBIAN_MIRROR=http://mirror.invalid/debian
 export MARQ_APT_LISTS=$T/lists
 mkdir -p "$MARQ_APT_LISTS"
@@ -303,6 +333,30 @@ make_builds() {
     chmod +x "$i/usr/bin/marq-helper.sh"
     mkdir -p "$T/build/firmware/app"
     cp "$bin/marq" "$T/build/firmware/app/marq"
+}
+
+# marq's arm64 packages as scripts/make-debs leaves them (stand-ins: tar
+# archives), in $MARQ_DEBS_ARM64.
+make_arm64_debs() {
+    local r=$T/pkg p
+    rm -rf "$r"
+    mkdir -p "$r/marq/usr/bin" "$r/marq/lib/systemd/system" "$r/marq/etc/marq" \
+        "$r/marq-stated/usr/bin" "$r/marq-stated/lib/systemd/system" \
+        "$r/marq-exhibitd/usr/bin" "$r/marq-exhibitd/lib/systemd/system"
+    elf "$r/marq/usr/bin/marqd" libmarqfake-a.so.1
+    printf '[Service]\nExecStart=/usr/bin/marqd --config /etc/marq/marqd.yaml\n' \
+        >"$r/marq/lib/systemd/system/marqd.service"
+    echo 'source: demo' >"$r/marq/etc/marq/marqd.yaml"
+    elf "$r/marq-stated/usr/bin/marq-stated"
+    echo '[Service]' >"$r/marq-stated/lib/systemd/system/marq-stated.service"
+    elf "$r/marq-exhibitd/usr/bin/marq-exhibitd"
+    echo '[Service]' >"$r/marq-exhibitd/lib/systemd/system/marq-exhibitd.service"
+    mkdir -p "$MARQ_DEBS_ARM64"
+    for p in marq marq-stated marq-exhibitd; do
+        tar -C "$r/$p" -cf "$MARQ_DEBS_ARM64/${p}_0.1.0_arm64.deb" .
+    done
+    # make-image takes the packages, never their debug symbols.
+    cp "$MARQ_DEBS_ARM64/marq_0.1.0_arm64.deb" "$MARQ_DEBS_ARM64/marq-dbgsym_0.1.0_arm64.deb"
 }
 
 # Runs a step; prints its stdout (the artefact's path). Fails the test when
@@ -482,8 +536,8 @@ EOF
     ;;
 image)
     make_kernel_debs
-    make_sysroot
     make_builds
+    make_arm64_debs
     run_step "$board/fetch-kernel" >/dev/null
     valid_image() { tar -xOf "$1" ./etc/marq/marqd.yaml >/dev/null 2>&1 &&
         tar -tf "$1" | grep -cx ./usr/local/libexec/hil-scenario >/dev/null &&
@@ -491,11 +545,20 @@ image)
         [ "$(tar -tvf "$1" ./lib | awk '{print $NF}')" = usr/lib ] &&
         tar -tvf "$1" ./etc/systemd/system/multi-user.target.wants/marqd.service |
             grep -c -- '-> /lib/systemd/system/marqd.service$' >/dev/null; }
+    in_image() { tar -tf "$1" | grep -cx "$2" >/dev/null; }
+    not_in_image() { ! tar -tf "$1" | grep -cE "$2" >/dev/null; }
     first=$(run_step "$board/make-image")
     check "cold: produces the image" valid_image "$first"
-    check "cold: a library the rootfs lacks is copied in" sh -c "tar -tf '$first' | grep -qx ./usr/lib/aarch64-linux-gnu/libmarqfake-a.so.1"
-    check "cold: the rootfs's own library is kept" sh -c "tar -xOf '$first' ./usr/lib/aarch64-linux-gnu/libmarqfake-b.so.1 | grep -q 'rootfs copy'"
-    check "cold: the DDS plugins are copied in" sh -c "tar -tf '$first' | grep -q libdds_security_auth.so"
+    for p in marq marq-stated marq-exhibitd; do
+        check "cold: the local repository has $p" in_image "$first" "./srv/marq-apt/${p}_0.1.0_arm64.deb"
+    done
+    check "cold: the local repository has its index" in_image "$first" ./srv/marq-apt/Packages
+    check "cold: no debug symbols in the repository" not_in_image "$first" dbgsym
+    check "cold: apt's source is the local repository" sh -c \
+        "tar -xOf '$first' ./etc/apt/sources.list.d/marq-local.list | grep -cx 'deb \[trusted=yes\] file:/srv/marq-apt ./' >/dev/null"
+    check "cold: marq-exhibitd is installed" in_image "$first" ./usr/bin/marq-exhibitd
+    check "cold: marq-exhibitd is not enabled" not_in_image "$first" 'multi-user.target.wants/marq-exhibitd'
+    check "cold: marq-stated is in the repository only" not_in_image "$first" '^\./usr/bin/marq-stated$'
     n=$(calls_of mkfs.ext4)
     check "warm: reuses it" test "$(run_step "$board/make-image")" = "$first"
     check "warm: mkfs.ext4 is not run again" test "$(calls_of mkfs.ext4)" = "$n"
@@ -511,21 +574,33 @@ image)
         prev=$next
     }
     change "hil/board/full/hil-scenario" sh -c "echo '# changed' >>'$board/full/hil-scenario'"
-    change "an installed configuration file" sh -c "echo 'x: 1' >>'$T/build-aarch64/install-tree/etc/marq/marqd.yaml'"
-    change "an installed unit" sh -c "echo '# changed' >>'$T/build-aarch64/install-tree/lib/systemd/system/marqd.service'"
-    change "a copied library" sh -c "echo changed >>'$T/sysroot/usr/lib/aarch64-linux-gnu/libmarqfake-a.so.1'"
-    change "a DDS plugin" sh -c "echo changed >>'$T/sysroot/usr/lib/aarch64-linux-gnu/libddsc0debian/libdds_security_auth.so'"
+    change "a package" sh -c "echo changed >>'$MARQ_DEBS_ARM64/marq-exhibitd_0.1.0_arm64.deb'"
+    rebuild_marq() {
+        echo 'x: 1' >>"$T/pkg/marq/etc/marq/marqd.yaml"
+        tar -C "$T/pkg/marq" -cf "$MARQ_DEBS_ARM64/marq_0.1.0_arm64.deb" .
+    }
+    change "the marq package" rebuild_marq
+    check "input: the image has the new package's configuration" sh -c \
+        "tar -xOf '$prev' ./etc/marq/marqd.yaml | grep -cx 'x: 1' >/dev/null"
     change "the host marq" sh -c "echo '# changed' >>'$T/build/firmware/app/marq'"
     new_rootfs() { echo 252.1 >"$T/versions/systemd"; apt_update; }
     change "the rootfs" new_rootfs
     new_kernel() { export HIL_KVER=6.1.999-2; run_step "$board/fetch-kernel" >/dev/null; }
     change "the kernel version" new_kernel
     echo "# changed again" >>"$board/full/hil-scenario"
+    interrupt_step chroot "$board/make-image"
+    check "interrupted in apt: only the previous image is there" test "$(find "$cache" -maxdepth 1 -name 'board-full-*' | wc -l)" = 1
+    after=$(run_step "$board/make-image")
+    check "interrupted in apt: the next run builds it whole" valid_image "$after"
+    echo "# changed once more" >>"$board/full/hil-scenario"
     interrupt_step mkfs.ext4 "$board/make-image"
     check "interrupted: only the previous image is there" test "$(find "$cache" -maxdepth 1 -name 'board-full-*' | wc -l)" = 1
     after=$(run_step "$board/make-image")
     check "interrupted: the next run builds it whole" valid_image "$after"
     check "interrupted: no partial file is left" no_partials
+    rm "$MARQ_DEBS_ARM64/marq-stated_0.1.0_arm64.deb"
+    missing_pkg() { ! "$board/make-image" >/dev/null 2>"$T/step.log" && grep -c 'scripts/make-debs --arch arm64' "$T/step.log" >/dev/null; }
+    check "a missing package is an error that names scripts/make-debs" missing_pkg
     ;;
 clip)
     make_builds
