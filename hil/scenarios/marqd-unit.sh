@@ -1,9 +1,10 @@
 # marqd-unit: marqd as its real systemd unit on the full board (Debian 12
-# arm64 root disk with systemd and udev, hil/board/make-image). The unit is
-# installed by `cmake --install` and enabled as a product would have it, and
-# starts at boot on the board's demo configuration (hil/board/full/
-# marqd-demo.yaml through a drop-in: the demo video, pre-rendered, looping;
-# the shipped /etc/marq/marqd.yaml wants a camera that streams a picture).
+# arm64 root disk with systemd and udev, hil/board/make-image). The unit
+# comes from the marq package, installed with apt and enabled by its
+# postinst, and starts at boot on the board's demo configuration
+# (hil/board/full/marqd-demo.yaml through a drop-in: the demo video,
+# pre-rendered, looping; the shipped /etc/marq/marqd.yaml wants a camera
+# that streams a picture).
 # The guest checks: the start reached READY (active/running) as the unit's
 # own user, the watchdog is armed and fed (still running after longer than
 # WatchdogSec), the journal has marqd's lines with their levels, a stalled
