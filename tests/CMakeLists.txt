@@ -66,6 +66,7 @@ add_subdirectory(net)
 add_subdirectory(hal)
 add_subdirectory(hil)
 add_subdirectory(install)
+add_subdirectory(package)
 add_subdirectory(yocto)
 add_subdirectory(regressions)
 

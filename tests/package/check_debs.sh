@@ -1,0 +1,110 @@
+#!/usr/bin/env bash
+# Builds the host architecture's Debian packages with scripts/make-debs
+# (lintian errors fail it) and checks what debian/ promises:
+#   - debian/changelog's version is project()'s;
+#   - marq, marq-stated and marq-exhibitd hold their programs, units,
+#     configuration (as conffiles), sysusers and udev files, every unit's
+#     Exec* program is in its package, and no package holds headers or
+#     static libraries (there is no -dev package);
+#   - every shared library a program needs is a Depends of its package
+#     (computed by dpkg-shlibdeps, not hand-listed);
+#   - the maintainer scripts create the users (systemd-sysusers) and enable
+#     the units, and purge removes the cache but never /var/lib/marq.
+#
+# usage: tests/package/check_debs.sh SOURCE OUT PROJECT_VERSION
+set -euo pipefail
+top=$1
+out=$2
+project_version=$3
+arch=$(dpkg --print-architecture)
+failures=0
+fail() { echo "FAIL $*" >&2; failures=$((failures + 1)); }
+ok() { echo "ok   $*"; }
+check() {
+    local what=$1
+    shift
+    if "$@"; then ok "$what"; else fail "$what"; fi
+}
+
+version=$(dpkg-parsechangelog -l "$top/debian/changelog" -S Version)
+check "debian/changelog's version $version is project()'s $project_version" \
+    test "${version%%-*}" = "$project_version"
+
+start=$SECONDS
+"$top/scripts/make-debs" --out "$out"
+echo "make-debs took $((SECONDS - start)) s"
+dir=$out/$arch
+check "lintian reports no errors" sh -c "! grep -q '^E: ' '$dir/lintian.txt'"
+
+deb() { printf '%s/%s_%s_%s.deb' "$dir" "$1" "$version" "$arch"; }
+contents() { dpkg-deb -c "$(deb "$1")" | awk '{print $6}' | sed 's|^\.||'; }
+has_file() { contents "$1" | grep -qx "$2"; }
+control() { dpkg-deb -I "$(deb "$1")" "$2" 2>/dev/null; }
+# script_has PACKAGE SCRIPT REGEX: a maintainer script's lines (comments
+# aside) match.
+script_has() { control "$1" "$2" | grep -v '^ *#' | grep -qE -- "$3"; }
+
+declare -A files=(
+    [marq]="/usr/bin/marqd /usr/bin/marq /etc/marq/marqd.yaml /lib/systemd/system/marqd.service
+            /usr/lib/sysusers.d/marq.conf /usr/share/marq/boards/emulated-qemu.yaml
+            /usr/share/doc/marq/copyright /usr/share/doc/marq/marqd.md"
+    [marq-stated]="/usr/bin/marq-stated /etc/marq/marq-stated.yaml /lib/systemd/system/marq-stated.service"
+    [marq-exhibitd]="/usr/bin/marq-exhibitd /etc/marq/marq-exhibitd.yaml
+            /lib/systemd/system/marq-exhibitd.service /usr/lib/sysusers.d/marq-exhibitd.conf
+            /lib/udev/rules.d/60-marq-gpio.rules"
+)
+declare -A conffiles=([marq]=marqd.yaml [marq-stated]=marq-stated.yaml [marq-exhibitd]=marq-exhibitd.yaml)
+declare -A units=([marq]=marqd.service [marq-stated]=marq-stated.service [marq-exhibitd]=marq-exhibitd.service)
+
+check "no -dev package" sh -c "! ls '$dir' | grep -q -- '-dev_'"
+for pkg in marq marq-stated marq-exhibitd; do
+    [ -f "$(deb "$pkg")" ] || { fail "$pkg: $(deb "$pkg") was not built"; continue; }
+    for f in ${files[$pkg]}; do
+        check "$pkg holds $f" has_file "$pkg" "$f"
+    done
+    check "$pkg holds no headers or static libraries" \
+        sh -c "! dpkg-deb -c '$(deb "$pkg")' | grep -qE '/usr/include/|\\.a\$'"
+    check "$pkg: /etc/marq/${conffiles[$pkg]} is a conffile" \
+        sh -c "dpkg-deb -I '$(deb "$pkg")' conffiles | grep -qx /etc/marq/${conffiles[$pkg]}"
+    # Every program a unit runs is in the package.
+    unit=$(dpkg-deb --fsys-tarfile "$(deb "$pkg")" | tar -xOf - "./lib/systemd/system/${units[$pkg]}")
+    for exe in $(sed -n 's/^Exec[A-Za-z]*=[-+!@:]*\([^ ]*\).*/\1/p' <<<"$unit" | sort -u); do
+        check "$pkg: ${units[$pkg]} runs $exe, which the package holds" has_file "$pkg" "$exe"
+    done
+    check "$pkg: postinst enables ${units[$pkg]}" \
+        script_has "$pkg" postinst "deb-systemd-helper enable '${units[$pkg]}'"
+    check "$pkg: postinst starts ${units[$pkg]}" \
+        script_has "$pkg" postinst "deb-systemd-invoke .*'${units[$pkg]}'"
+    # Depends computed from the programs' NEEDED libraries: each library's
+    # package is named.
+    depends=$(dpkg-deb -f "$(deb "$pkg")" Depends)
+    tmp=$(mktemp -d)
+    dpkg-deb -x "$(deb "$pkg")" "$tmp"
+    for exe in "$tmp"/usr/bin/*; do
+        for soname in $(readelf -d "$exe" | sed -n 's/.*(NEEDED).*\[\(.*\)\]$/\1/p'); do
+            lib=$(ldconfig -p | awk -v s="$soname" '$1 == s { print $NF; exit }')
+            owner=$(dpkg -S "$(readlink -f "$lib")" 2>/dev/null | head -n1 | cut -d: -f1)
+            owner=${owner:-$(dpkg -S "$lib" 2>/dev/null | head -n1 | cut -d: -f1)}
+            check "$pkg: $(basename "$exe") needs $soname ($owner), a Depends" \
+                grep -qE "(^|, )$owner( |,|$)" <<<"$depends"
+        done
+    done
+    rm -rf "$tmp"
+done
+for pkg in marq marq-exhibitd; do
+    sysusers=marq.conf
+    [ "$pkg" = marq ] || sysusers=marq-exhibitd.conf
+    check "$pkg: postinst runs systemd-sysusers $sysusers" \
+        script_has "$pkg" postinst "systemd-sysusers.* $sysusers"
+done
+check "marq-stated and marq-exhibitd depend on this marq (its user)" sh -c "
+    dpkg-deb -f '$(deb marq-stated)' Depends | grep -q 'marq (= $version)' &&
+    dpkg-deb -f '$(deb marq-exhibitd)' Depends | grep -q 'marq (= $version)'"
+check "marq: purge removes /var/cache/marq" script_has marq postrm 'rm -rf /var/cache/marq'
+for pkg in marq marq-stated marq-exhibitd; do
+    check "$pkg: no maintainer script touches /var/lib/marq" \
+        sh -c "! dpkg-deb --ctrl-tarfile '$(deb "$pkg")' | tar -xOf - | grep -v '^ *#' | grep -q /var/lib/marq"
+done
+
+echo "$failures failures"
+[ "$failures" -eq 0 ]
