@@ -11,11 +11,16 @@
 #   - the maintainer scripts create the users (systemd-sysusers) and enable
 #     the units, and purge removes the cache but never /var/lib/marq.
 #
-# usage: tests/package/check_debs.sh SOURCE OUT PROJECT_VERSION
+# The packages go where scripts/make-debs puts them by default
+# (build-deb/ARCH/): the build's copy of the tree keeps its path, so the
+# compiler's ccache hits carry over from the last package build (the path is
+# in every compile command: -I, -ffile-prefix-map).
+#
+# usage: tests/package/check_debs.sh SOURCE PROJECT_VERSION
 set -euo pipefail
 top=$1
-out=$2
-project_version=$3
+project_version=$2
+out=$top/build-deb
 arch=$(dpkg --print-architecture)
 failures=0
 fail() { echo "FAIL $*" >&2; failures=$((failures + 1)); }
@@ -31,7 +36,7 @@ check "debian/changelog's version $version is project()'s $project_version" \
     test "${version%%-*}" = "$project_version"
 
 start=$SECONDS
-"$top/scripts/make-debs" --out "$out"
+"$top/scripts/make-debs"
 echo "make-debs took $((SECONDS - start)) s"
 dir=$out/$arch
 check "lintian reports no errors" sh -c "! grep -q '^E: ' '$dir/lintian.txt'"
