@@ -43,11 +43,13 @@ check "lintian reports no errors" sh -c "! grep -q '^E: ' '$dir/lintian.txt'"
 
 deb() { printf '%s/%s_%s_%s.deb' "$dir" "$1" "$version" "$arch"; }
 contents() { dpkg-deb -c "$(deb "$1")" | awk '{print $6}' | sed 's|^\.||'; }
-has_file() { contents "$1" | grep -qx "$2"; }
+# Pipelines end in grep -c, not grep -q: under pipefail a grep that stops
+# at its first match kills the writer with SIGPIPE and fails the check.
+has_file() { contents "$1" | grep -cx -- "$2" >/dev/null; }
 control() { dpkg-deb -I "$(deb "$1")" "$2" 2>/dev/null; }
 # script_has PACKAGE SCRIPT REGEX: a maintainer script's lines (comments
 # aside) match.
-script_has() { control "$1" "$2" | grep -v '^ *#' | grep -qE -- "$3"; }
+script_has() { control "$1" "$2" | grep -v '^ *#' | grep -cE -- "$3" >/dev/null; }
 
 declare -A files=(
     [marq]="/usr/bin/marqd /usr/bin/marq /etc/marq/marqd.yaml /lib/systemd/system/marqd.service
@@ -60,6 +62,21 @@ declare -A files=(
 )
 declare -A conffiles=([marq]=marqd.yaml [marq-stated]=marq-stated.yaml [marq-exhibitd]=marq-exhibitd.yaml)
 declare -A units=([marq]=marqd.service [marq-stated]=marq-stated.service [marq-exhibitd]=marq-exhibitd.service)
+
+# owner_of LIBRARY: the package that holds the host's library, by any of
+# its names (merged /usr: dpkg knows libc6's files under /lib, others'
+# under /usr/lib).
+owner_of() {
+    local real path found
+    real=$(readlink -f "$1")
+    for path in "$1" "$real" "${real#/usr}" "/usr$1"; do
+        found=$(dpkg -S "$path" 2>/dev/null | head -n1 | cut -d: -f1) || true
+        [ -z "$found" ] || { echo "$found"; return; }
+    done
+    echo "(no package holds $1)"
+}
+# depends_on DEPENDS PACKAGE: PACKAGE is one of the Depends field's names.
+depends_on() { tr ',|' '\n\n' <<<"$1" | awk '{ print $1 }' | grep -cxF -- "$2" >/dev/null; }
 
 check "no -dev package" sh -c "! ls '$dir' | grep -q -- '-dev_'"
 for pkg in marq marq-stated marq-exhibitd; do
@@ -87,11 +104,10 @@ for pkg in marq marq-stated marq-exhibitd; do
     dpkg-deb -x "$(deb "$pkg")" "$tmp"
     for exe in "$tmp"/usr/bin/*; do
         for soname in $(readelf -d "$exe" | sed -n 's/.*(NEEDED).*\[\(.*\)\]$/\1/p'); do
-            lib=$(ldconfig -p | awk -v s="$soname" '$1 == s { print $NF; exit }')
-            owner=$(dpkg -S "$(readlink -f "$lib")" 2>/dev/null | head -n1 | cut -d: -f1)
-            owner=${owner:-$(dpkg -S "$lib" 2>/dev/null | head -n1 | cut -d: -f1)}
+            lib=$(ldconfig -p | awk -v s="$soname" '$1 == s && !found { print $NF; found = 1 }')
+            owner=$(owner_of "$lib")
             check "$pkg: $(basename "$exe") needs $soname ($owner), a Depends" \
-                grep -qE "(^|, )$owner( |,|$)" <<<"$depends"
+                depends_on "$depends" "$owner"
         done
     done
     rm -rf "$tmp"
@@ -106,9 +122,14 @@ check "marq-stated and marq-exhibitd depend on this marq (its user)" sh -c "
     dpkg-deb -f '$(deb marq-stated)' Depends | grep -q 'marq (= $version)' &&
     dpkg-deb -f '$(deb marq-exhibitd)' Depends | grep -q 'marq (= $version)'"
 check "marq: purge removes /var/cache/marq" script_has marq postrm 'rm -rf /var/cache/marq'
+# maintainer_scripts PACKAGE: its maintainer scripts' lines, comments aside.
+maintainer_scripts() {
+    local script
+    for script in preinst postinst prerm postrm; do control "$1" "$script" || true; done | grep -v '^ *#' || true
+}
 for pkg in marq marq-stated marq-exhibitd; do
     check "$pkg: no maintainer script touches /var/lib/marq" \
-        sh -c "! dpkg-deb --ctrl-tarfile '$(deb "$pkg")' | tar -xOf - | grep -v '^ *#' | grep -q /var/lib/marq"
+        sh -c "! printf '%s\n' \"\$1\" | grep -q /var/lib/marq" - "$(maintainer_scripts "$pkg")"
 done
 
 echo "$failures failures"
