@@ -76,7 +76,7 @@ owner_of() {
     echo "(no package holds $1)"
 }
 # depends_on DEPENDS PACKAGE: PACKAGE is one of the Depends field's names.
-depends_on() { tr ',|' '\n\n' <<<"$1" | awk '{ print $1 }' | grep -cxF -- "$2" >/dev/null; }
+depends_on() { tr ',|' '\n' <<<"$1" | awk '{ print $1 }' | grep -cxF -- "$2" >/dev/null; }
 
 check "no -dev package" sh -c "! ls '$dir' | grep -q -- '-dev_'"
 for pkg in marq marq-stated marq-exhibitd; do
