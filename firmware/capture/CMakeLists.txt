@@ -1,5 +1,5 @@
 marq_add_room(capture
-  SOURCES frame.cpp frame_pool.cpp frame_source.cpp mode_selection.cpp source_config.cpp
+  SOURCES frame.cpp buffer_return.cpp frame_pool.cpp frame_source.cpp mode_selection.cpp source_config.cpp
           source_factory.cpp camera_list.cpp v4l2/v4l2_source.cpp v4l2/v4l2_camera_list.cpp replay/y4m_source.cpp replay/y4m_writer.cpp
           replay/still_image.cpp
           replay/raw_recording.cpp orientation/rotating_source.cpp

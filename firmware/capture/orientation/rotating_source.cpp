@@ -137,6 +137,7 @@ NextResult RotatingSource::next(FrameRef& frame, std::chrono::milliseconds timeo
     const Frame& in = *innerFrame_;
     Frame& out = pool_.frameOf(slot);
     out.sequence = in.sequence;
+    out.captureSequence = in.captureSequence;
     out.timestampNs = in.timestampNs;
     out.dequeuedNs = in.dequeuedNs;
     auto* dst = storage_[slot].data();

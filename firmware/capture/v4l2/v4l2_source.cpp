@@ -18,6 +18,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
+#include "marq/capture/buffer_return.h"
 #include "marq/capture/mode_selection.h"
 
 namespace marq::capture {
@@ -89,6 +90,9 @@ public:
     void queue(std::size_t index);
 
     FramePool& pool() { return *pool_; }
+    BufferReturn& returns() { return returns_; }
+    /// Consumers hold every buffer: the driver has none to fill.
+    bool exhausted() const { return pool_->inUseCount() == pool_->size(); }
     int fd() const { return fd_; }
     bool multiPlanar() const { return multiPlanar_; }
     /// After this, releases no longer queue buffers (the fd is dead).
@@ -114,6 +118,7 @@ private:
         int dmabuf = -1;
     };
     std::vector<std::array<Mapping, VIDEO_MAX_PLANES>> buffers_;
+    BufferReturn returns_;  ///< before pool_: its recycle callback uses it
     std::unique_ptr<FramePool> pool_;
     std::atomic<bool> lost_{false};
     bool streaming_ = false;
@@ -304,6 +309,7 @@ void V4l2Source::Session::allocate(const V4l2Config& config, const StreamInfo& i
     pool_ = std::make_unique<FramePool>(request.count, [this](std::size_t index) {
         // The consumer let go of the frame: hand the buffer back to the driver.
         if (!lost_.load()) queue(index);
+        returns_.notify();
     });
 
     for (std::uint32_t i = 0; i < request.count; ++i) {
@@ -467,6 +473,7 @@ V4l2Source::V4l2Source(V4l2Config config) : config_(std::move(config)) {
     if (reconnectTimer_.get() < 0) throw Error::fromErrno(describe() + ": timerfd_create", errno);
     session_ = std::make_unique<Session>(config_, info_);
     lastFrameNs_ = monotonicNs();
+    lastDropLogNs_ = lastFrameNs_;
     MARQ_LOG(Info) << describe() << ": " << info_.width << "x" << info_.height << " "
                    << pixelFormatName(info_.format) << ", " << info_.fpsNumerator << "/"
                    << info_.fpsDenominator << " fps, "
@@ -480,7 +487,17 @@ const StreamInfo& V4l2Source::info() const { return info_; }
 
 std::string V4l2Source::describe() const { return "v4l2:" + config_.device.string(); }
 
-int V4l2Source::waitFd() const { return session_ ? session_->fd() : reconnectTimer_.get(); }
+int V4l2Source::waitFd() const {
+    if (!session_) return reconnectTimer_.get();
+    // With no buffer queued the device polls POLLERR at once: wait for a
+    // buffer to come back instead.
+    return session_->exhausted() ? session_->returns().fd() : session_->fd();
+}
+
+CaptureCounters V4l2Source::captureCounters() const {
+    return {counters_.frames, counters_.dropped + counters_.driverDropped,
+            counters_.stalls + counters_.bufferStalls};
+}
 
 SourceHealth V4l2Source::health() const {
     return {session_ ? SourceState::Streaming : SourceState::Lost, counters_.reconnectAttempts};
@@ -522,6 +539,7 @@ bool V4l2Source::tryReconnect() {
         StreamInfo fresh = info_;
         session_ = std::make_unique<Session>(config_, fresh, &info_);
         ++counters_.reconnects;
+        sessionBase_ = expectedSequence_;
         lastFrameNs_ = monotonicNs();
         MARQ_LOG(Notice) << describe() << ": streaming again after " << outageAttempts_
                          << " attempt(s)";
@@ -547,6 +565,29 @@ void V4l2Source::noteWaiting(std::int64_t nowNs) {
     lastFrameNs_ = nowNs;
 }
 
+void V4l2Source::noteSequence(std::int64_t driverSequence) {
+    const std::int64_t sequence = sessionBase_ + driverSequence;
+    if (sequence > expectedSequence_)
+        counters_.driverDropped += static_cast<std::uint64_t>(sequence - expectedSequence_);
+    expectedSequence_ = sequence + 1;
+}
+
+void V4l2Source::noteDrops(std::int64_t nowNs) {
+    const std::uint64_t dropped = counters_.dropped + counters_.driverDropped;
+    if (dropped == droppedAtLastLog_) return;
+    const std::int64_t interval = std::chrono::nanoseconds(config_.dropLogInterval).count();
+    // The first drop is said at once, later ones once per interval.
+    if (droppedAtLastLog_ != 0 && nowNs - lastDropLogNs_ < interval) return;
+    MARQ_LOG(Warning) << describe() << ": " << dropped - droppedAtLastLog_
+                      << " frame(s) dropped in the last "
+                      << (nowNs - lastDropLogNs_ + 500'000'000) / 1'000'000'000 << " s (" << dropped
+                      << " of " << dropped + counters_.frames
+                      << " in all: " << counters_.driverDropped << " by the driver, "
+                      << counters_.dropped << " superseded by newer ones)";
+    droppedAtLastLog_ = dropped;
+    lastDropLogNs_ = nowNs;
+}
+
 namespace {
 
 constexpr std::int64_t kNoDeadline = std::numeric_limits<std::int64_t>::max();
@@ -561,6 +602,26 @@ int msUntil(std::int64_t deadlineNs, std::int64_t nowNs) {
 }
 
 }  // namespace
+
+bool V4l2Source::waitForBuffer(std::int64_t deadlineNs) {
+    if (!starved_) {
+        starved_ = true;
+        ++counters_.bufferStalls;
+        // A consumer that keeps every buffer but one can starve the driver
+        // once a frame: said at most once per dropLogInterval.
+        const std::int64_t now = monotonicNs();
+        const std::int64_t interval = std::chrono::nanoseconds(config_.dropLogInterval).count();
+        if (stallsAtLastLog_ == 0 || now - lastStallLogNs_ >= interval) {
+            MARQ_LOG(Warning) << describe() << ": consumers hold all " << session_->pool().size()
+                              << " buffers; the driver has none to fill, waiting for one back ("
+                              << counters_.bufferStalls - stallsAtLastLog_
+                              << " time(s) since the last such line)";
+            stallsAtLastLog_ = counters_.bufferStalls;
+            lastStallLogNs_ = now;
+        }
+    }
+    return session_->returns().waitForFree(session_->pool(), msUntil(deadlineNs, monotonicNs()));
+}
 
 NextResult V4l2Source::next(FrameRef& out, std::chrono::milliseconds timeout) {
     const std::int64_t start = monotonicNs();
@@ -578,6 +639,10 @@ NextResult V4l2Source::next(FrameRef& out, std::chrono::milliseconds timeout) {
             continue;
         }
         try {
+            if (session_->exhausted()) {
+                if (!waitForBuffer(deadline)) return NextResult::NotYet;
+                continue;
+            }
             if (!session_->waitReadable(msUntil(deadline, now))) {
                 noteWaiting(monotonicNs());
                 return NextResult::NotYet;
@@ -590,6 +655,7 @@ NextResult V4l2Source::next(FrameRef& out, std::chrono::milliseconds timeout) {
                 std::int64_t driverSequence = 0, t = 0;
                 const auto index = session_->dequeue(driverSequence, t);
                 if (!index) break;
+                noteSequence(driverSequence);
                 if (newest) {
                     session_->queue(*newest);
                     ++counters_.dropped;
@@ -604,10 +670,13 @@ NextResult V4l2Source::next(FrameRef& out, std::chrono::milliseconds timeout) {
             if (counters_.frames == 0) firstTimestampNs_ = timestampNs;
             Frame& frame = session_->pool().frameOf(*newest);
             frame.sequence = counters_.frames;
+            frame.captureSequence = expectedSequence_ - 1;
             frame.timestampNs = timestampNs - firstTimestampNs_;
             frame.dequeuedNs = monotonicNs();
             lastFrameNs_ = frame.dequeuedNs;
+            starved_ = false;
             ++counters_.frames;
+            noteDrops(frame.dequeuedNs);
             out = session_->pool().publish(*newest);
             return NextResult::Frame;
         } catch (const DeviceLost& lost) {

@@ -67,7 +67,11 @@ struct Plane {
 /// The description of one frame. Sources hand frames out through FrameRef
 /// (frame_pool.h), which keeps the buffer alive while anyone holds it.
 struct Frame {
-    std::uint64_t sequence = 0;    ///< 0-based index in the stream
+    std::uint64_t sequence = 0;  ///< 0-based index in the stream
+    /// The capture's own count for the frame, with a gap wherever frames
+    /// were lost before the consumer (V4L2: v4l2_buffer.sequence, continued
+    /// across reconnects); -1 for sources that lose nothing (files).
+    std::int64_t captureSequence = -1;
     std::int64_t timestampNs = 0;  ///< presentation time from stream start
     std::int64_t dequeuedNs = 0;   ///< monotonicNs() when the source got it (live sources)
     int width = 0;

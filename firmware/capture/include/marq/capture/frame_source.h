@@ -49,6 +49,15 @@ struct SourceHealth {
     std::uint64_t reconnectAttempts = 0;
 };
 
+/// What a live source lost on the way to its consumer; all zero for files.
+struct CaptureCounters {
+    std::uint64_t frames = 0;   ///< delivered by next()
+    std::uint64_t dropped = 0;  ///< never delivered: the gaps in Frame::captureSequence
+    /// Waits that had nothing to wait for: no frame for the source's frame
+    /// timeout, or every buffer held by consumers.
+    std::uint64_t stalls = 0;
+};
+
 /// Contracts every source keeps:
 /// - next() never waits longer than its timeout (a few ms of work past it at
 ///   most, e.g. one reconnect attempt); a timeout of zero only looks.
@@ -86,6 +95,9 @@ public:
     virtual int waitFd() const { return -1; }
 
     virtual SourceHealth health() const { return {}; }
+
+    /// Totals since the source was opened; read on the consumer thread.
+    virtual CaptureCounters captureCounters() const { return {}; }
 
     /// A short human description ("y4m:/path/file.y4m").
     virtual std::string describe() const = 0;

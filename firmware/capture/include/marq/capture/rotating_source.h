@@ -52,6 +52,7 @@ public:
     /// The inner source's.
     int waitFd() const override { return inner_->waitFd(); }
     SourceHealth health() const override { return inner_->health(); }
+    CaptureCounters captureCounters() const override { return inner_->captureCounters(); }
     std::string describe() const override;
 
     int degrees() const { return degrees_; }

@@ -6,7 +6,13 @@
 ///
 /// When the consumer is slower than the camera, next() takes the newest
 /// frame and gives older ones straight back to the driver (counted as
-/// drops); the driver always has buffers to fill. If the device disappears
+/// superseded); the driver always has buffers to fill. Frames the driver
+/// itself lost (no buffer was queued in time) show as gaps in
+/// v4l2_buffer.sequence, counted as driver drops; both carry on in
+/// Frame::captureSequence, and the journal says how many were lost at most
+/// once per dropLogInterval. When consumers hold every buffer, next() waits
+/// for one to come back (counted as a buffer stall, logged at most once per
+/// dropLogInterval); waitFd() is then the descriptor that says so. If the device disappears
 /// (unplug, driver reset) the source is Lost (health()): next() logs it and
 /// returns NotYet, later calls try to open the device again on a schedule
 /// (at once, then 100 ms doubling up to maxBackoff; one non-blocking attempt
@@ -36,14 +42,18 @@ struct V4l2Config : CameraConfig {
     /// Longest wait between reconnect attempts; below a service watchdog's
     /// period, since attempts are what keeps it fed while the camera is away.
     std::chrono::milliseconds maxBackoff{5000};
+    /// Drops are logged at most this often, with the count since the last line.
+    std::chrono::milliseconds dropLogInterval{10000};
 };
 
 struct V4l2Counters {
     std::uint64_t frames = 0;             ///< delivered by next()
     std::uint64_t dropped = 0;            ///< dequeued but superseded by a newer frame
+    std::uint64_t driverDropped = 0;      ///< never filled: gaps in v4l2_buffer.sequence
     std::uint64_t reconnects = 0;         ///< successful restarts after the device was lost
     std::uint64_t reconnectAttempts = 0;  ///< attempts to open a lost device, successful or not
     std::uint64_t stalls = 0;             ///< frameTimeout expiries
+    std::uint64_t bufferStalls = 0;       ///< times every buffer was held by consumers
 };
 
 /// The V4L2 pixel formats (V4L2_PIX_FMT_*) that carry `format`, the
@@ -74,10 +84,13 @@ public:
 
     const StreamInfo& info() const override;
     NextResult next(FrameRef& out, std::chrono::milliseconds timeout) override;
-    /// The device node while streaming; a timerfd for the next reconnect
+    /// The device node while streaming (BufferReturn's eventfd while
+    /// consumers hold every buffer); a timerfd for the next reconnect
     /// attempt while Lost.
     int waitFd() const override;
     SourceHealth health() const override;
+    /// dropped = superseded + driver drops; stalls = frame timeouts + buffer stalls.
+    CaptureCounters captureCounters() const override;
     std::string describe() const override;
 
     const V4l2Counters& counters() const { return counters_; }
@@ -89,13 +102,28 @@ private:
     /// One attempt to open the lost device; true when it streams again.
     bool tryReconnect();
     void noteWaiting(std::int64_t nowNs);
+    /// Counts the gap before a dequeued buffer's driver sequence number.
+    void noteSequence(std::int64_t driverSequence);
+    /// The journal's drop line, at most once per dropLogInterval.
+    void noteDrops(std::int64_t nowNs);
+    /// Every buffer is held: waits for one back; false when none came in time.
+    bool waitForBuffer(std::int64_t deadlineNs);
 
     V4l2Config config_;
     StreamInfo info_;
     V4l2Counters counters_;
     std::int64_t firstTimestampNs_ = 0;
     std::int64_t lastFrameNs_ = 0;  ///< last frame (or stall report), monotonic
-    UniqueFd reconnectTimer_;       ///< fires when the next reconnect attempt is due
+    /// Frame::captureSequence the next buffer should have; a session's
+    /// driver numbers start from it (the outage of a reconnect is no drop).
+    std::int64_t expectedSequence_ = 0;
+    std::int64_t sessionBase_ = 0;
+    std::int64_t lastDropLogNs_ = 0;
+    std::uint64_t droppedAtLastLog_ = 0;
+    bool starved_ = false;  ///< in a buffer stall (counted once)
+    std::int64_t lastStallLogNs_ = 0;
+    std::uint64_t stallsAtLastLog_ = 0;
+    UniqueFd reconnectTimer_;  ///< fires when the next reconnect attempt is due
     std::int64_t nextAttemptNs_ = 0;
     std::chrono::milliseconds backoff_{100};
     std::uint64_t outageAttempts_ = 0;  ///< attempts since the device was lost
