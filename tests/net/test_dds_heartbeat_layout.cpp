@@ -78,12 +78,13 @@ private:
 struct Seen {
     std::string device, status, gateway;
     std::uint64_t timeNs = 0;
-    std::uint32_t frame = 0, drops = 0;
+    std::uint32_t frame = 0, dropped = 0;
     float fps = 0;
 };
 
 Seen seenByThisRelease(const marq_state_Heartbeat& s) {
-    return Seen{protocol::str(s.device), protocol::str(s.status), {}, s.time_ns, s.frame, 0, s.fps};
+    return Seen{
+        protocol::str(s.device), protocol::str(s.status), {}, s.time_ns, s.frame, s.dropped, s.fps};
 }
 
 Seen seenByNextRelease(const marq_next_Heartbeat& s) {
@@ -92,7 +93,7 @@ Seen seenByNextRelease(const marq_next_Heartbeat& s) {
                 protocol::str(s.gateway),
                 s.time_ns,
                 s.frame,
-                s.drops,
+                s.dropped,
                 s.fps};
 }
 
@@ -107,7 +108,7 @@ TEST(DdsHeartbeatLayout, ANewerDeviceIsHeardByAnOlderListener) {
     sample.frame = 42;
     sample.fps = 29.5F;
     sample.status = protocol::cstr(status);
-    sample.drops = 3;
+    sample.dropped = 3;
     sample.gateway = protocol::cstr(gateway);
     const std::optional<Seen> seen = link.send(sample, &seenByThisRelease);
     ASSERT_TRUE(seen) << "an older reader did not receive a newer heartbeat";
@@ -116,6 +117,7 @@ TEST(DdsHeartbeatLayout, ANewerDeviceIsHeardByAnOlderListener) {
     EXPECT_EQ(seen->frame, 42U);
     EXPECT_FLOAT_EQ(seen->fps, 29.5F);
     EXPECT_EQ(seen->status, "tracking");
+    EXPECT_EQ(seen->dropped, 3U);
 }
 
 TEST(DdsHeartbeatLayout, AnOlderDeviceIsHeardByANewerListener) {
@@ -129,6 +131,7 @@ TEST(DdsHeartbeatLayout, AnOlderDeviceIsHeardByANewerListener) {
     sample.frame = 7;
     sample.fps = 30.0F;
     sample.status = protocol::cstr(status);
+    sample.dropped = 5;
     const std::optional<Seen> seen = link.send(sample, &seenByNextRelease);
     ASSERT_TRUE(seen) << "a newer reader did not receive an older heartbeat";
     EXPECT_EQ(seen->device, "kiosk-3");
@@ -136,8 +139,8 @@ TEST(DdsHeartbeatLayout, AnOlderDeviceIsHeardByANewerListener) {
     EXPECT_EQ(seen->frame, 7U);
     EXPECT_FLOAT_EQ(seen->fps, 30.0F);
     EXPECT_EQ(seen->status, "camera lost");
+    EXPECT_EQ(seen->dropped, 5U);
     // What the older writer lacks reads as zero.
-    EXPECT_EQ(seen->drops, 0U);
     EXPECT_EQ(seen->gateway, "");
 }
 

@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <limits>
 
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
@@ -154,6 +155,12 @@ void DeviceState::service() {
     checkReply();
 }
 
+void DeviceState::noteCapture(const capture::CaptureCounters& counters) {
+    // The heartbeat's field is 32 bits: ~4.5 years of drops at 30 fps.
+    dropped_ = static_cast<std::uint32_t>(
+        std::min<std::uint64_t>(counters.dropped, std::numeric_limits<std::uint32_t>::max()));
+}
+
 void DeviceState::idle(capture::SourceState source) {
     cameraLost_ = source == capture::SourceState::Lost;
     // Whatever is due goes out (the element, a refused update sent again):
@@ -163,7 +170,7 @@ void DeviceState::idle(capture::SourceState source) {
     // The last frame's number; no frames means no rate.
     if (telemetry_) {
         telemetry_->heartbeat(static_cast<std::uint32_t>(sequence_), cameraLost_ ? 0.0F : fps_,
-                              heartbeatStatus());
+                              dropped_, heartbeatStatus());
         ++counters_.idleHeartbeats;
     }
 }
@@ -189,7 +196,8 @@ void DeviceState::receiveReplies(std::uint64_t sequence,
     service();
 
     if (telemetry_) {
-        telemetry_->heartbeat(static_cast<std::uint32_t>(sequence), fps_, heartbeatStatus());
+        telemetry_->heartbeat(static_cast<std::uint32_t>(sequence), fps_, dropped_,
+                              heartbeatStatus());
         telemetry_->markers(visible_);
         // The camera in the frame of the lowest-numbered posed marker: the
         // venue has no marker map yet, so that is the frame a reader can use.

@@ -31,6 +31,7 @@ const capture::Frame& FrameLuma::luminanceOf(const capture::Frame& frame) {
     const track::LumaView luma =
         converter_.convert({pixels.data, frame.width, frame.height, pixels.stride, packed});
     grey_.sequence = frame.sequence;
+    grey_.captureSequence = frame.captureSequence;
     grey_.timestampNs = frame.timestampNs;
     grey_.dequeuedNs = frame.dequeuedNs;
     grey_.width = frame.width;
@@ -157,6 +158,7 @@ capture::NextResult FrameLoop::step(std::chrono::milliseconds timeout) {
     // Network replies: whatever arrived during the frame.
     if (network_ != nullptr) {
         const std::int64_t receiveStart = monotonicNs();
+        network_->noteCapture(source_.captureCounters());
         network_->receiveReplies(frame_->sequence, detections);
         lastNetworkNs_ = networkNs + monotonicNs() - receiveStart;
         stats_.recordStage(Stage::Network, lastNetworkNs_);

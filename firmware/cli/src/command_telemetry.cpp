@@ -51,9 +51,9 @@ int telemetryWatch(int argc, char** argv) {
         if (loop.wait(EventLoop::kForever).stop) break;
         for (const auto& h : listener.takeHeartbeats()) {
             if (!device.empty() && h.device != device) continue;
-            std::printf("heartbeat %s time=%.3f frame=%u fps=%.1f status=%s\n", h.device.c_str(),
-                        static_cast<double>(h.timeNs) * 1e-9, h.frame, static_cast<double>(h.fps),
-                        h.status.c_str());
+            std::printf("heartbeat %s time=%.3f frame=%u fps=%.1f dropped=%u status=%s\n",
+                        h.device.c_str(), static_cast<double>(h.timeNs) * 1e-9, h.frame,
+                        static_cast<double>(h.fps), h.dropped, h.status.c_str());
             ++seen;
             if (count > 0 && seen >= count) break;
         }

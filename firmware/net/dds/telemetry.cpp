@@ -55,13 +55,15 @@ TelemetryPublisher::TelemetryPublisher(const TransportConfig& config, std::strin
     : impl_(std::make_unique<Impl>(config, std::move(device))) {}
 TelemetryPublisher::~TelemetryPublisher() = default;
 
-void TelemetryPublisher::heartbeat(std::uint32_t frame, float fps, const std::string& status) {
+void TelemetryPublisher::heartbeat(std::uint32_t frame, float fps, std::uint32_t dropped,
+                                   const std::string& status) {
     marq_state_Heartbeat s{};
     s.device = protocol::cstr(impl_->device);
     s.time_ns = realtimeNs();
     s.frame = frame;
     s.fps = fps;
     s.status = protocol::cstr(status);
+    s.dropped = dropped;
     impl_->heartbeats.write(s);
 }
 
@@ -106,8 +108,8 @@ TelemetryListener::~TelemetryListener() = default;
 std::vector<HeartbeatSample> TelemetryListener::takeHeartbeats() {
     std::vector<HeartbeatSample> out;
     impl_->heartbeats.take([&](const marq_state_Heartbeat& s, const dds_sample_info_t&) {
-        out.push_back(
-            {protocol::str(s.device), s.time_ns, s.frame, s.fps, protocol::str(s.status)});
+        out.push_back({protocol::str(s.device), s.time_ns, s.frame, s.fps, protocol::str(s.status),
+                       s.dropped});
     });
     return out;
 }

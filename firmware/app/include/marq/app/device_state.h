@@ -62,6 +62,7 @@ public:
     void receiveReplies(std::uint64_t sequence,
                         std::span<const track::Detection> detections) override;
     void idle(capture::SourceState source) override;
+    void noteCapture(const capture::CaptureCounters& counters) override;
 
     bool serverReachable() const;
     const std::string& device() const { return device_; }
@@ -95,6 +96,7 @@ private:
     bool cameraLost_ = false;
     std::int64_t lastFrameNs_ = 0;
     float fps_ = 0;
+    std::uint32_t dropped_ = 0;  ///< the capture's drops so far (noteCapture)
     bool wasReachable_ = false;
     DeviceStateCounters counters_;
 };

@@ -70,6 +70,8 @@ public:
     /// Late: takes replies and notices; `detections` are this frame's.
     virtual void receiveReplies(std::uint64_t sequence,
                                 std::span<const track::Detection> detections) = 0;
+    /// Before receiveReplies: what the source lost so far, for the telemetry.
+    virtual void noteCapture(const capture::CaptureCounters& counters) { (void)counters; }
     /// On the loop's timer when no frame came since its last tick (the
     /// camera is away or slow): takes replies and keeps the telemetry
     /// going, with what the source does.

@@ -24,6 +24,7 @@ struct HeartbeatSample {
     std::uint32_t frame = 0;
     float fps = 0;
     std::string status;
+    std::uint32_t dropped = 0;  ///< frames the sender's capture lost so far
 };
 
 struct PoseSample {
@@ -46,7 +47,8 @@ public:
     TelemetryPublisher(const TelemetryPublisher&) = delete;
     TelemetryPublisher& operator=(const TelemetryPublisher&) = delete;
 
-    void heartbeat(std::uint32_t frame, float fps, const std::string& status);
+    void heartbeat(std::uint32_t frame, float fps, std::uint32_t dropped,
+                   const std::string& status);
     void pose(const std::array<float, 3>& positionM, const std::array<float, 4>& orientation);
     void markers(std::span<const std::int32_t> ids);
 
