@@ -110,6 +110,30 @@ TEST(RunStats, PercentilesAreNearestRank) {
     EXPECT_DOUBLE_EQ(p.maxMs, 100);
 }
 
+TEST(RunStats, KeepsTheNewestWindowAndCountsTheWholeRun) {
+    marq::app::RunStats stats(10);
+    for (int i = 1; i <= 100; ++i) {
+        stats.recordStage(marq::app::Stage::Video, i * 1'000'000LL);
+        stats.recordFrame(i % 3);
+    }
+    // The window holds 91..100; the maximum and the counts are the run's.
+    const auto p = stats.stagePercentiles(marq::app::Stage::Video);
+    EXPECT_DOUBLE_EQ(p.p50Ms, 95);
+    EXPECT_DOUBLE_EQ(p.p99Ms, 100);
+    EXPECT_DOUBLE_EQ(p.maxMs, 100);
+    EXPECT_EQ(stats.frames(), 100u);
+    EXPECT_EQ(stats.stageSamples(marq::app::Stage::Video), 100u);
+    EXPECT_NEAR(stats.meanMarkersPerFrame(), 1.0, 1e-9);  // 34 ones, 33 twos, 33 zeros
+    // Since sample 96: 97..100.
+    const auto recent = stats.stagePercentilesSince(marq::app::Stage::Video, 96);
+    EXPECT_DOUBLE_EQ(recent.p50Ms, 98);
+    EXPECT_DOUBLE_EQ(recent.maxMs, 100);
+    EXPECT_FALSE(stats.stagePercentilesSince(marq::app::Stage::Video, 100).present);
+    const auto json = nlohmann::json::parse(stats.toJson());
+    EXPECT_EQ(json["markers_per_frame"]["histogram"]["0"], 33);
+    EXPECT_EQ(json["markers_per_frame"]["max"], 2);
+}
+
 }  // namespace
 
 namespace {

@@ -30,7 +30,11 @@ const config::Section<PipelineConfig>& debugSection() {
         {Keys::integer("stall_after_frames", &PipelineConfig::stallAfterFrames, Range::atLeast(1),
                        "frames",
                        "marqd only: stop making progress after N frames (-1, the default: "
-                       "never).")});
+                       "never)."),
+         Keys::integer("frame_delay_ms", &PipelineConfig::frameDelayMs, Range::between(0, 10000),
+                       "ms",
+                       "marqd only: sleep this long after each frame, a consumer slower than the "
+                       "camera (0, the default: never).")});
     return section;
 }
 

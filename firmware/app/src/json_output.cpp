@@ -11,10 +11,12 @@ double round(double v, double scale) { return std::round(v * scale) / scale; }
 }  // namespace
 
 std::string detectionsJsonLine(const std::string& image, long frame, int width, int height,
-                               double ms, std::span<const track::Detection> detections) {
+                               double ms, std::span<const track::Detection> detections,
+                               std::int64_t captureSequence) {
     nlohmann::ordered_json line;
     line["image"] = image;
     line["frame"] = frame;
+    if (captureSequence >= 0) line["capture_sequence"] = captureSequence;
     line["width"] = width;
     line["height"] = height;
     line["ms"] = round(ms, 1e3);

@@ -62,6 +62,7 @@ int main(int argc, char** argv) {
         marq::app::RunHooks hooks;
         hooks.events = &eventLoop;
         hooks.stallAfterFrames = config.stallAfterFrames;
+        hooks.frameDelay = std::chrono::milliseconds(config.frameDelayMs);
         std::function<std::string()> stateStatus = [] { return std::string(); };
 #if MARQ_WITH_DDS
         std::unique_ptr<marq::app::DeviceState> deviceState;

@@ -1,6 +1,7 @@
 #include "marq/app/run.h"
 
 #include <fstream>
+#include <thread>
 
 #include "marq/app/frame_loop.h"
 #include "marq/app/json_output.h"
@@ -89,6 +90,7 @@ std::uint64_t runLoop(FrameLoop& loop, capture::FrameSource& source, EventLoop& 
         if (done == 1 && hooks.afterFirstFrame) hooks.afterFirstFrame();
         if (hooks.progressed) hooks.progressed();
         if (hooks.afterFrame) hooks.afterFrame(done);
+        if (hooks.frameDelay.count() > 0) std::this_thread::sleep_for(hooks.frameDelay);
         if (hooks.stallAfterFrames > 0 &&
             done == static_cast<std::uint64_t>(hooks.stallAfterFrames)) {
             // A hung pipeline, for watchdog tests: no frames and no progress
@@ -128,7 +130,7 @@ RunStats runPipeline(const PipelineConfig& config, const RunHooks& hooks) {
         loop.setObserver([&detections, name](const capture::Frame& frame,
                                              std::span<const track::Detection> found) {
             detections << detectionsJsonLine(name, static_cast<long>(frame.sequence), frame.width,
-                                             frame.height, 0.0, found)
+                                             frame.height, 0.0, found, frame.captureSequence)
                        << '\n';
         });
     }
@@ -138,6 +140,7 @@ RunStats runPipeline(const PipelineConfig& config, const RunHooks& hooks) {
     runLoop(loop, *pipeline.source, hooks.events != nullptr ? *hooks.events : ownEvents, hooks,
             config.maxFrames);
     stats.setWallTime(start, monotonicNs());
+    stats.setCapture(pipeline.source->captureCounters());
 
     if (pipeline.sink) pipeline.sink->close();
     if (config.detectionsFile) {

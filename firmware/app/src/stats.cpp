@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <map>
 #include <nlohmann/json.hpp>
 
 #include "marq/base/error.h"
@@ -25,16 +24,29 @@ std::string_view stageName(Stage stage) {
     return "unknown";
 }
 
-RunStats::RunStats(std::size_t expectedFrames) {
-    for (auto& samples : stageNs_) samples.reserve(expectedFrames);
-    markersPerFrame_.reserve(expectedFrames);
+RunStats::RunStats(std::size_t window) {
+    // Filled now, so the pages are resident from the start, not touched
+    // one frame at a time.
+    for (auto& stage : stages_) stage.ring.assign(std::max<std::size_t>(window, 1), 0);
+    markersHistogram_.assign(256, 0);
 }
 
 void RunStats::recordStage(Stage stage, std::int64_t durationNs) {
-    stageNs_[static_cast<int>(stage)].push_back(durationNs);
+    StageSamples& s = stages_[static_cast<int>(stage)];
+    s.ring[s.recorded % s.ring.size()] = durationNs;
+    ++s.recorded;
+    s.maxNs = std::max(s.maxNs, durationNs);
 }
 
-void RunStats::recordFrame(int markers) { markersPerFrame_.push_back(markers); }
+void RunStats::recordFrame(int markers) {
+    markersMin_ = frames_ == 0 ? markers : std::min(markersMin_, markers);
+    markersMax_ = frames_ == 0 ? markers : std::max(markersMax_, markers);
+    ++frames_;
+    markersTotal_ += static_cast<std::uint64_t>(std::max(markers, 0));
+    const auto bucket = static_cast<std::size_t>(std::max(markers, 0));
+    if (bucket >= markersHistogram_.size()) markersHistogram_.resize(bucket + 1, 0);
+    ++markersHistogram_[bucket];
+}
 
 void RunStats::setWallTime(std::int64_t startNs, std::int64_t endNs) {
     startNs_ = startNs;
@@ -47,9 +59,23 @@ double RunStats::fps() const {
 }
 
 Percentiles RunStats::stagePercentiles(Stage stage) const {
-    std::vector<std::int64_t> sorted = stageNs_[static_cast<int>(stage)];
+    const StageSamples& s = stages_[static_cast<int>(stage)];
+    return percentiles(s, 0, s.maxNs);
+}
+
+Percentiles RunStats::stagePercentilesSince(Stage stage, std::uint64_t since) const {
+    return percentiles(stages_[static_cast<int>(stage)], since, -1);
+}
+
+Percentiles RunStats::percentiles(const StageSamples& s, std::uint64_t since,
+                                  std::int64_t maxNs) const {
+    const std::uint64_t first =
+        std::max<std::uint64_t>(since, s.recorded > s.ring.size() ? s.recorded - s.ring.size() : 0);
     Percentiles p;
-    if (sorted.empty()) return p;
+    if (first >= s.recorded) return p;
+    std::vector<std::int64_t> sorted;
+    sorted.reserve(static_cast<std::size_t>(s.recorded - first));
+    for (std::uint64_t i = first; i < s.recorded; ++i) sorted.push_back(s.ring[i % s.ring.size()]);
     std::sort(sorted.begin(), sorted.end());
     // Nearest-rank percentiles: a reported value is one that was measured.
     auto rank = [&](double q) {
@@ -58,16 +84,15 @@ Percentiles RunStats::stagePercentiles(Stage stage) const {
     };
     p.p50Ms = rank(0.50);
     p.p95Ms = rank(0.95);
-    p.maxMs = sorted.back() * 1e-6;
+    p.p99Ms = rank(0.99);
+    p.maxMs = static_cast<double>(maxNs >= 0 ? maxNs : sorted.back()) * 1e-6;
     p.present = true;
     return p;
 }
 
 double RunStats::meanMarkersPerFrame() const {
-    if (markersPerFrame_.empty()) return 0;
-    double sum = 0;
-    for (int m : markersPerFrame_) sum += m;
-    return sum / static_cast<double>(markersPerFrame_.size());
+    if (frames_ == 0) return 0;
+    return static_cast<double>(markersTotal_) / static_cast<double>(frames_);
 }
 
 std::string RunStats::toJson() const {
@@ -76,6 +101,7 @@ std::string RunStats::toJson() const {
     j["frames"] = frames();
     j["fps"] = round3(fps());
     j["wall_s"] = round3(static_cast<double>(endNs_ - startNs_) * 1e-9);
+    j["capture"] = {{"dropped", capture_.dropped}, {"stalls", capture_.stalls}};
     nlohmann::ordered_json stages = nlohmann::ordered_json::object();
     for (int s = 0; s < kStageCount; ++s) {
         const Percentiles p = stagePercentiles(static_cast<Stage>(s));
@@ -84,19 +110,15 @@ std::string RunStats::toJson() const {
             {"p50_ms", round3(p.p50Ms)}, {"p95_ms", round3(p.p95Ms)}, {"max_ms", round3(p.maxMs)}};
     }
     j["stages"] = stages;
-    std::map<int, int> histogram;
-    for (int m : markersPerFrame_) ++histogram[m];
     nlohmann::ordered_json hist = nlohmann::ordered_json::object();
-    for (auto [markers, count] : histogram) hist[std::to_string(markers)] = count;
-    j["markers_per_frame"] = {
-        {"mean", round3(meanMarkersPerFrame())},
-        {"min", markersPerFrame_.empty()
-                    ? 0
-                    : *std::min_element(markersPerFrame_.begin(), markersPerFrame_.end())},
-        {"max", markersPerFrame_.empty()
-                    ? 0
-                    : *std::max_element(markersPerFrame_.begin(), markersPerFrame_.end())},
-        {"histogram", hist}};
+    for (std::size_t markers = 0; markers < markersHistogram_.size(); ++markers) {
+        if (markersHistogram_[markers] != 0)
+            hist[std::to_string(markers)] = markersHistogram_[markers];
+    }
+    j["markers_per_frame"] = {{"mean", round3(meanMarkersPerFrame())},
+                              {"min", markersMin_},
+                              {"max", markersMax_},
+                              {"histogram", hist}};
     return j.dump(2) + "\n";
 }
 
@@ -118,6 +140,12 @@ std::string RunStats::toTable() const {
     std::snprintf(line, sizeof line, "frames %llu, %.1f fps, %.2f markers/frame\n",
                   static_cast<unsigned long long>(frames()), fps(), meanMarkersPerFrame());
     table += line;
+    if (capture_.dropped != 0 || capture_.stalls != 0) {
+        std::snprintf(line, sizeof line, "capture: %llu frames dropped, %llu stalls\n",
+                      static_cast<unsigned long long>(capture_.dropped),
+                      static_cast<unsigned long long>(capture_.stalls));
+        table += line;
+    }
     table += "stage                p50 ms   p95 ms   max ms\n";
     for (int s = 0; s < kStageCount; ++s) {
         const Percentiles p = stagePercentiles(static_cast<Stage>(s));

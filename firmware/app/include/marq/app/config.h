@@ -41,6 +41,9 @@ struct PipelineConfig {
     /// progress after this many frames (no frames, no watchdog pings) so a
     /// board test can watch systemd's WatchdogSec restart it. -1: never.
     long stallAfterFrames = -1;
+    /// debug.frame_delay_ms, a test aid: marqd sleeps this long after each
+    /// frame, so a camera outruns it and drops frames. 0: never.
+    long frameDelayMs = 0;
 };
 
 /// Reads a YAML configuration (see docs/config.md). Relative paths in it are

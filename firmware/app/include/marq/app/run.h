@@ -48,6 +48,9 @@ struct RunHooks {
     /// debug.stall_after_frames: after this many frames the loop takes no
     /// more frames (a hung pipeline) while its timer runs on; 0: never.
     long stallAfterFrames = 0;
+    /// debug.frame_delay_ms: the loop sleeps this long after each frame (a
+    /// consumer slower than the camera, for drop tests); 0: never.
+    std::chrono::milliseconds frameDelay{0};
 };
 
 /// The loop of runPipeline over an already built FrameLoop: waits on
