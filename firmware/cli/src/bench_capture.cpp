@@ -63,8 +63,12 @@ CaptureRun measure(const capture::SourceConfig& config, long maxFrames, int pass
             nextUs.push_back(static_cast<double>(after - before) * 1e-3);
             if (frame->dequeuedNs > 0)
                 latencyUs.push_back(static_cast<double>(after - frame->dequeuedNs) * 1e-3);
-            if (frame->sequence != expected) ++run.sequenceGaps;
-            expected = frame->sequence + 1;
+            // A camera's own numbering shows what it lost; a file's is marq's.
+            const std::uint64_t sequence = frame->captureSequence >= 0
+                                               ? static_cast<std::uint64_t>(frame->captureSequence)
+                                               : frame->sequence;
+            if (sequence != expected) ++run.sequenceGaps;
+            expected = sequence + 1;
             // One sample per row: what any consumer does first, and proof the
             // buffer is mapped, without turning the benchmark into a memory test.
             const auto& luma = frame->luma();
