@@ -1,7 +1,7 @@
 # marq, the engineer's tool: its commands (command_*.cpp) and the benches of
 # `marq bench` (bench_*.cpp). It stands on app (the pipeline that marqd runs)
 # and on the rooms below; nothing depends on it.
-add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_track.cpp
+add_executable(marq src/marq_main.cpp src/command_replay.cpp src/command_soak.cpp src/command_track.cpp
                     src/command_synth.cpp src/command_record.cpp
                     src/command_bench.cpp src/bench_common.cpp src/bench_capture.cpp src/bench_gfx.cpp
                     src/bench_track.cpp src/bench_pose.cpp

@@ -38,3 +38,16 @@ set_tests_properties(generate_demo_video PROPERTIES FIXTURES_SETUP synth_videos 
 add_test(NAME docs_config_reference
   COMMAND marq-config-doc --check ${PROJECT_SOURCE_DIR}/docs/config.md)
 set_tests_properties(docs_config_reference PROPERTIES LABELS "${MARQ_UNIT_LABELS}")
+
+# The soak, 5 minutes in CI: `marq soak` on the demo video for
+# MARQ_SOAK_SECONDS, failing when resident memory grows after the warm-up or
+# a descriptor leaks. Host only and not in the sanitizer tree: under
+# qemu-user or ASan it would measure the emulator or the sanitizer.
+# `ctest -L soak` runs it alone; -DMARQ_SOAK_SECONDS=30 shortens it.
+if(NOT CMAKE_CROSSCOMPILING AND NOT MARQ_SANITIZE)
+  set(MARQ_SOAK_SECONDS 300 CACHE STRING "length of the soak test (CTest label soak), seconds")
+  add_test(NAME soak COMMAND marq soak --duration ${MARQ_SOAK_SECONDS})
+  math(EXPR marq_soak_timeout "${MARQ_SOAK_SECONDS} + 120")
+  set_tests_properties(soak PROPERTIES LABELS soak TIMEOUT ${marq_soak_timeout}
+    FIXTURES_REQUIRED synth_videos ENVIRONMENT "MARQ_DEMO_DIR=${MARQ_GENERATED_DIR}/demo")
+endif()

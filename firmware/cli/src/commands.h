@@ -6,6 +6,7 @@
 namespace marq::app {
 
 int commandReplay(int argc, char** argv);
+int commandSoak(int argc, char** argv);
 int commandTrack(int argc, char** argv);
 int commandSynth(int argc, char** argv);
 int commandRecord(int argc, char** argv);

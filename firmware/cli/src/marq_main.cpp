@@ -27,6 +27,8 @@ constexpr Command kCommands[] = {
     {"record", "record frames from a video or a camera, bit-exact (raw) or as Y4M",
      marq::app::commandRecord},
     {"bench", "measure a subsystem and print a table (capture, ...)", marq::app::commandBench},
+    {"soak", "replay a recording for a long time; watch memory, descriptors, stage p99",
+     marq::app::commandSoak},
     {"state", "query, change and watch the shared game state (marq-stated)",
      marq::app::commandState},
     {"telemetry", "watch the heartbeats devices publish (camera lost, fps)",
