@@ -15,17 +15,12 @@
 #include "marq/base/unique_fd.h"
 #include "marq/capture/camera_list.h"
 #include "marq/capture/v4l2_source.h"
+#include "v4l2_ioctl.h"
 
 namespace marq::capture {
 namespace {
 
-int xioctl(int fd, unsigned long request, void* arg) {
-    int r;
-    do {
-        r = ::ioctl(fd, request, arg);
-    } while (r < 0 && errno == EINTR);
-    return r;
-}
+using v4l2::xioctl;
 
 std::string fourccText(std::uint32_t fourcc) {
     std::string s;

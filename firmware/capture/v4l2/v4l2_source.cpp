@@ -20,6 +20,7 @@
 #include "marq/base/log.h"
 #include "marq/capture/buffer_return.h"
 #include "marq/capture/mode_selection.h"
+#include "v4l2_ioctl.h"
 
 namespace marq::capture {
 namespace {
@@ -29,13 +30,7 @@ struct DeviceLost {
     int errnum;
 };
 
-int xioctl(int fd, unsigned long request, void* arg) {
-    int r;
-    do {
-        r = ::ioctl(fd, request, arg);
-    } while (r < 0 && errno == EINTR);
-    return r;
-}
+using v4l2::xioctl;
 
 bool isDeviceGone(int errnum) { return errnum == ENODEV || errnum == EIO || errnum == ENXIO; }
 
