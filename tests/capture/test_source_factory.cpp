@@ -12,6 +12,7 @@
 #include "marq/base/error.h"
 #include "marq/capture/camera_list.h"
 #include "marq/capture/source_factory.h"
+#include "support/scratch_dir.h"
 
 namespace marq::capture {
 namespace {
@@ -66,7 +67,7 @@ TEST(SourceFactory, TheDemoIsPutInByTheProgram) {
 // Nodes that are not V4L2 devices are no cameras; the directory's other
 // files are not looked at.
 TEST(CameraList, OnlyVideoCaptureNodesAreCameras) {
-    const auto dir = std::filesystem::temp_directory_path() / "marq-camera-list";
+    const auto dir = marq::testing::scratchDirectory() / "marq-camera-list";
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     EXPECT_TRUE(listV4l2Cameras(dir).empty());

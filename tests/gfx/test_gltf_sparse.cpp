@@ -13,6 +13,7 @@
 
 #include "marq/base/error.h"
 #include "scene/gltf_content.h"
+#include "support/scratch_dir.h"
 
 namespace marq::gfx::scene {
 namespace {
@@ -67,7 +68,7 @@ public:
             R"(]}]}],"buffers":[{"byteLength":)" + std::to_string(bytes_.size()) +
             R"(,"uri":"data:application/octet-stream;base64,)" + base64(bytes_) +
             R"("}],"bufferViews":[)" + views + R"(],"accessors":[)" + list + "]}";
-        const auto dir = std::filesystem::temp_directory_path() / "marq_gltf_sparse";
+        const auto dir = marq::testing::scratchDirectory() / "marq_gltf_sparse";
         std::filesystem::create_directories(dir);
         std::ofstream(dir / name) << json;
         return dir / name;

@@ -15,6 +15,7 @@
 #include "marq/gfx/ui.h"
 #include "paint/pixel_math.h"
 #include "support/alloc_counter.h"
+#include "support/scratch_dir.h"
 
 namespace marq::gfx::ui {
 namespace {
@@ -85,7 +86,7 @@ TEST(UiWidgets, TheRedFrameIsShownExactlyWhileAMarkerIsSeen) {
 }
 
 TEST(UiWidgets, AMarkerFrameCanWaitForGivenMarkers) {
-    const auto dir = std::filesystem::temp_directory_path() / "marq_ui_frame";
+    const auto dir = marq::testing::scratchDirectory() / "marq_ui_frame";
     std::filesystem::create_directories(dir);
     std::ofstream(dir / "ui.xml") << "<Ui><Layout width=\"64\" height=\"48\">"
                                      "<MarkerFrame markers=\"7 9\" thickness=\"2\"/>"
@@ -332,7 +333,7 @@ TEST(UiWidgets, TheSoftwareCompositorBlendsTheLayer) {
 }
 
 TEST(UiFileErrors, BadFilesNameTheLineAndTheReason) {
-    const auto dir = std::filesystem::temp_directory_path() / "marq_ui_errors";
+    const auto dir = marq::testing::scratchDirectory() / "marq_ui_errors";
     std::filesystem::create_directories(dir);
     struct Case {
         std::string body;  // inside <Ui>, starting on line 2

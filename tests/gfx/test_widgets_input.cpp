@@ -13,6 +13,7 @@
 #include "marq/base/error.h"
 #include "marq/gfx/ui.h"
 #include "support/alloc_counter.h"
+#include "support/scratch_dir.h"
 
 namespace marq::gfx::ui {
 namespace {
@@ -48,7 +49,7 @@ constexpr const char* kFile = R"(<Ui>
 )";
 
 std::filesystem::path writeUi(const std::string& name, const std::string& body) {
-    const auto dir = std::filesystem::temp_directory_path() / "marq_ui_input";
+    const auto dir = marq::testing::scratchDirectory() / "marq_ui_input";
     std::filesystem::create_directories(dir);
     auto path = dir / name;
     std::ofstream(path) << body;

@@ -13,6 +13,7 @@
 #include "marq/base/error.h"
 #include "marq/track/board.h"
 #include "marq/track/tracker.h"
+#include "support/scratch_dir.h"
 
 namespace {
 
@@ -93,7 +94,7 @@ TEST(YamlBoardFile, GivesTheSameBoardPoseAsTheCfg) {
 
 TEST(YamlBoardFile, OnlyDetectionsOfTheMarkersFamilyCount) {
     // The same ids in another family must not pose the board.
-    const auto path = std::filesystem::temp_directory_path() / "marq_test_board_family.yaml";
+    const auto path = marq::testing::scratchDirectory() / "marq_test_board_family.yaml";
     std::ofstream(path) << "markers:\n"
                            "  - {id: 1, family: tag36h11, size_mm: 40, center: [0, 0]}\n";
     Board board = marq::track::loadMarkerBoard(path, 0.001);
@@ -114,7 +115,7 @@ TEST(YamlBoardFile, OnlyDetectionsOfTheMarkersFamilyCount) {
 
 TEST(YamlBoardFile, RejectsBadFilesWithFileAndLine) {
     auto expectError = [](const std::string& text, const std::string& expected) {
-        const auto path = std::filesystem::temp_directory_path() / "marq_test_board_bad.yaml";
+        const auto path = marq::testing::scratchDirectory() / "marq_test_board_bad.yaml";
         std::ofstream(path) << text;
         try {
             marq::track::loadMarkerBoard(path, 0.001);
@@ -170,7 +171,7 @@ TEST(YamlBoardFile, RejectsBadFilesWithFileAndLine) {
 }
 
 TEST(YamlBoardFile, OtherExtensionsAreARToolKitFiles) {
-    const auto path = std::filesystem::temp_directory_path() / "marq_test_board_ext.dat";
+    const auto path = marq::testing::scratchDirectory() / "marq_test_board_ext.dat";
     std::ofstream(path) << "1\n7\n40\n0 0\n1 0 0 10\n0 1 0 0\n0 0 1 0\n";
     const Board board = marq::track::loadMarkerBoard(path, 0.001);
     ASSERT_EQ(board.markers.size(), 1u);

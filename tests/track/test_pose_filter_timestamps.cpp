@@ -18,6 +18,7 @@
 #include "marq/synth/board.h"
 #include "marq/synth/camera_path.h"
 #include "marq/track/tracker.h"
+#include "support/scratch_dir.h"
 
 namespace {
 
@@ -168,7 +169,7 @@ TEST(PoseFilterTimestamps, ViewsWithoutATimeUseTheFrameRate) {
 TEST(PoseFilterTimestamps, ReplayUsesTheRecordedTimes) {
     if (!std::string(MARQ_EMULATOR).empty()) GTEST_SKIP() << "renders 9 frames; slow under qemu";
     Sweep sweep;
-    const auto file = std::filesystem::temp_directory_path() / "marq_test_filter_times.raw";
+    const auto file = marq::testing::scratchDirectory() / "marq_test_filter_times.raw";
     const auto times = irregularTimes();
     {
         marq::capture::StreamInfo info;
