@@ -90,4 +90,18 @@ if(NOT CMAKE_CROSSCOMPILING)
               ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR} --jobs 2)
     set_tests_properties(lint_clang_tidy PROPERTIES LABELS lint TIMEOUT 1800)
   endif()
+  # The manual pages (docs/man) list what each program's --help lists.
+  if(Python3_Interpreter_FOUND)
+    set(man_pages docs/man/marqd.8=$<TARGET_FILE:marqd> docs/man/marq.1=$<TARGET_FILE:marq>)
+    if(TARGET marq-stated)
+      list(APPEND man_pages docs/man/marq-stated.8=$<TARGET_FILE:marq-stated>)
+    endif()
+    if(TARGET marq-exhibitd)
+      list(APPEND man_pages docs/man/marq-exhibitd.8=$<TARGET_FILE:marq-exhibitd>)
+    endif()
+    add_test(NAME lint_man_pages
+      COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/lint_man_pages.py ${man_pages}
+      WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    set_tests_properties(lint_man_pages PROPERTIES LABELS lint)
+  endif()
 endif()

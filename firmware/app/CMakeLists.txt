@@ -19,3 +19,4 @@ add_executable(marq-config-doc src/config_doc_main.cpp)
 target_link_libraries(marq-config-doc PRIVATE marq::app)
 
 install(TARGETS marqd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/docs/man/marqd.8 DESTINATION ${CMAKE_INSTALL_MANDIR}/man8)

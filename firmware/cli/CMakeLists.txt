@@ -17,3 +17,4 @@ target_link_libraries(marq PRIVATE marq::net)
 set_target_properties(marq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/firmware/app)
 
 install(TARGETS marq RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/docs/man/marq.1 DESTINATION ${CMAKE_INSTALL_MANDIR}/man1)

@@ -11,6 +11,7 @@ endif()
 add_executable(marq-exhibitd marq_exhibitd_main.cpp)
 target_link_libraries(marq-exhibitd PRIVATE marq_exhibit marq::base)
 install(TARGETS marq-exhibitd RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/docs/man/marq-exhibitd.8 DESTINATION ${CMAKE_INSTALL_MANDIR}/man8)
 
 configure_file(marq-exhibitd.service.in ${CMAKE_CURRENT_BINARY_DIR}/marq-exhibitd.service @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/marq-exhibitd.service DESTINATION ${MARQ_SYSTEMD_UNITDIR})

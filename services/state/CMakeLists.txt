@@ -6,6 +6,7 @@ endif()
 add_executable(marq-stated marq_stated_main.cpp)
 target_link_libraries(marq-stated PRIVATE marq::net marq::hal)
 install(TARGETS marq-stated RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/docs/man/marq-stated.8 DESTINATION ${CMAKE_INSTALL_MANDIR}/man8)
 
 configure_file(marq-stated.service.in ${CMAKE_CURRENT_BINARY_DIR}/marq-stated.service @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/marq-stated.service DESTINATION ${MARQ_SYSTEMD_UNITDIR})
