@@ -10,7 +10,8 @@ set(marq_net_sources operation.cpp state_document.cpp batch.cpp wire.cpp script.
     state_config.cpp)
 if(MARQ_WITH_DDS)
   list(APPEND marq_net_sources dds/dds_entity.cpp dds/transport.cpp dds/state_server.cpp
-       dds/state_client.cpp dds/telemetry.cpp dds/provision.cpp)
+       dds/state_client.cpp dds/telemetry.cpp dds/provision.cpp dds/certificate.cpp
+       dds/device_identity.cpp)
 endif()
 
 marq_add_room(net

@@ -47,6 +47,13 @@ RequestSession::RequestSession(RequestOutbox& outbox, SessionOptions options, No
     name_ = options_.session;
     if (!options_.offlineDirectory.empty()) openOfflineDirectory();
     if (name_.empty()) name_ = defaultSessionName();
+    name_ = ownedName(name_);
+}
+
+std::string RequestSession::ownedName(const std::string& name) const {
+    const std::string& owner = options_.owner;
+    if (owner.empty() || name.compare(0, owner.size() + 1, owner + "/") == 0) return name;
+    return owner + "/" + name;
 }
 
 RequestSession::~RequestSession() = default;
@@ -76,6 +83,7 @@ void RequestSession::openOfflineDirectory() {
     } else if (name_.empty()) {
         name_ = defaultSessionName();
     }
+    name_ = ownedName(name_);
     const std::string content = name_ + "\n" + std::to_string(epoch_) + "\n";
     std::filesystem::path temp = file;
     temp += ".tmp";

@@ -49,7 +49,8 @@ int main(int argc, char** argv) {
         args.option("peer", "ADDR", "a unicast discovery peer (replaces dds.peers)").repeatable();
         args.option("interface", "NAME", "a network interface (replaces dds.interfaces)")
             .repeatable();
-        args.flag("no-security", "serve without DDS Security (development only)");
+        args.flag("no-security",
+                  "serve without DDS Security (development only; warned at every start)");
         args.epilog("MARQ_LOG_LEVEL=debug|info|notice|warning|error sets how much is logged.");
         if (!args.parse(argc - 1, argv + 1)) return marq::kExitOk;
         const std::string configFile = args.value("config").value_or("/etc/marq/marq-stated.yaml");
@@ -62,7 +63,10 @@ int main(int argc, char** argv) {
             config.transport.domain = static_cast<int>(args.integer("domain", 0));
         if (args.has("peer")) config.transport.peers = args.values("peer");
         if (args.has("interface")) config.transport.interfaces = args.values("interface");
-        if (args.has("no-security")) config.transport.security.enabled = false;
+        if (args.has("no-security")) {
+            config.transport.security.enabled = false;
+            config.transport.security.disabledAt = "--no-security";
+        }
         if (config.store.directory.empty())
             throw marq::Error::inFile(configFile, "state.directory is required (or --state-dir)");
 
@@ -84,6 +88,14 @@ int main(int argc, char** argv) {
             if (!r.ok()) throw marq::Error::inFile(initial, r.message);
             MARQ_LOG(Notice) << "loaded the initial document " << initial.string();
         }
+        if (!config.transport.security.enabled) {
+            // Every start, at warning level: an unauthenticated server is
+            // a development setup, and the journal should say so each time.
+            MARQ_LOG(Warning) << "serving WITHOUT DDS Security ("
+                              << config.transport.security.disabledAt
+                              << "): anyone on the network may read the game state and speak "
+                                 "for any device; for development only";
+        }
         MARQ_LOG(Notice) << "serving " << config.store.directory.string() << " (unit "
                          << server.store().sequence() << ") on DDS domain "
                          << config.transport.domain
@@ -103,10 +115,11 @@ int main(int argc, char** argv) {
                 MARQ_LOG(Info) << "unit " << server.store().sequence() << ", requests "
                                << s.requests << ", groups " << s.groups << ", duplicates "
                                << s.duplicates << ", out of order " << s.outOfOrder << ", rejected "
-                               << s.rejected << ", notices " << s.notices << ", notes " << s.notes
-                               << ", dropped " << s.dropped << ", request samples " << s.samples
-                               << " (wait mean " << (s.samples ? s.waitSumUs / s.samples : 0)
-                               << " us, max " << s.waitMaxUs << " us), apply " << s.applyUs / 1000
+                               << s.rejected << ", refused " << s.refused << ", notices "
+                               << s.notices << ", notes " << s.notes << ", dropped " << s.dropped
+                               << ", request samples " << s.samples << " (wait mean "
+                               << (s.samples ? s.waitSumUs / s.samples : 0) << " us, max "
+                               << s.waitMaxUs << " us), apply " << s.applyUs / 1000
                                << " ms, commit " << s.commitUs / 1000 << " ms, send "
                                << s.sendUs / 1000 << " ms, sessions " << s.sessions
                                << " (forgotten " << s.expired << ")";

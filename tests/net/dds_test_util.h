@@ -52,10 +52,13 @@ inline TransportConfig loopbackTransport(int domain = testDomain()) {
 class ServerProcess {
 public:
     /// `extraYaml` goes into the `dds:` section, `stateYaml` into `state:`.
+    /// Without a `security:` key in `extraYaml` the server says
+    /// `security: off` (it refuses to start with neither).
     explicit ServerProcess(std::filesystem::path stateDir, int domain = testDomain(),
                            std::string extraYaml = {}, std::string stateYaml = {})
         : stateDir_(std::move(stateDir)), domain_(domain) {
         config_ = stateDir_.parent_path() / (stateDir_.filename().string() + ".yaml");
+        if (extraYaml.find("  security:") == std::string::npos) extraYaml += "  security: off\n";
         std::ofstream(config_) << "dds:\n  domain: " << domain_
                                << "\n  peers: [127.0.0.1]\n  interfaces: [lo]\n  lease_ms: 1000\n"
                                   "  max_participants: 12\n"

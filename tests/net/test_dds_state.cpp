@@ -55,16 +55,22 @@ struct RawReply {
 /// never send in that order or shape.
 class RawSession {
 public:
-    explicit RawSession(std::string session)
-        : session_(std::move(session)),
-          transport_(loopbackTransport()),
+    /// Writes as `device` (its partition; with security on, the transport's
+    /// certificate must be that device's) and reads replies in its partition.
+    explicit RawSession(std::string session, TransportConfig transport = loopbackTransport(),
+                        const std::string& device = "raw")
+        : replyTo(protocol::replyPartition(device, "raw")),
+          session_(std::move(session)),
+          transport_(std::move(transport)),
           participant_(dds::Domain::acquire(transport_.domain, cycloneConfigXml(transport_)),
                        dds::Qos()),
           requestTopic_(dds::createTopic(participant_, marq_state_RequestBatch_desc,
                                          protocol::requestTopic("marq"), protocol::requestQos())),
           replyTopic_(dds::createTopic(participant_, marq_state_ReplyBatch_desc,
                                        protocol::replyTopic("marq"), protocol::replyWriterQos())),
-          writer_(participant_.get(), requestTopic_, protocol::requestQos()),
+          publisher_(dds::createPublisher(
+              participant_, dds::Qos().partitions({protocol::devicePartition(device)}))),
+          writer_(publisher_.get(), requestTopic_, protocol::requestQos()),
           subscriber_(dds::createSubscriber(participant_, dds::Qos().partitions({replyTo}))),
           replies_(subscriber_.get(), replyTopic_, protocol::replyReaderQos()) {
         EXPECT_TRUE(eventually([&] { return writer_.matchedReaders() > 0; }));
@@ -118,13 +124,13 @@ public:
         return got;
     }
 
-    const std::string replyTo = protocol::replyPartition("raw");
+    const std::string replyTo;
 
 private:
     std::string session_, empty_, connection_ = "raw";
     TransportConfig transport_;
     dds::Participant participant_;
-    dds::Entity requestTopic_, replyTopic_;
+    dds::Entity requestTopic_, replyTopic_, publisher_;
     dds::Writer<marq_state_RequestBatch> writer_;
     dds::Entity subscriber_;
     dds::Reader<marq_state_ReplyBatch> replies_;

@@ -228,7 +228,7 @@ Row measure(const Plan& plan, const std::string& server, const std::filesystem::
         std::ofstream config(dir / "server.yaml");
         config << "dds:\n  domain: " << plan.domain << "\n  peers: [" << plan.peer
                << "]\n  interfaces: [" << plan.interface << "]\n  lease_ms: 3000\n"
-               << "  max_participants: " << plan.processes + 4
+               << "  max_participants: " << plan.processes + 4 << "\n  security: off"
                << "\nstate:\n  directory: " << (dir / "state").string()
                << "\n  initial: " << (dir / "initial.xml").string() << "\n";
     }

@@ -11,6 +11,7 @@
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/net/security_provisioning.h"
+#include "state_protocol.h"
 
 namespace marq::net {
 namespace {
@@ -97,21 +98,35 @@ std::string governanceXml() {
 )";
 }
 
-std::string topics(const std::vector<std::string>& names) {
-    std::string xml = "<topics>";
-    for (const auto& n : names) xml += "<topic>" + n + "</topic>";
-    return xml + "</topics><partitions><partition>*</partition></partitions>";
+/// One <publish> or <subscribe> criterion: these topics, in these partitions.
+std::string criterion(const char* kind, const std::vector<std::string>& topicNames,
+                      const std::vector<std::string>& partitions) {
+    std::string xml = std::string("        <") + kind + "><topics>";
+    for (const auto& t : topicNames) xml += "<topic>" + t + "</topic>";
+    xml += "</topics><partitions>";
+    for (const auto& p : partitions) xml += "<partition>" + p + "</partition>";
+    return xml + "</partitions></" + kind + ">\n";
+}
+
+/// The grant of `device` (docs/state.md, "Per-device rights"): the
+/// partitions a device writes in carry its name, so the grant can say
+/// "only your own" where DDS Security cannot grant per keyed instance.
+std::string criteriaOf(const std::string& device, const std::string& prefix) {
+    const std::string request = prefix + "/state/request", reply = prefix + "/state/reply",
+                      notice = prefix + "/state/notice", telemetry = prefix + "/telemetry/*";
+    const std::string everyDevice(protocol::kAllDevices), everyGroup(protocol::kAllGroups);
+    if (device == "server") {
+        return criterion("publish", {reply}, {"marq.r.*"}) +
+               criterion("publish", {notice}, {everyGroup}) +
+               criterion("subscribe", {request, telemetry}, {everyDevice});
+    }
+    return criterion("publish", {request, telemetry}, {protocol::devicePartition(device)}) +
+           criterion("subscribe", {reply}, {protocol::deviceReplies(device)}) +
+           criterion("subscribe", {notice}, {everyGroup}) +
+           criterion("subscribe", {telemetry}, {everyDevice});
 }
 
 std::string permissionsXml(const std::string& device, const std::string& prefix, int validDays) {
-    const std::string request = prefix + "/state/request", reply = prefix + "/state/reply",
-                      notice = prefix + "/state/notice", telemetry = prefix + "/telemetry/*";
-    const bool server = device == "server";
-    const std::vector<std::string> publish = server ? std::vector<std::string>{reply, notice}
-                                                    : std::vector<std::string>{request, telemetry};
-    const std::vector<std::string> subscribe =
-        server ? std::vector<std::string>{request, telemetry}
-               : std::vector<std::string>{reply, notice, telemetry};
     const std::time_t now = std::time(nullptr);
     return R"(<?xml version="1.0" encoding="UTF-8"?>
 <dds xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance"
@@ -126,11 +141,8 @@ std::string permissionsXml(const std::string& device, const std::string& prefix,
            utcStamp(now + static_cast<std::time_t>(validDays) * 86400) + R"(</not_after></validity>
       <allow_rule>
         <domains><id_range><min>0</min><max>230</max></id_range></domains>
-        <publish>)" +
-           topics(publish) + R"(</publish>
-        <subscribe>)" +
-           topics(subscribe) + R"(</subscribe>
-      </allow_rule>
+)" + criteriaOf(device, prefix) +
+           R"(      </allow_rule>
       <default>DENY</default>
     </grant>
   </permissions>
@@ -139,11 +151,7 @@ std::string permissionsXml(const std::string& device, const std::string& prefix,
 }
 
 void checkDeviceName(const std::string& name) {
-    bool ok = !name.empty() && name.size() <= 64;
-    for (const char c : name)
-        ok = ok && ((c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                    c == '-' || c == '_');
-    if (!ok)
+    if (!validDeviceName(name))
         throw Error("provision: device name '" + name +
                     "' must be 1-64 letters, digits, '-' or '_'");
 }

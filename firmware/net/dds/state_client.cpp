@@ -7,6 +7,7 @@
 #include <set>
 #include <utility>
 
+#include "device_identity.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/net/wire.h"
@@ -74,6 +75,8 @@ struct StateConnection::Impl final : RequestOutbox {
     explicit Impl(const TransportConfig& c)
         : config(c),
           id(randomHex(16)),
+          device(localDevice(config)),
+          replyPartition(protocol::replyPartition(device, id)),
           participant(dds::Domain::acquire(config.domain, cycloneConfigXml(config)),
                       dds::Qos().lease(config.lease)),
           requestTopic(dds::createTopic(participant, marq_state_RequestBatch_desc,
@@ -85,9 +88,11 @@ struct StateConnection::Impl final : RequestOutbox {
           noticeTopic(dds::createTopic(participant, marq_state_Notice_desc,
                                        protocol::noticeTopic(config.topicPrefix),
                                        protocol::noticeWriterQos())),
-          requests(participant.get(), requestTopic, protocol::requestQos()),
-          replySubscriber(dds::createSubscriber(
-              participant, dds::Qos().partitions({protocol::replyPartition(id)}))),
+          requestPublisher(dds::createPublisher(
+              participant, dds::Qos().partitions({protocol::devicePartition(device)}))),
+          requests(requestPublisher.get(), requestTopic, protocol::requestQos()),
+          replySubscriber(
+              dds::createSubscriber(participant, dds::Qos().partitions({replyPartition}))),
           replies(replySubscriber.get(), replyTopic, protocol::replyReaderQos()),
           waitset(participant) {
         waitset.attachReader(replies.get(), 1);
@@ -116,9 +121,13 @@ struct StateConnection::Impl final : RequestOutbox {
 
     TransportConfig config;
     std::string id;
-    std::string replyPartition = protocol::replyPartition(id);
+    /// The device this connection writes as (device_identity.h): with
+    /// security on, its certificate's subject, which owns its sessions.
+    std::string device;
+    std::string replyPartition;
     dds::Participant participant;
     dds::Entity requestTopic, replyTopic, noticeTopic;
+    dds::Entity requestPublisher;
     dds::Writer<marq_state_RequestBatch> requests;
     dds::Entity replySubscriber;
     dds::Reader<marq_state_ReplyBatch> replies;
@@ -320,6 +329,9 @@ bool StateConnection::waitForNoticeWriter(const std::string& group,
 }
 
 int StateConnection::domain() const { return impl_->config.domain; }
+std::string StateConnection::sessionOwner() const {
+    return impl_->config.security.enabled ? impl_->device : std::string();
+}
 
 // ---- StateRequest ---------------------------------------------------------
 
@@ -388,8 +400,8 @@ StateRequest& StateRequest::invokeScript(std::string_view name) {
 // ---- StateClient::Impl ----------------------------------------------------
 
 namespace {
-SessionOptions sessionOptionsOf(const ClientOptions& o) {
-    return SessionOptions{o.session, o.group, o.offlineDirectory, o.retry};
+SessionOptions sessionOptionsOf(const ClientOptions& o, const std::string& owner) {
+    return SessionOptions{o.session, o.group, o.offlineDirectory, o.retry, owner};
 }
 }  // namespace
 
@@ -397,7 +409,7 @@ struct StateClient::Impl {
     Impl(std::shared_ptr<StateConnection> c, ClientOptions o)
         : connection(std::move(c)),
           options(std::move(o)),
-          session(connection->outbox(), sessionOptionsOf(options)) {
+          session(connection->outbox(), sessionOptionsOf(options, connection->sessionOwner())) {
         connection->attach(session);
     }
     ~Impl() { connection->detach(session); }

@@ -26,9 +26,37 @@ inline std::string markersTopic(const std::string& prefix) { return prefix + "/t
 /// Notices of interest group G are published in partition "marq.g.G" only,
 /// so a device receives (and the network carries) only its groups' changes.
 inline std::string groupPartition(std::string_view group) { return "marq.g." + std::string(group); }
-/// Replies to one connection travel in its own partition.
-inline std::string replyPartition(std::string_view connection) {
-    return "marq.r." + std::string(connection);
+inline constexpr std::string_view kAllGroups = "marq.g.*";
+
+/// What a device writes (its requests, its telemetry) travels in its own
+/// partition "marq.d.DEVICE". With DDS Security on, DEVICE is the subject
+/// of the device's certificate, and the device's signed permissions allow
+/// it to write there and nowhere else, so the partition a sample arrived
+/// in proves which device wrote it (docs/state.md, "Per-device rights").
+inline constexpr std::string_view kDevicePrefix = "marq.d.";
+inline std::string devicePartition(std::string_view device) {
+    return std::string(kDevicePrefix) + std::string(device);
+}
+/// The readers of every device's partition (the server, telemetry listeners).
+inline constexpr std::string_view kAllDevices = "marq.d.*";
+/// DEVICE of "marq.d.DEVICE", or empty when `partition` is not one (a
+/// wildcard, another prefix, a name no provisioned device can have).
+std::string deviceOfPartition(std::string_view partition);
+
+/// Replies to one connection travel in its own partition, under its
+/// device's name: "marq.r.DEVICE.CONNECTION". A device may read
+/// "marq.r.DEVICE.*" only, so it cannot read another device's replies.
+inline std::string replyPartition(std::string_view device, std::string_view connection) {
+    return "marq.r." + std::string(device) + "." + std::string(connection);
+}
+inline std::string deviceReplies(std::string_view device) {
+    return "marq.r." + std::string(device) + ".*";
+}
+/// A session of DEVICE is named "DEVICE/...": the server accepts it only
+/// from DEVICE's partition (docs/state.md, "Per-device rights").
+inline bool sessionOf(std::string_view device, std::string_view session) {
+    return session.size() > device.size() + 1 && session.substr(0, device.size()) == device &&
+           session[device.size()] == '/';
 }
 
 /// Requests: reliable, every one kept until taken (KEEP_ALL on both ends:

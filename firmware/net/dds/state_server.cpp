@@ -14,10 +14,16 @@
 namespace marq::net {
 namespace {
 
+/// "marq.r.DEVICE.CONNECTION" (state_protocol.h): a name a reply writer can
+/// use as its one partition, with no wildcards.
 bool validReplyTo(std::string_view p) {
     constexpr std::string_view kPrefix = "marq.r.";
-    return p.size() > kPrefix.size() && p.size() <= 128 && p.substr(0, kPrefix.size()) == kPrefix &&
-           validGroupName(p.substr(kPrefix.size()));
+    if (p.size() <= kPrefix.size() || p.size() > 160 || p.substr(0, kPrefix.size()) != kPrefix)
+        return false;
+    const std::string_view rest = p.substr(kPrefix.size());
+    for (std::size_t at = 0; at < rest.size(); at += 64)
+        if (!validGroupName(rest.substr(at, 64))) return false;
+    return true;
 }
 
 }  // namespace
@@ -27,9 +33,23 @@ StateServerConfig loadStateServerConfig(const std::filesystem::path& yamlFile,
     const detail::YamlReader r(yamlFile);
     const YAML::Node root = r.load();
     StateServerConfig config;
-    if (!root || root.IsNull()) return config;
+    if (!root || root.IsNull())
+        throw Error::inFile(yamlFile,
+                            "is empty: marq-stated needs at least 'dds.security' (the venue's "
+                            "files, or 'security: off') and 'state.directory'");
     r.onlyKeys(root, "the configuration", {"dds", "state", "log_level"});
     config.transport = detail::parseTransport(r, root["dds"]);
+    // Serving unauthenticated lets anyone on the network read the game and
+    // speak for any device: only an explicit word turns security off.
+    if (!config.transport.security.configured) {
+        const YAML::Node dds = root["dds"];
+        const std::string advice =
+            "marq-stated serves only with DDS Security: add 'security:' with the venue's files "
+            "('marq state provision DIR server ...', docs/marq-stated.md \"Security\"), or "
+            "'security: off' to serve unauthenticated (development only)";
+        if (dds && !dds.IsNull()) r.fail(dds, "'dds' has no 'security' key: " + advice);
+        throw Error::inFile(yamlFile, "no 'dds.security' key: " + advice);
+    }
     if (const YAML::Node state = root["state"]) {
         r.onlyKeys(state, "state",
                    {"directory", "snapshot_every", "initial", "max_group", "session_idle_s"});
@@ -79,7 +99,10 @@ StateServer::Impl::Impl(StateServerConfig c)
       noticeTopic(dds::createTopic(participant, marq_state_Notice_desc,
                                    protocol::noticeTopic(config.transport.topicPrefix),
                                    protocol::noticeWriterQos())),
-      requests(participant.get(), requestTopic, protocol::requestQos()),
+      requestSubscriber(dds::createSubscriber(
+          participant, dds::Qos().partitions({std::string(protocol::kAllDevices)}))),
+      requests(requestSubscriber.get(), requestTopic, protocol::requestQos()),
+      writers(requests.get()),
       waker(participant),
       waitset(participant) {
     waitset.attachReader(requests.get(), 1);
@@ -174,6 +197,41 @@ void StateServer::Impl::publishNotices(const std::vector<NoticeMessage>& notices
     }
 }
 
+bool StateServer::Impl::mayReplyTo(const dds_sample_info_t& info, const std::string& replyTo,
+                                   std::size_t count, std::string& device) {
+    device.clear();
+    if (!config.transport.security.enabled) return true;
+    device = writers.deviceOf(info.publication_handle);
+    if (device.empty()) {
+        refuse(count, "a request sample from a writer outside any device's partition");
+        return false;
+    }
+    // Replies go where the device alone may read them.
+    const std::string own = protocol::replyPartition(device, "");
+    if (replyTo.compare(0, own.size(), own) != 0) {
+        refuse(count, "device '" + device + "' asked for replies in '" + replyTo.substr(0, 80) +
+                          "', not in its own '" + own + "*'");
+        device.clear();
+        return false;
+    }
+    return true;
+}
+
+void StateServer::Impl::refuse(std::size_t count, const std::string& why) {
+    service.stats().refused += count;
+    refusedUnlogged += count;
+    // A forging device must not be able to flood the journal: the first
+    // refusal is logged at once, later ones every 10 s with their count.
+    const auto now = std::chrono::steady_clock::now();
+    if (lastRefusalLog != std::chrono::steady_clock::time_point{} &&
+        now - lastRefusalLog < std::chrono::seconds(10))
+        return;
+    MARQ_LOG(Warning) << "refused " << refusedUnlogged << " requests (" << why
+                      << "); a device speaks only for its own sessions";
+    refusedUnlogged = 0;
+    lastRefusalLog = now;
+}
+
 std::vector<StateServer::Impl::Incoming> StateServer::Impl::takeRequests(
     std::vector<std::string>& routes) {
     std::vector<Incoming> batch;
@@ -194,6 +252,11 @@ std::vector<StateServer::Impl::Incoming> StateServer::Impl::takeRequests(
                                       << " requests without a valid reply partition";
                     return;
                 }
+                std::string device;
+                if (!mayReplyTo(info, replyTo, sample.requests._length, device)) {
+                    stats.requests += sample.requests._length;
+                    return;
+                }
                 // One route per reply partition: a connection's replies of
                 // one group go out as one sample, however many it sent.
                 const auto known = std::find(routes.begin(), routes.end(), replyTo);
@@ -201,6 +264,13 @@ std::vector<StateServer::Impl::Incoming> StateServer::Impl::takeRequests(
                 if (known == routes.end()) routes.push_back(std::move(replyTo));
                 for (std::uint32_t i = 0; i < sample.requests._length; ++i) {
                     const marq_state_Request& r = sample.requests._buffer[i];
+                    if (!device.empty() && !protocol::sessionOf(device, protocol::str(r.session))) {
+                        ++stats.requests;
+                        refuse(1, "device '" + device + "' claimed session '" +
+                                      protocol::str(r.session).substr(0, 80) +
+                                      "', which is not one of its own ('" + device + "/...')");
+                        continue;
+                    }
                     Incoming in;
                     in.session = protocol::str(r.session);
                     in.group = protocol::str(r.group);

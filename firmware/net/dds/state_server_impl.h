@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "device_identity.h"
 #include "marq/net/dds_entity.h"
 #include "marq/net/state_server.h"
 #include "marq/net/state_service.h"
@@ -50,12 +51,24 @@ struct StateServer::Impl {
     /// One sample per connection for all of a group's replies to it.
     void sendReplies(const std::string& partition, const std::vector<const ReplyMessage*>& replies);
     void publishNotices(const std::vector<NoticeMessage>& notices);
+    /// With security on: the device that wrote the sample, when the sample
+    /// may speak for it (its reply partition is the device's); empty when
+    /// it is refused. With security off: "" as well, and nothing is checked.
+    bool mayReplyTo(const dds_sample_info_t& info, const std::string& replyTo, std::size_t count,
+                    std::string& device);
+    /// Counts a refusal and logs it, at most once per 10 s with the count.
+    void refuse(std::size_t count, const std::string& why);
 
     StateServerConfig config;
     StateService service;
     dds::Participant participant;
     dds::Entity requestTopic, replyTopic, noticeTopic;
+    /// Requests of every device: partition "marq.d.*" (device_identity.h).
+    dds::Entity requestSubscriber;
     dds::Reader<marq_state_RequestBatch> requests;
+    WriterDevices writers;
+    std::uint64_t refusedUnlogged = 0;
+    std::chrono::steady_clock::time_point lastRefusalLog{};
     dds::GuardCondition waker;
     dds::WaitSet waitset;
     std::map<std::string, PartitionWriter<marq_state_ReplyBatch>> replyWriters;

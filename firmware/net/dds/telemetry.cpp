@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "device_identity.h"
 #include "state_protocol.h"
 
 namespace marq::net {
@@ -40,12 +41,18 @@ struct TelemetryPublisher::Impl {
     Impl(const TransportConfig& config, std::string name)
         : device(std::move(name)),
           topics(config),
-          heartbeats(topics.participant.get(), topics.heartbeat, protocol::telemetryQos()),
-          poses(topics.participant.get(), topics.pose, protocol::telemetryQos()),
-          markers(topics.participant.get(), topics.markers, protocol::telemetryQos()) {}
+          publisher(dds::createPublisher(
+              topics.participant,
+              dds::Qos().partitions({protocol::devicePartition(localDevice(config, device))}))),
+          heartbeats(publisher.get(), topics.heartbeat, protocol::telemetryQos()),
+          poses(publisher.get(), topics.pose, protocol::telemetryQos()),
+          markers(publisher.get(), topics.markers, protocol::telemetryQos()) {}
 
     std::string device;
     TelemetryTopics topics;
+    /// The device's own partition (device_identity.h): with security on, the
+    /// only one its permissions let it write telemetry in.
+    dds::Entity publisher;
     dds::Writer<marq_state_Heartbeat> heartbeats;
     dds::Writer<marq_state_Pose> poses;
     dds::Writer<marq_state_VisibleMarkers> markers;
@@ -90,15 +97,34 @@ void TelemetryPublisher::markers(std::span<const std::int32_t> ids) {
 
 struct TelemetryListener::Impl {
     explicit Impl(const TransportConfig& config)
-        : topics(config),
-          heartbeats(topics.participant.get(), topics.heartbeat, protocol::telemetryQos()),
-          poses(topics.participant.get(), topics.pose, protocol::telemetryQos()),
-          markers(topics.participant.get(), topics.markers, protocol::telemetryQos()) {}
+        : checked(config.security.enabled),
+          topics(config),
+          subscriber(dds::createSubscriber(
+              topics.participant, dds::Qos().partitions({std::string(protocol::kAllDevices)}))),
+          heartbeats(subscriber.get(), topics.heartbeat, protocol::telemetryQos()),
+          poses(subscriber.get(), topics.pose, protocol::telemetryQos()),
+          markers(subscriber.get(), topics.markers, protocol::telemetryQos()),
+          heartbeatWriters(heartbeats.get()),
+          poseWriters(poses.get()),
+          markerWriters(markers.get()) {}
 
+    /// With security on, a sample is kept only when the device it names is
+    /// the device whose partition it came from; otherwise it is counted.
+    bool accept(WriterDevices& writers, const char* device, const dds_sample_info_t& info) {
+        if (!checked || writers.deviceOf(info.publication_handle) == protocol::str(device))
+            return true;
+        ++refused;
+        return false;
+    }
+
+    bool checked;
+    std::uint64_t refused = 0;
     TelemetryTopics topics;
+    dds::Entity subscriber;
     dds::Reader<marq_state_Heartbeat> heartbeats;
     dds::Reader<marq_state_Pose> poses;
     dds::Reader<marq_state_VisibleMarkers> markers;
+    WriterDevices heartbeatWriters, poseWriters, markerWriters;
 };
 
 TelemetryListener::TelemetryListener(const TransportConfig& config)
@@ -107,7 +133,8 @@ TelemetryListener::~TelemetryListener() = default;
 
 std::vector<HeartbeatSample> TelemetryListener::takeHeartbeats() {
     std::vector<HeartbeatSample> out;
-    impl_->heartbeats.take([&](const marq_state_Heartbeat& s, const dds_sample_info_t&) {
+    impl_->heartbeats.take([&](const marq_state_Heartbeat& s, const dds_sample_info_t& info) {
+        if (!impl_->accept(impl_->heartbeatWriters, s.device, info)) return;
         out.push_back({protocol::str(s.device), s.time_ns, s.frame, s.fps, protocol::str(s.status),
                        s.dropped});
     });
@@ -116,7 +143,8 @@ std::vector<HeartbeatSample> TelemetryListener::takeHeartbeats() {
 
 std::vector<PoseSample> TelemetryListener::takePoses() {
     std::vector<PoseSample> out;
-    impl_->poses.take([&](const marq_state_Pose& s, const dds_sample_info_t&) {
+    impl_->poses.take([&](const marq_state_Pose& s, const dds_sample_info_t& info) {
+        if (!impl_->accept(impl_->poseWriters, s.device, info)) return;
         PoseSample p;
         p.device = protocol::str(s.device);
         p.timeNs = s.time_ns;
@@ -127,9 +155,12 @@ std::vector<PoseSample> TelemetryListener::takePoses() {
     return out;
 }
 
+std::uint64_t TelemetryListener::refused() const { return impl_->refused; }
+
 std::vector<MarkersSample> TelemetryListener::takeMarkers() {
     std::vector<MarkersSample> out;
-    impl_->markers.take([&](const marq_state_VisibleMarkers& s, const dds_sample_info_t&) {
+    impl_->markers.take([&](const marq_state_VisibleMarkers& s, const dds_sample_info_t& info) {
+        if (!impl_->accept(impl_->markerWriters, s.device, info)) return;
         out.push_back({protocol::str(s.device), s.time_ns,
                        std::vector<std::int32_t>(s.ids._buffer, s.ids._buffer + s.ids._length)});
     });

@@ -114,7 +114,18 @@ TransportConfig parseTransport(const YamlReader& r, const YAML::Node& dds) {
                        "'dds.topic_prefix' may hold letters, digits, '_' and '/' only");
         }
     }
-    if (const YAML::Node sec = dds["security"]) {
+    const auto where = [&](const YAML::Node& node) {
+        return r.file().string() + ":" + std::to_string(node.Mark().line + 1);
+    };
+    if (const YAML::Node sec = dds["security"]; sec && sec.IsScalar()) {
+        if (sec.Scalar() != "off")
+            r.fail(sec,
+                   "'dds.security' is either 'off' or a mapping (identity_ca, certificate, "
+                   "...; docs/marq-stated.md \"Security\"), not '" +
+                       sec.Scalar().substr(0, 40) + "'");
+        config.security.configured = true;
+        config.security.disabledAt = where(sec);
+    } else if (sec) {
         r.onlyKeys(sec, "dds.security",
                    {"enabled", "identity_ca", "certificate", "private_key", "permissions_ca",
                     "governance", "permissions"});
@@ -135,6 +146,8 @@ TransportConfig parseTransport(const YamlReader& r, const YAML::Node& dds) {
         need("permissions_ca", s.permissionsCa);
         need("governance", s.governance);
         need("permissions", s.permissions);
+        s.configured = true;
+        if (!s.enabled) s.disabledAt = where(sec["enabled"]);
     }
     return config;
 }

@@ -88,6 +88,12 @@ struct SessionOptions {
     /// A request without a reply is sent again once the transport has had
     /// no reply for this long (doubling with each resend, up to 16 times).
     std::chrono::milliseconds retry{1000};
+    /// The device the session belongs to, when the transport proves it (DDS
+    /// Security: the certificate's subject). Its sessions are named
+    /// "OWNER/NAME": a name without that prefix gets it, and the server
+    /// accepts a session only from its owner (docs/state.md, "Per-device
+    /// rights"). Empty: names are used as given.
+    std::string owner;
 };
 
 class RequestSession {
@@ -193,6 +199,8 @@ private:
     void resendUpTo(std::uint64_t newest);
     void finishWatch(const Pending& p, const ReplyMessage& reply, const BatchResult& result);
     void openOfflineDirectory();
+    /// `name` under options_.owner ("OWNER/NAME"), unchanged without one.
+    std::string ownedName(const std::string& name) const;
     void journal(Pending& p);
     void dropFromJournalIfDone();
     void applyValues(const std::string& xpath, std::uint64_t seq, std::vector<std::string> values,

@@ -8,13 +8,25 @@
 /// venue CA (S/MIME, as the DDS Security specification requires). Uses the
 /// openssl command-line tool (package openssl).
 ///
-/// Roles: the device named "server" may write replies and notices and read
-/// requests; every other device may write requests and telemetry and read
-/// replies, notices and telemetry. So a device cannot forge a notice, and a
-/// laptop without a certificate from the venue CA cannot join at all.
+/// Rights per device (docs/state.md, "Per-device rights"). DDS Security
+/// grants per topic and partition, so what a device writes travels in its
+/// own partition and each device's grant names it:
+///
+/// - the device named "server" writes replies (`marq.r.*`) and notices
+///   (`marq.g.*`) and reads requests and telemetry of every device
+///   (`marq.d.*`);
+/// - every other device D writes requests and telemetry only in
+///   `marq.d.D`, reads replies only in `marq.r.D.*`, and reads notices
+///   (`marq.g.*`) and every device's telemetry (`marq.d.*`).
+///
+/// So a device cannot forge a notice, write in another device's partition,
+/// or read another device's replies; the server checks that what a sample
+/// claims (its device, its session) is the partition's device. A laptop
+/// without a certificate from the venue CA cannot join at all.
 
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "marq/net/state_transport.h"
@@ -37,5 +49,15 @@ void provisionVenue(const ProvisionOptions& options);
 /// The security part of a transport for `device` provisioned in `directory`.
 SecurityConfig provisionedSecurity(const std::filesystem::path& directory,
                                    const std::string& device);
+
+/// A device name: 1-64 letters, digits, '-' or '_' (no DDS partition
+/// wildcards, no separators).
+bool validDeviceName(std::string_view name);
+
+/// The device a certificate (PEM) proves: its subject's common name, which
+/// provisioning sets to the device's name and its permissions grant names.
+/// Throws marq::Error naming the file when it is unreadable, has no single
+/// CN, or the CN is not a device name.
+std::string certificateDevice(const std::filesystem::path& pemFile);
 
 }  // namespace marq::net

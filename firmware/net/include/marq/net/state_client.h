@@ -106,6 +106,9 @@ private:
     /// false if it is not.
     bool waitForNoticeWriter(const std::string& group, std::chrono::milliseconds timeout);
     int domain() const;
+    /// The device owning this connection's sessions when DDS Security proves
+    /// it (its certificate's subject); empty with security off.
+    std::string sessionOwner() const;
 
     std::unique_ptr<Impl> impl_;
 };
@@ -137,7 +140,10 @@ private:
 
 struct ClientOptions {
     /// This session's name; empty: "<hostname>-<pid>-<random>". With an
-    /// offline directory the name is kept there and reused.
+    /// offline directory the name is kept there and reused. With DDS
+    /// Security on, it is the device's own: "DEVICE/NAME", DEVICE being the
+    /// certificate's subject (added when missing; docs/state.md,
+    /// "Per-device rights").
     std::string session;
     /// The interest group this session's changes are evaluated in.
     std::string group = "default";

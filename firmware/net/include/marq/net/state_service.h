@@ -46,8 +46,12 @@ struct StateServerStats {
     /// Requests that arrived before an older one of their session, sent back unapplied.
     std::uint64_t outOfOrder = 0;
     std::uint64_t rejected = 0;  ///< undecodable or invalid requests
-    std::uint64_t notices = 0;   ///< asynchronous notices published
-    std::uint64_t notes = 0;     ///< synchronous notes queued
+    /// Requests dropped unanswered because they claim a session of another
+    /// device than the one that wrote them (DDS Security on; docs/state.md,
+    /// "Per-device rights").
+    std::uint64_t refused = 0;
+    std::uint64_t notices = 0;  ///< asynchronous notices published
+    std::uint64_t notes = 0;    ///< synchronous notes queued
     std::uint64_t dropped =
         0;  ///< replies/notices the transport refused (a reader not acknowledging)
     std::uint64_t samples = 0;   ///< request samples (a connection's batch each)

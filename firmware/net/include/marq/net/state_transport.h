@@ -11,8 +11,8 @@
 ///       interfaces: [eth0]               # default: Cyclone's choice
 ///       lease_ms: 5000                   # peers forget a silent participant after this
 ///       max_participants: 30             # per host: unicast discovery probes this many ports
-///       security:                        # DDS Security (docs/marq-stated.md "Security")
-///         enabled: true
+///       security:                        # DDS Security (docs/marq-stated.md "Security"),
+///         enabled: true                  # or `security: off` (development only)
 ///         identity_ca: /etc/marq/security/identity_ca.pem
 ///         certificate: /etc/marq/security/device.pem
 ///         private_key: /etc/marq/security/device.key
@@ -31,6 +31,12 @@ struct SecurityConfig {
     bool enabled = false;
     std::filesystem::path identityCa, certificate, privateKey;
     std::filesystem::path permissionsCa, governance, permissions;
+    /// The file had a `security:` key (a mapping, or `security: off`). The
+    /// server refuses to start without one (docs/marq-stated.md "Security").
+    bool configured = false;
+    /// Where the configuration turned security off ("FILE:LINE" of
+    /// `security: off` or `enabled: false`), for the warning at every start.
+    std::string disabledAt;
 };
 
 struct TransportConfig {

@@ -5,6 +5,11 @@
 /// instance per device, newest sample only. Publishing copies nothing and
 /// allocates nothing per frame: DDS serialises straight from the arguments.
 ///
+/// A device publishes in its own partition only. With DDS Security on, the
+/// publisher's device must be its certificate's subject (the constructor
+/// throws marq::Error otherwise), and a listener keeps only samples whose
+/// device is the one whose partition they came from.
+///
 /// Thread safety: one thread per publisher / listener.
 
 #include <array>
@@ -67,6 +72,10 @@ public:
     std::vector<HeartbeatSample> takeHeartbeats();
     std::vector<PoseSample> takePoses();
     std::vector<MarkersSample> takeMarkers();
+    /// Samples dropped because they name another device than the one whose
+    /// partition they came from (DDS Security on: a device forging another's
+    /// telemetry; docs/state.md, "Per-device rights").
+    std::uint64_t refused() const;
 
 private:
     struct Impl;
