@@ -9,11 +9,14 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
 #include <thread>
+#include <vector>
 
+#include "marq/net/security_provisioning.h"
 #include "marq/net/state_transport.h"
 #include "net_test_util.h"
 #include "support/run_program.h"
@@ -33,8 +36,13 @@ namespace marq::net::test {
     } while (0)
 
 /// A domain id for this test process only (each gtest case runs in its own
-/// process): parallel tests never see each other's traffic.
-inline int testDomain() { return 1 + static_cast<int>(::getpid() % 220); }
+/// process): parallel tests never see each other's traffic. A test's helper
+/// process (another identity needs another process) is given its parent's
+/// in MARQ_TEST_DOMAIN.
+inline int testDomain() {
+    if (const char* given = std::getenv("MARQ_TEST_DOMAIN")) return std::atoi(given);
+    return 1 + static_cast<int>(::getpid() % 220);
+}
 
 /// Loopback only, unicast discovery, a short lease so a killed server is
 /// noticed within a second.
@@ -46,6 +54,27 @@ inline TransportConfig loopbackTransport(int domain = testDomain()) {
     t.lease = std::chrono::milliseconds(1000);
     t.maxParticipants = 12;
     return t;
+}
+
+/// A venue provisioned into `dir` as `marq state provision DIR server
+/// DEVICES...` makes it: the CA, "server" and each device's identity and
+/// signed permissions (docs/marq-stated.md "Security").
+inline void provisionTestVenue(const std::filesystem::path& dir, std::vector<std::string> devices) {
+    ProvisionOptions options;
+    options.directory = dir;
+    options.devices = {"server"};
+    options.devices.insert(options.devices.end(), devices.begin(), devices.end());
+    provisionVenue(options);
+}
+
+/// The `security:` lines of a `dds:` section for `s`.
+inline std::string securityYaml(const SecurityConfig& s) {
+    return "  security:\n    identity_ca: " + s.identityCa.string() +
+           "\n    certificate: " + s.certificate.string() +
+           "\n    private_key: " + s.privateKey.string() +
+           "\n    permissions_ca: " + s.permissionsCa.string() +
+           "\n    governance: " + s.governance.string() +
+           "\n    permissions: " + s.permissions.string() + "\n";
 }
 
 /// marq-stated as a child process with its own state directory.

@@ -11,6 +11,7 @@
 #include <set>
 
 #include "dds_test_util.h"
+#include "marq/net/security_provisioning.h"
 #include "marq/net/state_client.h"
 
 namespace marq::net {
@@ -58,6 +59,9 @@ TransportConfig deviceTransport() {
     t.interfaces = {"vd"};
     t.lease = milliseconds(1000);
     t.maxParticipants = 6;
+    // The venue's "device" identity when the server runs with security.
+    if (const char* venue = std::getenv("MARQ_NETNS_VENUE"); venue && *venue)
+        t.security = provisionedSecurity(venue, "device");
     return t;
 }
 
@@ -101,7 +105,11 @@ TEST(DdsNetnsDevice, WritesThroughThePartition) {
     EXPECT_EQ(all.values.size(), static_cast<std::size_t>(kItems));
 }
 
-TEST(DdsNetns, PartitionHealsAndTheOfflineJournalIsReconciled) {
+/// The partition test with DDS Security off and on (true): authentication
+/// and encryption must not change what a partition does to the requests.
+class DdsNetns : public ::testing::TestWithParam<bool> {};
+
+TEST_P(DdsNetns, PartitionHealsAndTheOfflineJournalIsReconciled) {
     MARQ_SKIP_DDS_UNDER_EMULATOR();
     if (::geteuid() != 0) GTEST_SKIP() << "needs root for ip netns";
     if (std::getenv("MARQ_NETNS_DOMAIN") != nullptr) GTEST_SKIP() << "inside the device";
@@ -109,13 +117,18 @@ TEST(DdsNetns, PartitionHealsAndTheOfflineJournalIsReconciled) {
     NetnsPair net;
     if (!net.ok) GTEST_SKIP() << "cannot create network namespaces and a veth pair here";
     const test::ScratchDir dir;
+    const bool secure = GetParam();
+    const auto venue = dir.path() / "venue";
+    if (secure) test::provisionTestVenue(venue, {"device"});
     const int domain = test::testDomain();
     const auto config = dir.path() / "server.yaml";
     std::ofstream(config) << "dds:\n  domain: " << domain << "\n  peers: [" << net.deviceAddress
                           << ", " << net.serverAddress
                           << "]\n  interfaces: [vs]\n  lease_ms: 1000\n"
-                          << "  max_participants: 6\nstate:\n  directory: "
-                          << (dir.path() / "state").string() << "\n";
+                          << "  max_participants: 6\n"
+                          << (secure ? test::securityYaml(provisionedSecurity(venue, "server"))
+                                     : std::string("  security: off\n"))
+                          << "state:\n  directory: " << (dir.path() / "state").string() << "\n";
     {
         // The document to write into, before anyone connects.
         std::ofstream(dir.path() / "initial.xml") << "<Log/>";
@@ -133,7 +146,8 @@ TEST(DdsNetns, PartitionHealsAndTheOfflineJournalIsReconciled) {
                                      "--gtest_filter=DdsNetnsDevice.WritesThroughThePartition"},
                                     {{"MARQ_NETNS_DOMAIN", std::to_string(domain)},
                                      {"MARQ_NETNS_PEER", net.serverAddress},
-                                     {"MARQ_NETNS_DIR", (dir.path() / "device").string()}},
+                                     {"MARQ_NETNS_DIR", (dir.path() / "device").string()},
+                                     {"MARQ_NETNS_VENUE", secure ? venue.string() : ""}},
                                     "netns-device");
     // Items 0..~8 go through, then the cable is pulled for 2.5 s (the device
     // keeps writing and notices the server gone after the 1 s lease), then
@@ -152,6 +166,11 @@ TEST(DdsNetns, PartitionHealsAndTheOfflineJournalIsReconciled) {
     EXPECT_NE(result.out.find("[  PASSED  ] 1 test"), std::string::npos) << result.out;
     EXPECT_EQ(stopped.exitCode, 0) << stopped.err;
 }
+
+INSTANTIATE_TEST_SUITE_P(Security, DdsNetns, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& param) {
+                             return param.param ? std::string("On") : std::string("Off");
+                         });
 
 }  // namespace
 }  // namespace marq::net

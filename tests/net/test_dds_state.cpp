@@ -14,6 +14,7 @@
 #include "marq/net/security_provisioning.h"
 #include "marq/net/shared_element.h"
 #include "marq/net/state_client.h"
+#include "marq/net/telemetry.h"
 #include "marq/net/wire.h"
 #include "marq_state.h"
 #include "state_protocol.h"
@@ -27,8 +28,8 @@ using test::loopbackTransport;
 using test::ScratchDir;
 using test::ServerProcess;
 
-std::shared_ptr<StateConnection> connect() {
-    auto connection = std::make_shared<StateConnection>(loopbackTransport());
+std::shared_ptr<StateConnection> connect(const TransportConfig& transport = loopbackTransport()) {
+    auto connection = std::make_shared<StateConnection>(transport);
     EXPECT_TRUE(connection->waitForServer(milliseconds(10000))) << "no server within 10 s";
     return connection;
 }
@@ -58,9 +59,10 @@ public:
     /// Writes as `device` (its partition; with security on, the transport's
     /// certificate must be that device's) and reads replies in its partition.
     explicit RawSession(std::string session, TransportConfig transport = loopbackTransport(),
-                        const std::string& device = "raw")
-        : replyTo(protocol::replyPartition(device, "raw")),
+                        const std::string& device = "raw", const std::string& connection = "raw")
+        : replyTo(protocol::replyPartition(device, connection)),
           session_(std::move(session)),
+          connection_(connection),
           transport_(std::move(transport)),
           participant_(dds::Domain::acquire(transport_.domain, cycloneConfigXml(transport_)),
                        dds::Qos()),
@@ -127,7 +129,7 @@ public:
     const std::string replyTo;
 
 private:
-    std::string session_, empty_, connection_ = "raw";
+    std::string session_, connection_, empty_;
     TransportConfig transport_;
     dds::Participant participant_;
     dds::Entity requestTopic_, replyTopic_, publisher_;
@@ -475,8 +477,29 @@ TEST_F(DdsState, ARequestLostWithAKilledServerIsNeitherOvertakenNorTakenForADupl
               (std::vector<std::string>{"1", "2", "4", "3", "5"}));
 }
 
-TEST_F(DdsState, KilledServerLosesNoAcknowledgedOperationAndAppliesNoneTwice) {
-    auto connection = connect();
+/// The kill -9 test with DDS Security off and on (true): a server that
+/// re-authenticates every device after each restart must still lose and
+/// double nothing.
+class DdsKill : public ::testing::TestWithParam<bool> {
+protected:
+    void SetUp() override {
+        MARQ_SKIP_DDS_UNDER_EMULATOR();
+        std::string yaml;
+        if (GetParam()) {
+            test::provisionTestVenue(dir_.path() / "venue", {"kiosk"});
+            yaml = test::securityYaml(provisionedSecurity(dir_.path() / "venue", "server"));
+            transport_.security = provisionedSecurity(dir_.path() / "venue", "kiosk");
+        }
+        server_ = std::make_unique<ServerProcess>(dir_.path() / "state", test::testDomain(), yaml);
+        server_->start();
+    }
+    ScratchDir dir_;
+    TransportConfig transport_ = loopbackTransport();
+    std::unique_ptr<ServerProcess> server_;
+};
+
+TEST_P(DdsKill, KilledServerLosesNoAcknowledgedOperationAndAppliesNoneTwice) {
+    auto connection = connect(transport_);
     ClientOptions options = inGroup("default");
     options.timeout = milliseconds(15000);
     options.retry = milliseconds(300);
@@ -541,6 +564,11 @@ TEST_F(DdsState, KilledServerLosesNoAcknowledgedOperationAndAppliesNoneTwice) {
     EXPECT_EQ(misplaced, inDocumentOrder.end())
         << "item " << *misplaced << " applied after a newer one";
 }
+
+INSTANTIATE_TEST_SUITE_P(Security, DdsKill, ::testing::Values(false, true),
+                         [](const ::testing::TestParamInfo<bool>& param) {
+                             return param.param ? std::string("On") : std::string("Off");
+                         });
 
 // Scripts are server state like the document: registered once, invocable
 // after a crash (kill -9) and after a clean restart, by any client.
@@ -742,6 +770,225 @@ TEST(DdsSecurity, ADeviceWithoutAVenueCertificateIsRefused) {
     const auto stopped = process.stop(SIGTERM);
     EXPECT_EQ(stopped.exitCode, 0) << stopped.err;
     EXPECT_NE(stopped.err.find("with DDS Security"), std::string::npos) << stopped.err;
+}
+
+// Rights per device (docs/state.md, "Per-device rights"): kiosk1 and
+// kiosk2 both hold valid venue certificates; kiosk2 tries to speak for
+// kiosk1. The server runs with the venue's security. A process has one DDS
+// domain, so one identity: each device runs as its own process
+// (DdsPermissionsDevice.Acts, started by the tests below).
+std::filesystem::path permissionsVenue() { return std::getenv("MARQ_PERMISSIONS_VENUE"); }
+
+TransportConfig as(const std::filesystem::path& venue, const std::string& device) {
+    TransportConfig t = loopbackTransport();
+    t.security = provisionedSecurity(venue, device);
+    return t;
+}
+
+std::string itemBy(const std::string& by) {
+    Operation op;
+    op.kind = OpKind::AddElement;
+    op.xpath = "/Log";
+    op.value = "<e by='" + by + "'/>";
+    return encodeBatch(std::vector<Operation>{op});
+}
+
+/// kiosk1's heartbeats, for 4 s.
+void publishOwnTelemetry() {
+    TelemetryPublisher kiosk1(as(permissionsVenue(), "kiosk1"), "kiosk1");
+    for (int i = 0; i < 80; ++i) {
+        kiosk1.heartbeat(1, 30, 0, "kiosk1's own");
+        std::this_thread::sleep_for(milliseconds(50));
+    }
+}
+
+/// kiosk2 forging kiosk1's telemetry every way it can, for 4 s.
+void forgeTelemetry() {
+    const TransportConfig kiosk2 = as(permissionsVenue(), "kiosk2");
+    // The library refuses to publish under another device's name...
+    EXPECT_THROW(TelemetryPublisher(kiosk2, "kiosk1"), Error);
+    // ...and DDS Security refuses a writer in kiosk1's partition.
+    dds::Participant forger(dds::Domain::acquire(kiosk2.domain, cycloneConfigXml(kiosk2)),
+                            dds::Qos());
+    const dds::Entity topic =
+        dds::createTopic(forger, marq_state_Heartbeat_desc, protocol::heartbeatTopic("marq"),
+                         protocol::telemetryQos());
+    const dds::Entity theirs =
+        dds::createPublisher(forger, dds::Qos().partitions({protocol::devicePartition("kiosk1")}));
+    EXPECT_THROW(dds::Writer<marq_state_Heartbeat>(theirs.get(), topic, protocol::telemetryQos()),
+                 Error)
+        << "kiosk2's permissions must not allow writing in kiosk1's partition";
+    // In its own partition it may write, and it claims to be kiosk1.
+    const dds::Entity own =
+        dds::createPublisher(forger, dds::Qos().partitions({protocol::devicePartition("kiosk2")}));
+    const dds::Writer<marq_state_Heartbeat> writer(own.get(), topic, protocol::telemetryQos());
+    const std::string forged = "forged", honest = "kiosk2's own", kiosk1 = "kiosk1",
+                      kiosk2Name = "kiosk2";
+    for (int i = 0; i < 80; ++i) {
+        marq_state_Heartbeat h{};
+        h.frame = 7;
+        h.device = protocol::cstr(kiosk1);
+        h.status = protocol::cstr(forged);
+        writer.write(h);
+        h.device = protocol::cstr(kiosk2Name);
+        h.status = protocol::cstr(honest);
+        writer.write(h);
+        std::this_thread::sleep_for(milliseconds(50));
+    }
+}
+
+/// kiosk2 claiming kiosk1's session "kiosk1/game".
+void forgeSession() {
+    const TransportConfig kiosk2 = as(permissionsVenue(), "kiosk2");
+    {
+        // kiosk2 cannot read kiosk1's replies.
+        dds::Participant p(dds::Domain::acquire(kiosk2.domain, cycloneConfigXml(kiosk2)),
+                           dds::Qos());
+        const dds::Entity topic =
+            dds::createTopic(p, marq_state_ReplyBatch_desc, protocol::replyTopic("marq"),
+                             protocol::replyWriterQos());
+        const dds::Entity sub = dds::createSubscriber(
+            p, dds::Qos().partitions({protocol::replyPartition("kiosk1", "*")}));
+        EXPECT_THROW(
+            dds::Reader<marq_state_ReplyBatch>(sub.get(), topic, protocol::replyReaderQos()), Error)
+            << "kiosk2's permissions must not allow reading kiosk1's replies";
+    }
+    // What it sends in kiosk1's session name from its own partition...
+    RawSession forger("kiosk1/game", kiosk2, "kiosk2", "forger");
+    std::vector<RawRequest> claims;
+    for (std::uint64_t id = 1; id <= 8; ++id)
+        claims.push_back(RawRequest{id, 0, 0, itemBy("kiosk2")});
+    forger.send(claims);
+    // ...while its own session, from the same partition, is served.
+    RawSession own("kiosk2/own", kiosk2, "kiosk2", "own");
+    own.send({RawRequest{1, 0, 0, itemBy("kiosk2-own")}});
+    const auto ownReplies = own.collect(1);
+    ASSERT_EQ(ownReplies.count(1), 1u);
+    EXPECT_TRUE(ownReplies.at(1).result.ok());
+    EXPECT_TRUE(forger.tryCollect(1, milliseconds(1500)).empty())
+        << "a request in kiosk1's session from kiosk2 was answered";
+}
+
+TEST(DdsPermissionsDevice, Acts) {
+    const char* role = std::getenv("MARQ_PERMISSIONS_ROLE");
+    if (role == nullptr) GTEST_SKIP() << "run by the DdsPermissions tests";
+    const std::string r = role;
+    if (r == "kiosk1-telemetry") publishOwnTelemetry();
+    if (r == "kiosk2-forges-telemetry") forgeTelemetry();
+    if (r == "kiosk2-forges-session") forgeSession();
+}
+
+class DdsPermissions : public ::testing::Test {
+protected:
+    void SetUp() override {
+        MARQ_SKIP_DDS_UNDER_EMULATOR();
+        test::provisionTestVenue(venue(), {"kiosk1", "kiosk2"});
+        server_ = std::make_unique<ServerProcess>(
+            dir_.path() / "state", test::testDomain(),
+            test::securityYaml(provisionedSecurity(venue(), "server")));
+        server_->start();
+    }
+    std::filesystem::path venue() const { return dir_.path() / "venue"; }
+    /// DdsPermissionsDevice.Acts as `role`, in this test's domain.
+    pid_t startDevice(const std::string& role) const {
+        char self[4096] = {};
+        EXPECT_GT(::readlink("/proc/self/exe", self, sizeof self - 1), 0);
+        return marq::testing::startProgram(
+            {self, "--gtest_filter=DdsPermissionsDevice.Acts"},
+            {{"MARQ_PERMISSIONS_ROLE", role},
+             {"MARQ_PERMISSIONS_VENUE", venue().string()},
+             {"MARQ_TEST_DOMAIN", std::to_string(test::testDomain())}},
+            role);
+    }
+    static void expectPassed(pid_t device, const std::string& role) {
+        const auto r = marq::testing::waitProgram(device, role);
+        EXPECT_EQ(r.exitCode, 0) << role << ":\n" << r.out << r.err;
+        EXPECT_NE(r.out.find("[  PASSED  ] 1 test"), std::string::npos) << role << ":\n" << r.out;
+    }
+    ScratchDir dir_;
+    std::unique_ptr<ServerProcess> server_;
+};
+
+TEST_F(DdsPermissions, ADeviceForgingAnothersTelemetryIsRefused) {
+    TelemetryListener listener(as(venue(), "server"));
+    const pid_t kiosk1 = startDevice("kiosk1-telemetry");
+    const pid_t kiosk2 = startDevice("kiosk2-forges-telemetry");
+    std::map<std::string, std::set<std::string>> heard;  // device -> statuses
+    const bool both = eventually(
+        [&] {
+            for (const auto& h : listener.takeHeartbeats()) heard[h.device].insert(h.status);
+            return heard["kiosk1"].count("kiosk1's own") && heard["kiosk2"].count("kiosk2's own") &&
+                   listener.refused() >= 3;
+        },
+        milliseconds(7000));
+    // Keep listening while both write: a forged sample must never get in.
+    for (int i = 0; i < 20; ++i) {
+        for (const auto& h : listener.takeHeartbeats()) heard[h.device].insert(h.status);
+        std::this_thread::sleep_for(milliseconds(50));
+    }
+    EXPECT_TRUE(both) << "kiosk1 heard " << heard["kiosk1"].size() << ", kiosk2 heard "
+                      << heard["kiosk2"].size() << ", refused " << listener.refused();
+    EXPECT_EQ(heard["kiosk1"].count("forged"), 0u)
+        << "a heartbeat claiming kiosk1 from kiosk2's partition was taken for kiosk1's";
+    expectPassed(kiosk1, "kiosk1-telemetry");
+    expectPassed(kiosk2, "kiosk2-forges-telemetry");
+}
+
+TEST_F(DdsPermissions, ADeviceClaimingAnothersSessionIsRefused) {
+    auto connection = connect(as(venue(), "kiosk1"));
+    ClientOptions options = inGroup("default");
+    options.session = "game";
+    StateClient kiosk1(connection, options);
+    EXPECT_EQ(kiosk1.session(), "kiosk1/game") << "a session is named after its device";
+    ASSERT_TRUE(kiosk1.addElement("/", "<Log/>").ok());
+    ASSERT_TRUE(kiosk1.addElement("/Log", "<e by='kiosk1'/>").ok());
+
+    expectPassed(startDevice("kiosk2-forges-session"), "kiosk2-forges-session");
+    // Not applied, and kiosk1's own requests are not taken for duplicates.
+    ASSERT_TRUE(kiosk1.addElement("/Log", "<e by='kiosk1'/>").ok());
+    EXPECT_EQ(kiosk1.getAttribute("/Log/e/@by").values,
+              (std::vector<std::string>{"kiosk1", "kiosk2-own", "kiosk1"}))
+        << "only kiosk1's items and kiosk2's own";
+    const auto stopped = server_->stop(SIGTERM);
+    EXPECT_EQ(stopped.exitCode, 0) << stopped.err;
+    EXPECT_NE(stopped.err.find("claimed session 'kiosk1/game'"), std::string::npos) << stopped.err;
+}
+
+// The server does not serve unauthenticated unless told so, and then says
+// so at every start.
+TEST(DdsSecurityOff, TheServerRefusesAConfigurationWithoutSecurity) {
+    MARQ_SKIP_DDS_UNDER_EMULATOR();
+    const ScratchDir dir;
+    const auto config = dir.path() / "server.yaml";
+    std::ofstream(config) << "# no security\ndds:\n  domain: " << test::testDomain()
+                          << "\nstate:\n  directory: " << (dir.path() / "state").string() << "\n";
+    const auto refused =
+        marq::testing::runProgram({MARQ_STATED_BINARY, "--config", config.string()});
+    EXPECT_EQ(refused.exitCode, 1);
+    EXPECT_NE(refused.err.find(config.string() + ":2: 'dds' has no 'security' key"),
+              std::string::npos)
+        << refused.err;
+    EXPECT_NE(refused.err.find("security: off"), std::string::npos) << refused.err;
+    std::ofstream(config) << "dds:\n  domain: " << test::testDomain()
+                          << "\n  security: of\nstate:\n  directory: "
+                          << (dir.path() / "state").string() << "\n";
+    const auto typo = marq::testing::runProgram({MARQ_STATED_BINARY, "--config", config.string()});
+    EXPECT_EQ(typo.exitCode, 1);
+    EXPECT_NE(typo.err.find(config.string() + ":3: 'dds.security' is either 'off' or a mapping"),
+              std::string::npos)
+        << typo.err;
+
+    ServerProcess server(dir.path() / "state");  // says `security: off`
+    for (int start = 0; start < 2; ++start) {
+        server.start();
+        auto connection = connect();
+        const auto stopped = server.stop(SIGTERM);
+        EXPECT_EQ(stopped.exitCode, 0) << stopped.err;
+        EXPECT_NE(
+            stopped.err.find("serving WITHOUT DDS Security (" + server.configFile().string() + ":"),
+            std::string::npos)
+            << "start " << start << ": " << stopped.err;
+    }
 }
 
 }  // namespace
