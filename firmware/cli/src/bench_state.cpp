@@ -27,6 +27,7 @@
 #include "marq/base/log.h"
 
 #if MARQ_WITH_DDS
+#include "marq/net/security_provisioning.h"
 #include "marq/net/state_client.h"
 #endif
 
@@ -52,10 +53,17 @@ struct Plan {
     double rate = 30, seconds = 10, warmup = 2;
     bool batch = true;
     std::string peer = "127.0.0.1", interface = "lo";
+    /// With DDS Security: the venue provisioned for this run (server and one
+    /// identity per worker process, "bench0"...); empty: `security: off`.
+    std::filesystem::path venue;
 };
 
-net::TransportConfig transportFor(const Plan& plan) {
+std::string workerDevice(int worker) { return "bench" + std::to_string(worker); }
+
+net::TransportConfig transportFor(const Plan& plan, int worker) {
     net::TransportConfig t;
+    if (!plan.venue.empty())
+        t.security = net::provisionedSecurity(plan.venue, workerDevice(worker));
     t.domain = plan.domain;
     t.peers = {plan.peer};
     t.interfaces = {plan.interface};
@@ -66,7 +74,7 @@ net::TransportConfig transportFor(const Plan& plan) {
 
 /// One process' share of the clients; the result goes to `out`.
 int runWorker(const Plan& plan, int worker, const std::string& out) {
-    auto connection = std::make_shared<net::StateConnection>(transportFor(plan));
+    auto connection = std::make_shared<net::StateConnection>(transportFor(plan, worker));
     if (!connection->waitForServer(std::chrono::milliseconds(20000))) return 3;
     const int first = plan.clients * worker / plan.processes;
     const int last = plan.clients * (worker + 1) / plan.processes;
@@ -218,7 +226,8 @@ struct Row {
 };
 
 Row measure(const Plan& plan, const std::string& server, const std::filesystem::path& scratch) {
-    const std::filesystem::path dir = scratch / ("run" + std::to_string(plan.clients));
+    const std::filesystem::path dir =
+        scratch / ("run" + std::to_string(plan.clients) + (plan.venue.empty() ? "-off" : "-on"));
     std::filesystem::create_directories(dir);
     {
         std::ofstream initial(dir / "initial.xml");
@@ -228,8 +237,19 @@ Row measure(const Plan& plan, const std::string& server, const std::filesystem::
         std::ofstream config(dir / "server.yaml");
         config << "dds:\n  domain: " << plan.domain << "\n  peers: [" << plan.peer
                << "]\n  interfaces: [" << plan.interface << "]\n  lease_ms: 3000\n"
-               << "  max_participants: " << plan.processes + 4 << "\n  security: off"
-               << "\nstate:\n  directory: " << (dir / "state").string()
+               << "  max_participants: " << plan.processes + 4 << "\n";
+        if (plan.venue.empty()) {
+            config << "  security: off\n";
+        } else {
+            const net::SecurityConfig s = net::provisionedSecurity(plan.venue, "server");
+            config << "  security:\n    identity_ca: " << s.identityCa.string()
+                   << "\n    certificate: " << s.certificate.string()
+                   << "\n    private_key: " << s.privateKey.string()
+                   << "\n    permissions_ca: " << s.permissionsCa.string()
+                   << "\n    governance: " << s.governance.string()
+                   << "\n    permissions: " << s.permissions.string() << "\n";
+        }
+        config << "state:\n  directory: " << (dir / "state").string()
                << "\n  initial: " << (dir / "initial.xml").string() << "\n";
     }
     const pid_t serverPid = ::fork();
@@ -320,6 +340,11 @@ int benchState(int argc, char** argv) {
     args.numberOption("seconds", "S", "measured seconds per count (default 10)");
     args.integerOption("domain", "ID", "DDS domain (default 200 + pid % 30)");
     args.option("server", "PATH", "marq-stated to run (default: beside marq, else PATH)");
+    args.option("security", "off,on",
+                "DDS Security for each count: off, on, or both side by side (default off)");
+    args.flag("require-no-loss",
+              "exit 1 when an update was lost or failed or a notice missed (the 1,000-client\n"
+              "test)");
     args.flag("unbatched",
               "one DDS write per request instead of one per process and frame (what the\n"
               "server sees from as many single-session devices)");
@@ -356,22 +381,50 @@ int benchState(int argc, char** argv) {
         plan.processes, plan.rate, plan.seconds, plan.warmup,
         plan.batch ? "one DDS write per process and frame" : "one DDS write per request",
         server.c_str());
+    std::vector<bool> securities;
+    std::stringstream modes(args.value("security").value_or("off"));
+    for (std::string item; std::getline(modes, item, ',');) {
+        if (item != "off" && item != "on")
+            throw args.usageError("marq bench state: --security takes off, on or off,on, not '" +
+                                  item + "'");
+        securities.push_back(item == "on");
+    }
     std::printf(
-        "| clients | updates/s | server CPU (%% of one core) | client processes CPU (%% of one "
+        "| security | clients | updates/s | server CPU (%% of one core) | client processes CPU (%% "
+        "of one "
         "core) | notify p50 ms | notify p99 ms | notifications | lost updates | failed | missed "
         "notices |\n");
-    std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
+    std::printf("|---|---|---|---|---|---|---|---|---|---|---|\n");
     std::fflush(stdout);
+    if (std::find(securities.begin(), securities.end(), true) != securities.end()) {
+        // The venue of this run: the server and one identity per worker.
+        net::ProvisionOptions venue;
+        venue.directory = scratch / "venue";
+        venue.devices = {"server"};
+        for (int w = 0; w < plan.processes; ++w) venue.devices.push_back(workerDevice(w));
+        net::provisionVenue(venue);
+    }
+    long losses = 0;
     for (const int n : counts) {
-        plan.clients = n;
-        const Row r = measure(plan, server, scratch);
-        std::printf("| %d | %.0f | %.1f | %.1f | %.2f | %.2f | %ld | %ld | %ld | %ld |\n",
-                    r.clients, r.updatesPerSecond, r.cpuPercent, r.clientCpuPercent, r.p50, r.p99,
-                    r.notices, r.lost, r.failed, r.missed);
-        std::fflush(stdout);
+        // Side by side: each count with every security mode in turn.
+        for (const bool secure : securities) {
+            plan.clients = n;
+            plan.venue = secure ? scratch / "venue" : std::filesystem::path();
+            const Row r = measure(plan, server, scratch);
+            std::printf("| %s | %d | %.0f | %.1f | %.1f | %.2f | %.2f | %ld | %ld | %ld | %ld |\n",
+                        secure ? "on" : "off", r.clients, r.updatesPerSecond, r.cpuPercent,
+                        r.clientCpuPercent, r.p50, r.p99, r.notices, r.lost, r.failed, r.missed);
+            std::fflush(stdout);
+            losses += r.lost + r.failed + r.missed;
+        }
     }
     std::error_code ignored;
     std::filesystem::remove_all(scratch, ignored);
+    if (args.has("require-no-loss") && losses > 0) {
+        MARQ_LOG(Error) << "marq bench state: " << losses
+                        << " updates lost or failed, or notices missed";
+        return kExitFailure;
+    }
     return 0;
 #else
     throw Error("marq bench state: this marq was built without Cyclone DDS (MARQ_WITH_DDS=OFF)");
