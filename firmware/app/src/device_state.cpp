@@ -9,6 +9,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
+#include "marq/net/security_provisioning.h"
 #include "marq/net/state_client.h"
 #include "marq/net/state_document.h"
 #include "marq/net/telemetry.h"
@@ -20,6 +21,20 @@ std::string hostName() {
     char host[64] = "device";
     ::gethostname(host, sizeof host - 1);
     return host;
+}
+
+/// `state.device`, else (with DDS Security) the certificate's subject, else
+/// the host name. A secured device publishes telemetry only under its
+/// certificate's name, so a configured name must be that one.
+std::string deviceName(const net::StateConfig& config) {
+    if (!config.transport.security.enabled)
+        return config.device.empty() ? hostName() : config.device;
+    const std::string subject = net::certificateDevice(config.transport.security.certificate);
+    if (!config.device.empty() && config.device != subject)
+        throw Error("state.device '" + config.device + "' is not the subject of " +
+                    config.transport.security.certificate.string() + " (CN=" + subject +
+                    "): with DDS Security a device speaks only under its certificate's name");
+    return subject;
 }
 
 net::ClientOptions clientOptions(const net::StateConfig& config, const std::string& device) {
@@ -36,7 +51,7 @@ constexpr std::size_t kMarkerCapacity = 256;
 }  // namespace
 
 DeviceState::DeviceState(const net::StateConfig& config)
-    : device_(config.device.empty() ? hostName() : config.device),
+    : device_(deviceName(config)),
       xpath_("/Game/Devices/Device[@id='" + device_ + "']"),
       connection_(std::make_shared<net::StateConnection>(config.transport)),
       client_(std::make_unique<net::StateClient>(connection_, clientOptions(config, device_))),
