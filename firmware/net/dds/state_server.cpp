@@ -42,12 +42,14 @@ StateServerConfig loadStateServerConfig(const std::filesystem::path& yamlFile,
     // Serving unauthenticated lets anyone on the network read the game and
     // speak for any device: only an explicit word turns security off.
     if (!config.transport.security.configured) {
-        const YAML::Node dds = root["dds"];
+        YAML::Node ddsKey;  // the line of "dds:", not of its first entry
+        for (const auto& entry : root)
+            if (entry.first.IsScalar() && entry.first.Scalar() == "dds") ddsKey = entry.first;
         const std::string advice =
             "marq-stated serves only with DDS Security: add 'security:' with the venue's files "
             "('marq state provision DIR server ...', docs/marq-stated.md \"Security\"), or "
             "'security: off' to serve unauthenticated (development only)";
-        if (dds && !dds.IsNull()) r.fail(dds, "'dds' has no 'security' key: " + advice);
+        if (ddsKey) r.fail(ddsKey, "'dds' has no 'security' key: " + advice);
         throw Error::inFile(yamlFile, "no 'dds.security' key: " + advice);
     }
     if (const YAML::Node state = root["state"]) {
