@@ -7,7 +7,10 @@ dds:
   lease_ms: 5000
   max_participants: 30
   # DDS Security is on: 'marq state provision /etc/marq/security' creates the
-  # venue CA, this server's identity and the signed governance/permissions.
+  # venue CA, this server's identity and the signed governance/permissions,
+  # which grant each device its own partitions only. The server refuses to
+  # start without this key; 'security: off' serves unauthenticated (for
+  # development only, with a warning at every start).
   security:
     enabled: true
     identity_ca: /etc/marq/security/identity_ca.pem
