@@ -854,10 +854,15 @@ void forgeSession() {
             << "kiosk2's permissions must not allow reading kiosk1's replies";
     }
     // What it sends in kiosk1's session name from its own partition...
+    // kiosk1's ids are (1 << 32) + n (boot epoch 1, no offline directory):
+    // +2 is its last (a forger answered for it reads kiosk1's reply), +3 its
+    // next (a forger let through makes kiosk1's next request a duplicate),
+    // +100.. are new (a forger let through applies them).
     RawSession forger("kiosk1/game", kiosk2, "kiosk2", "forger");
     std::vector<RawRequest> claims;
-    for (std::uint64_t id = 1; id <= 8; ++id)
-        claims.push_back(RawRequest{id, 0, 0, itemBy("kiosk2")});
+    constexpr std::uint64_t kEpoch = std::uint64_t{1} << 32;
+    for (const std::uint64_t n : {2, 3, 100, 101, 102, 103})
+        claims.push_back(RawRequest{kEpoch + n, 0, 0, itemBy("kiosk2")});
     forger.send(claims);
     // ...while its own session, from the same partition, is served.
     RawSession own("kiosk2/own", kiosk2, "kiosk2", "own");
