@@ -29,7 +29,7 @@ std::string hostName() {
 std::string deviceName(const net::StateConfig& config) {
     if (!config.transport.security.enabled)
         return config.device.empty() ? hostName() : config.device;
-    const std::string subject = net::certificateDevice(config.transport.security.certificate);
+    std::string subject = net::certificateDevice(config.transport.security.certificate);
     if (!config.device.empty() && config.device != subject)
         throw Error("state.device '" + config.device + "' is not the subject of " +
                     config.transport.security.certificate.string() + " (CN=" + subject +
