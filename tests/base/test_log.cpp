@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "marq/base/log.h"
+#include "support/alloc_counter.h"
 
 extern char** environ;
 
@@ -113,6 +114,31 @@ TEST(JournalStream, PrefixesOnlyWhenStderrIsTheNamedStream) {
     EXPECT_TRUE(journal.starts_with("<3>")) << journal;
     fs::remove(stderrFile);
     fs::remove(other);
+}
+
+// Capture's next() logs its rate-limited drop warning from the frame path,
+// which must not allocate: a line is written whole, without a heap copy.
+TEST(LogLine, WritesOneWholeLineWithoutAllocating) {
+    int pipeFds[2];
+    ASSERT_EQ(::pipe(pipeFds), 0);
+    const int savedStderr = ::dup(STDERR_FILENO);
+    ::dup2(pipeFds[1], STDERR_FILENO);
+    marq::logLine(marq::LogLevel::Warning, "warm-up");  // decides journal or not, once
+    marq::test::startCountingAllocations();
+    marq::logLine(marq::LogLevel::Warning, "v4l2:/dev/video0: 3 frame(s) dropped");
+    const long allocations = marq::test::stopCountingAllocations();
+    ::dup2(savedStderr, STDERR_FILENO);
+    ::close(savedStderr);
+    ::close(pipeFds[1]);
+    char text[256] = {};
+    const ssize_t got = ::read(pipeFds[0], text, sizeof text - 1);
+    ::close(pipeFds[0]);
+    EXPECT_EQ(allocations, 0);
+    ASSERT_GT(got, 0);
+    const std::string written(text, static_cast<std::size_t>(got));
+    EXPECT_TRUE(written.ends_with("warning: v4l2:/dev/video0: 3 frame(s) dropped\n") ||
+                written.ends_with("<4>v4l2:/dev/video0: 3 frame(s) dropped\n"))
+        << written;
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 #include "marq/base/log.h"
 
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -96,23 +97,29 @@ LogLevel parseLogLevel(std::string_view name) {
 void setLogProgramName(std::string_view name) { programName() = std::string(name); }
 
 void logLine(LogLevel level, std::string_view message) {
-    std::string line;
-    line.reserve(message.size() + 32);
+    // One writev per line keeps concurrent lines whole (a pipe or socket
+    // takes up to PIPE_BUF, 4096 bytes, atomically) and allocates nothing, so
+    // a hot path may log a rate-limited warning without breaking its
+    // no-allocation contract. A failed log write has nowhere better to go.
+    char priority[4] = {'<', static_cast<char>('0' + static_cast<int>(level)), '>', '\0'};
+    const std::string_view word = levelWord(level);
+    const std::string& name = programName();
+    auto piece = [](std::string_view text) {
+        return iovec{const_cast<char*>(text.data()), text.size()};
+    };
+    iovec parts[6];
+    int count = 0;
     if (stderrIsJournal()) {
-        line += '<';
-        line += std::to_string(static_cast<int>(level));
-        line += '>';
+        parts[count++] = piece(std::string_view(priority, 3));
     } else {
-        line += programName();
-        line += ": ";
-        line += levelWord(level);
-        line += ": ";
+        parts[count++] = piece(name);
+        parts[count++] = piece(": ");
+        parts[count++] = piece(word);
+        parts[count++] = piece(": ");
     }
-    line += message;
-    line += '\n';
-    // One write per line keeps concurrent lines whole; a failed log write has
-    // nowhere better to be reported.
-    [[maybe_unused]] ssize_t written = ::write(STDERR_FILENO, line.data(), line.size());
+    parts[count++] = piece(message);
+    parts[count++] = piece("\n");
+    [[maybe_unused]] ssize_t written = ::writev(STDERR_FILENO, parts, count);
 }
 
 }  // namespace marq

@@ -12,6 +12,7 @@
 #include <array>
 #include <atomic>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <limits>
 
@@ -573,12 +574,22 @@ void V4l2Source::noteDrops(std::int64_t nowNs) {
     const std::int64_t interval = std::chrono::nanoseconds(config_.dropLogInterval).count();
     // The first drop is said at once, later ones once per interval.
     if (droppedAtLastLog_ != 0 && nowNs - lastDropLogNs_ < interval) return;
-    MARQ_LOG(Warning) << describe() << ": " << dropped - droppedAtLastLog_
-                      << " frame(s) dropped in the last "
-                      << (nowNs - lastDropLogNs_ + 500'000'000) / 1'000'000'000 << " s (" << dropped
-                      << " of " << dropped + counters_.frames
-                      << " in all: " << counters_.driverDropped << " by the driver, "
-                      << counters_.dropped << " superseded by newer ones)";
+    if (LogLevel::Warning <= logLevel()) {
+        // Formatted on the stack: this runs inside next(), which allocates
+        // nothing per frame (the capture-zero-copy scenario counts it).
+        char line[512];
+        std::snprintf(
+            line, sizeof line,
+            "v4l2:%s: %llu frame(s) dropped in the last %lld s (%llu of %llu in all: %llu "
+            "by the driver, %llu superseded by newer ones)",
+            config_.device.c_str(), static_cast<unsigned long long>(dropped - droppedAtLastLog_),
+            static_cast<long long>((nowNs - lastDropLogNs_ + 500'000'000) / 1'000'000'000),
+            static_cast<unsigned long long>(dropped),
+            static_cast<unsigned long long>(dropped + counters_.frames),
+            static_cast<unsigned long long>(counters_.driverDropped),
+            static_cast<unsigned long long>(counters_.dropped));
+        logLine(LogLevel::Warning, line);
+    }
     droppedAtLastLog_ = dropped;
     lastDropLogNs_ = nowNs;
 }
