@@ -6,7 +6,10 @@
 #    'marq-exhibits' and 8 lines (hil/scenarios/gpio-*.sh). The harness plays
 #    the switches by writing sim_gpioN/pull and reads the outputs from
 #    sim_gpioN/value. Inputs keep bias as-is: gpio-sim turns a requested
-#    bias into its pull, which would override the harness.
+#    bias into its pull, which would override the harness. The five outputs
+#    cover both safe states on both polarities (safe is logical: an
+#    active-low line is safe-inactive at a high pin), so hil's gpio-safe
+#    catches a safe level driven with the wrong sign or polarity.
 #  - keys and touch: uinput devices made by hil/probes/uinputprobe.c.
 board: emulated-qemu
 description: QEMU virt (cortex-a72) with vivid, virtio-gpu, gpio-sim and uinput
@@ -56,6 +59,28 @@ gpio:
       safe: inactive
       pin: sim line 5 (sim_gpio5)
       description: free-mode relay of exhibit 2
+    status_lamp:
+      offset: 6
+      direction: output
+      # The lamp driver sinks the lamp's current: lit when the pin is low.
+      active_low: true
+      safe: inactive
+      pin: sim line 6 (sim_gpio6)
+      description: lamp lit while marq-exhibitd runs; released = high = dark
+    exhibit1_mute:
+      offset: 2
+      direction: output
+      safe: active
+      pin: sim line 2 (sim_gpio2)
+      description: MUTE input of exhibit 1's amplifier (high = muted); muted while nothing drives it
+    exhibit2_mute:
+      offset: 3
+      direction: output
+      # An amplifier whose mute input is active-low (low = muted).
+      active_low: true
+      safe: active
+      pin: sim line 3 (sim_gpio3)
+      description: mute input of exhibit 2's amplifier (low = muted); muted while nothing drives it
 input:
   keys_device: marq-hil-keys
   touch_device: marq-hil-touch

@@ -7,12 +7,13 @@
 #    calls header GPIOs "GPIO5", "GPIO17", ... so the names survive chip
 #    renumbering. Header pins from the Raspberry Pi documentation, "GPIO and
 #    the 40-pin header" (BCM numbering; pin 11 = GPIO17, 13 = GPIO27,
-#    15 = GPIO22, 16 = GPIO23, 18 = GPIO24).
+#    15 = GPIO22, 16 = GPIO23, 18 = GPIO24, 22 = GPIO25).
 #  - The pins avoid the header's I2C (2, 3), SPI0 (7-11), UART (14, 15) and
 #    PCM/I2S (18-21) functions, and the ID EEPROM pins (0, 1).
 #  - Released outputs: the bcm2835/2711 pinctrl driver returns a freed GPIO
 #    to input, so the relay board's own pull-down (or the BCM2711's default
-#    pull-down on GPIO22-24) holds the released level: the safe state.
+#    pull-down on GPIO22-24) holds the released level: the safe state
+#    (exhibit1_mute, safe when high: its amplifier's pull-up).
 #  - Handheld buttons are wired through the kernel's gpio-keys driver
 #    (config.txt: dtoverlay=gpio-key,gpio=5,keycode=59,label=SOFT_LEFT and
 #    gpio=6,keycode=60 for F1/F2, gpio=13,keycode=28 for Enter) so they
@@ -71,6 +72,15 @@ gpio:
       safe: inactive
       pin: header pin 18 (GPIO24), lamp driver input
       description: lit while the exhibit controller runs
+    exhibit1_mute:
+      line: GPIO25
+      direction: output
+      # Safe is muted, the active level: the amplifier's 10k pull-up to 3.3 V
+      # outweighs the BCM2711's default pull-down on GPIO25 (about 50k), so a
+      # released pin reads high.
+      safe: active
+      pin: header pin 22 (GPIO25), amplifier MUTE input (high = muted) with a 10k pull-up
+      description: mutes hands-on exhibit 1's sound; silent while nothing drives it
 input:
   keys_device: gpio_keys
   touch_device: generic ft5x06
