@@ -23,7 +23,8 @@ b=$g/gpio-bank0
 mkdir "$g" "$b" || exit 1
 echo 8 >"$b/num_lines"
 echo marq-exhibits >"$b/label"
-for spec in 0:exhibit1-switch 1:exhibit2-switch 4:exhibit1-mode 5:exhibit2-mode; do
+for spec in 0:exhibit1-switch 1:exhibit2-switch 2:exhibit1-mute 3:exhibit2-mute 4:exhibit1-mode \
+    5:exhibit2-mode 6:status-lamp; do
     mkdir "$b/line${spec%%:*}" && echo "${spec#*:}" >"$b/line${spec%%:*}/name"
 done
 echo 1 >"$g/live" || exit 1

@@ -90,7 +90,6 @@ $S get "/Game/Hotspots/Hotspot[@id='morse']/@state" >"$HIL_OUT/morse-hotspot.txt
 i=0; while [ "$(cat "$sim/sim_gpio5/value")" != 1 ] && [ $i -lt 600 ]; do sleep 0.1; i=$((i + 1)); done
 f enigma-output "$(cat "$sim/sim_gpio5/value")"
 kill -TERM $d; wait $d; f term-exit $?
-f after-term "$(cat "$sim/sim_gpio5/value")"
 echo 0 >"$g/live"
 EOF2
 }
@@ -110,8 +109,9 @@ check() {
         [ "$(cat "$out/morse-hotspot.txt" 2>/dev/null)" = closed ]
     expect command-drives-output "sim_gpio5/value was $(fact enigma-output) after the host's command ($(cat "$out/../../master.log" 2>/dev/null | head -c 200))" \
         [ "$(fact enigma-output)" = 1 ]
-    expect sigterm-safe "SIGTERM: exit $(fact term-exit), output $(fact after-term)" \
-        [ "$(fact term-exit) $(fact after-term)" = "0 0" ]
+    # The output's level after SIGTERM is gpio-safe's check: the pull-down
+    # here is the safe level, so reading it could not fail.
+    expect term-exit "marq-exhibitd exited $(fact term-exit) on SIGTERM" [ "$(fact term-exit)" = 0 ]
     got=$(in_link "$marq" state --config "$out/../master.yaml" get "/Game/Exhibits/Exhibit[@id='enigma']/@mode" 2>&1)
     expect server-keeps-mode "after power-off the server has enigma's mode '$got'" [ "$got" = free ]
     grep -hE 'exhibit (morse|enigma)|output |game state' "$out/exhibitd.log" 2>/dev/null | sed 's/^/    /' | head -12

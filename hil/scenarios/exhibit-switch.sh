@@ -7,11 +7,14 @@
 #    free), a bounced switch-off takes 'morse' out (its hotspot 'closed');
 #  - 'mode enigma free' drives exhibit2_mode, read in sim_gpio5/value; the
 #    same command for the switched-off 'morse' is refused;
-#  - SIGKILL leaves the outputs at their released (safe) level, the unit's
-#    ExecStopPost (--safe) runs, and a restart resumes the last known state
-#    (enigma still free: the output comes back) from the journal.
+#  - after SIGKILL the unit's ExecStopPost (--safe) runs, and a restart
+#    resumes the last known state (enigma still free: the output comes back)
+#    from the journal.
+# The outputs' safe levels (start, SIGTERM, SIGKILL + --safe) are
+# gpio-safe's: here the outputs' pull-down is the safe level, so it could
+# not catch them.
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
-description="marq-exhibitd: bounced switches -> game state, mode command -> output, SIGKILL, restart from last state"
+description="marq-exhibitd: bounced switches -> game state, mode command -> output, restart from last state"
 timeout=150
 
 # shellcheck source-path=SCRIPTDIR source=../lib/board-io.sh
@@ -52,8 +55,6 @@ sleep 0.5
 f morse-output "$(cat "$sim/sim_gpio4/value")"
 
 kill -KILL $d; wait $d; f killed $?
-sleep 0.2
-f after-kill "$(cat "$sim/sim_gpio4/value") $(cat "$sim/sim_gpio5/value")"
 marq-exhibitd --config $C --safe 2>"$HIL_OUT/safe.log"; f safe-exit $?
 
 marq-exhibitd --config $C --control /tmp/ctl --publish $X 2>"$HIL_OUT/exhibitd-restart.log" &
@@ -61,7 +62,6 @@ d=$!
 wait_for_value "$sim/sim_gpio5/value" 1
 f restart-output "$(cat "$sim/sim_gpio5/value")"
 kill -TERM $d; wait $d; f term-exit $?
-f after-term "$(cat "$sim/sim_gpio5/value")"
 echo 0 >"$g/live"
 EOF2
 }
@@ -84,12 +84,10 @@ check() {
         [ "$(fact enigma-output)" = 1 ]
     expect switched-off-refused "a command for the switched-off morse drove its output ($(fact morse-output))" \
         sh -c "[ '$(fact morse-output)' = 0 ] && grep -qs 'morse refused (NoMatch)' '$out/exhibitd.log'"
-    expect safe-after-sigkill "after SIGKILL (status $(fact killed)) the outputs read '$(fact after-kill)'" \
-        [ "$(fact killed)|$(fact after-kill)" = "137|0 0" ]
-    expect exec-stop-post "marq-exhibitd --safe exited $(fact safe-exit)" [ "$(fact safe-exit)" = 0 ]
+    expect safe-exit "after SIGKILL (status $(fact killed)) marq-exhibitd --safe exited $(fact safe-exit)" \
+        [ "$(fact killed)|$(fact safe-exit)" = "137|0" ]
     expect restart-last-known-state "after the restart exhibit2_mode read $(fact restart-output) (wanted 1: enigma was left in free mode)" \
         [ "$(fact restart-output)" = 1 ]
-    expect sigterm-safe "SIGTERM: exit $(fact term-exit), output $(fact after-term)" \
-        [ "$(fact term-exit) $(fact after-term)" = "0 0" ]
+    expect term-exit "marq-exhibitd exited $(fact term-exit) on SIGTERM" [ "$(fact term-exit)" = 0 ]
     grep -hE 'exhibit (morse|enigma)|output ' "$out/exhibitd.log" "$out/exhibitd-restart.log" 2>/dev/null | sed 's/^/    /' | head -20
 }

@@ -4,14 +4,12 @@
 #  - a bounce of several edges closing exhibit1_switch, a glitch, a bounce
 #    opening it: `marq gpio watch` must print exactly two changes (1, then 0);
 #  - `marq gpio get` reads both switches (active-low) as the pulls say;
-#  - `marq gpio set --hold` drives exhibit1_mode, read back in sim_gpio4/value,
-#    and SIGTERM returns it to its safe state;
-#  - `marq gpio set --hold` on both mode outputs, then SIGKILL: the kernel
-#    releases the lines and they read their safe (released, pull-down) level;
-#    `marq gpio safe` (the exhibit unit's ExecStopPost) then runs and holds
-#    them at it while it checks.
+#  - `marq gpio set --hold` drives exhibit1_mode, read back in sim_gpio4/value
+#    (pulled down, so only the drive reads 1), and exits 0 on SIGTERM.
+# The safe states (start, SIGTERM, SIGKILL + ExecStopPost) are gpio-safe's:
+# here the outputs' pull-down is the safe level, so it could not catch them.
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
-description="marq gpio on gpio-sim: debounced watch of a bounce, get, set, safe state after SIGTERM and SIGKILL"
+description="marq gpio on gpio-sim: debounced watch of a bounce, get, set read back through sim_gpioN/value"
 timeout=150
 
 # shellcheck source-path=SCRIPTDIR source=../lib/board-io.sh
@@ -23,9 +21,9 @@ guest() {
     guest_gpio_bank
     cat <<'EOF2'
 B=/share/board.yaml
-# Switches open (pull-up: high, active-low: 0); outputs' released level low.
+# Switches open (pull-up: high, active-low: 0); the output's released level low.
 echo pull-up >"$sim/sim_gpio0/pull"; echo pull-up >"$sim/sim_gpio1/pull"
-echo pull-down >"$sim/sim_gpio4/pull"; echo pull-down >"$sim/sim_gpio5/pull"
+echo pull-down >"$sim/sim_gpio4/pull"
 marq gpio list --board $B >"$HIL_OUT/list.txt" 2>&1
 marq gpio list >"$HIL_OUT/chips.txt" 2>&1
 
@@ -63,17 +61,6 @@ wait_for_value "$sim/sim_gpio4/value" 1
 f mode-held "$(cat "$sim/sim_gpio4/value")"
 marq gpio list --board $B >"$HIL_OUT/list-held.txt" 2>&1
 kill -TERM $s; wait $s; f set-exit $?
-f mode-after-term "$(cat "$sim/sim_gpio4/value")"
-
-# SIGKILL while both outputs are active.
-marq gpio set --board $B --hold exhibit1_mode=1 exhibit2_mode=1 >"$HIL_OUT/set2.txt" 2>&1 &
-s=$!
-wait_for_value "$sim/sim_gpio5/value" 1
-f modes-held "$(cat "$sim/sim_gpio4/value") $(cat "$sim/sim_gpio5/value")"
-kill -KILL $s; wait $s; f killed-status $?
-sleep 0.2
-f modes-after-kill "$(cat "$sim/sim_gpio4/value") $(cat "$sim/sim_gpio5/value")"
-marq gpio safe --board $B >"$HIL_OUT/safe.txt" 2>&1; f safe-exit $?
 echo 0 >"$g/live"
 EOF2
 }
@@ -100,10 +87,6 @@ check() {
         [ "$(fact mode-before) $(fact mode-held)" = "0 1" ]
     expect held-by-marq "while held, list did not show the consumer" \
         grep -qsE "exhibit1_mode .*\[used by 'marq-gpio'\]" "$out/list-held.txt"
-    expect safe-after-sigterm "after SIGTERM: exit $(fact set-exit), value $(fact mode-after-term)" \
-        [ "$(fact set-exit) $(fact mode-after-term)" = "0 0" ]
-    expect safe-after-sigkill "held '$(fact modes-held)', after SIGKILL (status $(fact killed-status)) '$(fact modes-after-kill)'; wanted '1 1' then '0 0'" \
-        [ "$(fact modes-held)|$(fact killed-status)|$(fact modes-after-kill)" = "1 1|137|0 0" ]
-    expect exec-stop-post "marq gpio safe exited $(fact safe-exit): $(tr '\n' ' ' <"$out/safe.txt" 2>/dev/null)" \
-        [ "$(fact safe-exit)" = 0 ]
+    expect set-exit-on-sigterm "marq gpio set --hold exited $(fact set-exit) on SIGTERM" \
+        [ "$(fact set-exit)" = 0 ]
 }
