@@ -11,6 +11,16 @@ if(MARQ_WITH_GPIOD)
   endif()
 endif()
 
+# GpioLines' safe states on a fake chip: gpio_lines.cpp built with
+# fake_gpio_backend.cpp in place of a libgpiod backend.
+marq_add_test(test_gpio_lines
+  SOURCES test_gpio_lines.cpp fake_gpio_backend.cpp
+          ${PROJECT_SOURCE_DIR}/firmware/hal/src/gpio_lines.cpp
+          ${PROJECT_SOURCE_DIR}/firmware/hal/src/debounce.cpp
+  LIBS marq::base)
+target_include_directories(test_gpio_lines PRIVATE
+  ${PROJECT_SOURCE_DIR}/firmware/hal/include ${PROJECT_SOURCE_DIR}/firmware/hal/src)
+
 # The exhibit controller's logic (services/exhibit) on a real state store.
 if(TARGET marq_exhibit)
   marq_add_test(test_exhibit SOURCES test_exhibit.cpp LIBS marq_exhibit)

@@ -187,7 +187,7 @@ GpioLines::~GpioLines() {
     try {
         setSafe();
     } catch (const Error& e) {
-        MARQ_LOG(Error) << "gpio: could not drive the outputs to their safe state: " << e.what();
+        MARQ_LOG(Error) << e.what();
     }
 }
 
@@ -217,8 +217,18 @@ void GpioLines::set(std::size_t line, bool value) {
 }
 
 void GpioLines::setSafe() {
-    for (std::size_t i = 0; i < specs_.size(); ++i)
-        if (specs_[i].direction == LineDirection::Output) set(i, specs_[i].safeValue);
+    // Every output is tried: one line the chip refuses (EIO, a chip gone
+    // away) must not leave the outputs after it at an unsafe level.
+    std::string failed;
+    for (std::size_t i = 0; i < specs_.size(); ++i) {
+        if (specs_[i].direction != LineDirection::Output) continue;
+        try {
+            set(i, specs_[i].safeValue);
+        } catch (const Error& e) {
+            failed += (failed.empty() ? "line '" : "; line '") + specs_[i].name + "': " + e.what();
+        }
+    }
+    if (!failed.empty()) throw Error("gpio: outputs not driven to their safe state: " + failed);
 }
 
 std::vector<LineChange> GpioLines::settleAll(std::int64_t nowNs) {

@@ -124,7 +124,7 @@ public:
     bool read(std::size_t line);
     /// Drives an output (logical value). Throws for an input.
     void set(std::size_t line, bool value);
-    /// Every output to its safe value.
+    /// Every output to its safe value, all tried; throws naming the lines that failed.
     void setSafe();
 
     /// Waits up to `timeoutNs` (negative: forever) for input edges, feeds
