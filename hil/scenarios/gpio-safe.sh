@@ -23,7 +23,10 @@
 #     journal), SIGKILL, then `marq-exhibitd --safe` (the unit's ExecStopPost).
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
 description="outputs' safe states against pulls toward the unsafe side: start, SIGTERM, SIGKILL + ExecStopPost (marq gpio, marq-exhibitd)"
-timeout=150
+# Six starts of marq or marq-exhibitd, about 10 s each under TCG; the board
+# ran 127 s at load 13, and reached only its second step in 150 s at load 11
+# with a 67 s boot.
+timeout=400
 
 # shellcheck source-path=SCRIPTDIR source=../lib/board-io.sh
 . "$hil_dir/lib/board-io.sh"
