@@ -29,6 +29,12 @@ target_include_directories(test_morph PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx
 # glTF sparse accessors (Blender's morph targets) against their dense equivalent.
 marq_add_test(test_gltf_sparse SOURCES test_gltf_sparse.cpp LIBS marq::gfx)
 target_include_directories(test_gltf_sparse PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
+# glTF images: header checks before decoding, libpng against stb_image.
+if(MARQ_WITH_GLTF)
+  marq_add_test(test_gltf_images SOURCES test_gltf_images.cpp
+                LIBS marq::gfx PNG::PNG PkgConfig::MARQ_TINYGLTF)
+  target_include_directories(test_gltf_images PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
+endif()
 # The scene: configuration key through the pipeline marq replay and marqd share.
 marq_add_test(test_scene_replay SOURCES test_scene_replay.cpp LIBS marq::app FIXTURES synth_videos)
 # The widget layer: FreeType text, UI files, layouts, compositing (docs/widgets.md).

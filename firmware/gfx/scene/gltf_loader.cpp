@@ -1,6 +1,6 @@
-// glTF 2.0 through tinygltf (Debian's libtinygltf, which decodes images with
-// stb_image): accessors to marq meshes, images to textures, animation
-// samplers to keyframe tracks.
+// glTF 2.0 through tinygltf (Debian's libtinygltf): accessors to marq
+// meshes, images to textures (marq's own image loader, scene/gltf_images.h),
+// animation samplers to keyframe tracks.
 #include <tiny_gltf.h>
 
 #include <algorithm>
@@ -12,6 +12,7 @@
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "scene/gltf_content.h"
+#include "scene/gltf_images.h"
 
 namespace marq::gfx::scene {
 namespace {
@@ -259,6 +260,70 @@ Texture textureFrom(const tinygltf::Image& image, const Reader& reader) {
     return texture;
 }
 
+/// `image 2 "name"`, for messages (names are optional in glTF).
+std::string imageLabel(int index, const tinygltf::Image& image) {
+    return "image " + std::to_string(index) + (image.name.empty() ? "" : " \"" + image.name + "\"");
+}
+
+/// What marq's image loader reads besides the bytes: the model being parsed,
+/// whose buffers and buffer views tinygltf has read before its images.
+struct ImageLoading {
+    const tinygltf::Model* model;
+};
+
+/// An image in a buffer view must lie inside its buffer: tinygltf 2.7 hands
+/// the loader &buffer.data[byteOffset] and the view's length unchecked.
+void checkImageView(const tinygltf::Model& model, const tinygltf::Image& image) {
+    const auto& view = model.bufferViews[static_cast<std::size_t>(image.bufferView)];
+    const auto& buffer = model.buffers[static_cast<std::size_t>(view.buffer)];
+    if (view.byteOffset > buffer.data.size() ||
+        view.byteLength > buffer.data.size() - view.byteOffset ||
+        view.byteLength > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+        throw Error("buffer view " + std::to_string(image.bufferView) + " (bytes " +
+                    std::to_string(view.byteOffset) + " + " + std::to_string(view.byteLength) +
+                    ") lies outside buffer " + std::to_string(view.buffer) + " (" +
+                    std::to_string(buffer.data.size()) + " bytes)");
+    }
+}
+
+/// tinygltf's image callback (TinyGLTF::SetImageLoader) instead of its
+/// stb_image default: the size is read from the header and checked before
+/// decoding (scene/gltf_images.h). PNG decodes through libpng; a JPEG whose
+/// header passed goes to tinygltf's stb_image loader, which the JPEG's
+/// signature confines to its JPEG decoder, whose buffers the checked size
+/// bounds. Refusals go to `err` as "image N "name": why".
+bool loadImage(tinygltf::Image* image, int index, std::string* err, std::string* warn,
+               int wantWidth, int wantHeight, const unsigned char* bytes, int size, void* context) {
+    try {
+        const auto& loading = *static_cast<const ImageLoading*>(context);
+        if (image->bufferView >= 0) checkImageView(*loading.model, *image);
+        const std::span<const std::uint8_t> data(bytes,
+                                                 size > 0 ? static_cast<std::size_t>(size) : 0U);
+        const ImageHeader header = readImageHeader(data);
+        if ((wantWidth > 0 && wantWidth != header.width) ||
+            (wantHeight > 0 && wantHeight != header.height)) {
+            throw Error("the glTF says " + std::to_string(wantWidth) + " x " +
+                        std::to_string(wantHeight) + " pixels, the image's header " +
+                        std::to_string(header.width) + " x " + std::to_string(header.height));
+        }
+        if (header.format == ImageFormat::Jpeg) {
+            return tinygltf::LoadImageData(image, index, err, warn, wantWidth, wantHeight, bytes,
+                                           size, nullptr);
+        }
+        RgbaImage rgba = decodePng(data, header);
+        image->width = rgba.width;
+        image->height = rgba.height;
+        image->component = 4;
+        image->bits = 8;
+        image->pixel_type = TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE;
+        image->image = std::move(rgba.rgba);
+        return true;
+    } catch (const Error& e) {
+        if (err != nullptr) *err += imageLabel(index, *image) + ": " + e.what() + "\n";
+        return false;
+    }
+}
+
 /// `mesh 2 "name"`, for messages (names are optional in glTF).
 std::string meshLabel(std::size_t index, const std::string& name) {
     return "mesh " + std::to_string(index) + (name.empty() ? "" : " \"" + name + "\"");
@@ -318,6 +383,8 @@ void computeNormals(Mesh& mesh) {
 std::unique_ptr<GltfContent> GltfContent::load(const std::filesystem::path& file) {
     tinygltf::TinyGLTF loader;
     tinygltf::Model model;
+    ImageLoading loading{&model};
+    loader.SetImageLoader(loadImage, &loading);
     std::string err;
     std::string warn;
     const bool binary = file.extension() == ".glb";
@@ -326,7 +393,11 @@ std::unique_ptr<GltfContent> GltfContent::load(const std::filesystem::path& file
     if (!warn.empty()) {
         MARQ_LOG(Warning) << file.string() << ": " << warn;
     }
-    if (!ok) throw Error::inFile(file, "not a readable glTF 2.0 file: " + err);
+    if (!ok) {
+        // tinygltf ends each of its messages with a newline.
+        while (!err.empty() && err.back() == '\n') err.pop_back();
+        throw Error::inFile(file, "not a readable glTF 2.0 file: " + err);
+    }
     const Reader reader(model, file);
     auto content = std::make_unique<GltfContent>();
 
