@@ -11,6 +11,7 @@
 #include "marq/base/error.h"
 #include "marq/hal/board.h"
 #include "marq/net/state_server.h"
+#include "scene/gltf_content.h"
 
 namespace {
 
@@ -74,6 +75,26 @@ TEST(FuzzRegression, ConfigurationThatIsADirectory) {
     const std::filesystem::path directory = testing::TempDir();
     const std::string error = errorOf([&] { marq::app::loadPipelineConfig(directory); });
     EXPECT_NE(error.find("is a directory, not a configuration file"), std::string::npos) << error;
+}
+
+// fuzz_gltf_json: an embedded 4 x 4 PNG whose IDAT chunk says 1,677,721,623
+// bytes. stb_image, tinygltf's image loader, reallocated its buffer to
+// that length before reading (libFuzzer: out-of-memory, malloc(1677721623);
+// the file here is that PNG, remade from the find's report). marq's own
+// loader (gfx/scene/gltf_images.h) reads through libpng, which allocates
+// nothing by chunk length, and says where the PNG ends; the sanitizer
+// tree's ASAN_OPTIONS (max_allocation_size_mb=1024) end the test on any
+// allocation as large.
+TEST(FuzzRegression, GltfPngWhoseIdatClaimsOnePointSixGigabytes) {
+    const auto file = kInputs / "gltf_json-png-idat-length-1.6-gb.gltf";
+    const std::string error = errorOf([&] { (void)marq::gfx::scene::GltfContent::load(file); });
+    if (error.find("no glTF support") != std::string::npos) GTEST_SKIP() << error;
+    EXPECT_EQ(error.rfind(file.string() + ": not a readable glTF 2.0 file: image 0 \"quadrants\": "
+                                          "cannot decode the PNG: the PNG ends at byte 75, inside "
+                                          "a chunk that needs ",
+                          0),
+              0U)
+        << error;
 }
 
 }  // namespace
