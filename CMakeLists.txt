@@ -27,11 +27,13 @@ marq_refuse_install_prefix_change()
 
 add_subdirectory(firmware)
 add_subdirectory(services)
-if(MARQ_FUZZ)
-  # The fuzz tree builds and runs the fuzz targets only (tests/fuzz).
-  add_subdirectory(tests/fuzz)
-elseif(BUILD_TESTING)
+# The sanitizer tree (MARQ_SANITIZE with MARQ_FUZZ) has both the unit suite
+# and the fuzz targets; MARQ_FUZZ alone, the fuzz targets only.
+if(BUILD_TESTING AND (MARQ_SANITIZE OR NOT MARQ_FUZZ))
   add_subdirectory(tests)
+endif()
+if(MARQ_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 marq_print_summary()

@@ -2,8 +2,10 @@
 # "Fuzzing"). Each is a CTest test (label `fuzz`) that runs for
 # MARQ_FUZZ_SECONDS from its committed seeds (corpus/NAME/) and keeps what it
 # finds in the build tree (fuzz/NAME/corpus, crashes in fuzz/NAME/crashes).
-# 17 targets x 15 s, two at a time: about 2.5 minutes of CI.
-set(MARQ_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs under CTest")
+# 17 targets x 10 s, two at a time: about 1.5 minutes of CI, within the
+# 12 minutes the fuzz budget, the sanitizer build and run and the soak share
+# (docs/testing.md, "The CI step and its budget").
+set(MARQ_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz target runs under CTest")
 
 add_custom_target(marq_fuzzers)
 
