@@ -70,6 +70,14 @@ TEST(FuzzRegression, ExhibitConfigWhoseBoardIsADirectory) {
     EXPECT_NE(error.find("/: is a directory, not a board file"), std::string::npos) << error;
 }
 
+// fuzz_exhibit_yaml: a board path longer than PATH_MAX; is_directory threw
+// std::filesystem_error (ENAMETOOLONG), which ended marq-exhibitd.
+TEST(FuzzRegression, ExhibitConfigWhoseBoardPathIsTooLong) {
+    const auto file = kInputs / "exhibit_yaml-board-name-too-long.yaml";
+    const std::string error = errorOf([&] { marq::exhibit::loadExhibitConfig(file); });
+    EXPECT_NE(error.find("cannot open board file"), std::string::npos) << error;
+}
+
 // The same in the readers built on YamlReader.
 TEST(FuzzRegression, ConfigurationThatIsADirectory) {
     const std::filesystem::path directory = testing::TempDir();

@@ -90,8 +90,11 @@ void checkSource(const capture::SourceConfig& source, Checker& checker) {
     if (!file) return;
     if (source.path.empty()) {
         checker.fail({"source"}, "a recording needs source.path");
-    } else if (!std::filesystem::is_regular_file(source.path)) {
-        checker.fail({"source", "path"}, "no such file " + source.path.string());
+    } else if (std::error_code statError;
+               !std::filesystem::is_regular_file(source.path, statError)) {
+        checker.fail({"source", "path"},
+                     "no such file " + source.path.string() +
+                         (statError ? " (" + statError.message() + ")" : std::string()));
     }
 }
 

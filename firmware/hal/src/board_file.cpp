@@ -199,8 +199,11 @@ const LineSpec& BoardFile::line(const std::string& lineName) const {
 BoardFile loadBoardFile(const std::filesystem::path& file) {
     YAML::Node root;
     // A directory opens but fails on the first read (std::ios_base::failure
-    // from yaml-cpp's stream, not a YAML::Exception).
-    if (std::filesystem::is_directory(file))
+    // from yaml-cpp's stream, not a YAML::Exception). The error_code form:
+    // a name the kernel refuses (ENAMETOOLONG) is a bad board path, not a
+    // std::filesystem_error escaping to the caller (found by fuzz_exhibit_yaml).
+    std::error_code statError;
+    if (std::filesystem::is_directory(file, statError))
         throw Error::inFile(file, "is a directory, not a board file");
     try {
         root = YAML::LoadFile(file.string());
