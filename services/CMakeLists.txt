@@ -17,7 +17,9 @@ add_subdirectory(exhibit)
 if(BUILD_TESTING)
   find_program(MARQ_SYSTEMD_ANALYZE systemd-analyze)
   if(MARQ_SYSTEMD_ANALYZE)
-    # Exposure 3.0 or less ("OK"); the unit measured 1.9 when written.
+    # Exposure 3.0 or less ("OK"); the unit measured 1.9 when written, 1.6
+    # with RestrictRealtime, RemoveIPC and PrivateMounts (systemd 252). The
+    # board's figures have their baseline in hil/scenarios/units-exposure.txt.
     add_test(NAME service_unit_exposure
       COMMAND ${MARQ_SYSTEMD_ANALYZE} security --offline=yes --threshold=30
               ${CMAKE_CURRENT_BINARY_DIR}/marqd.service)
