@@ -73,15 +73,18 @@ int main(int argc, char** argv) {
         }
 #endif
         hooks.uiEvents = [](std::span<const marq::gfx::ui::UiEvent> events) {
-            // What the player did (input: and ui: in the configuration).
+            // What the player did (input: and ui: in the configuration), at
+            // notice: the unit's threshold (MARQ_LOG_LEVEL=notice), so a kiosk's
+            // journal shows its keys at work. A person presses a few keys a
+            // second, and a frame carries at most 16 events.
             for (const marq::gfx::ui::UiEvent& e : events) {
                 using Kind = marq::gfx::ui::UiEvent::Kind;
                 if (e.kind == Kind::Action) {
-                    MARQ_LOG(Info) << "ui: button \"" << e.widget << "\" action " << e.name;
+                    MARQ_LOG(Notice) << "ui: button \"" << e.widget << "\" action " << e.name;
                 } else if (e.kind == Kind::Picked) {
-                    MARQ_LOG(Info) << "ui: ring \"" << e.widget << "\" picked " << e.name;
+                    MARQ_LOG(Notice) << "ui: ring \"" << e.widget << "\" picked " << e.name;
                 } else {
-                    MARQ_LOG(Info) << "ui: dialog " << e.widget << " closed";
+                    MARQ_LOG(Notice) << "ui: dialog " << e.widget << " closed";
                 }
             }
         };
