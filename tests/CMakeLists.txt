@@ -32,7 +32,12 @@ function(marq_add_test name)
     MARQ_BINARY="$<TARGET_FILE:marq>"
     MARQD_BINARY="$<TARGET_FILE:marqd>"
     MARQ_EMULATOR="${CMAKE_CROSSCOMPILING_EMULATOR}")
-  set(props LABELS "${MARQ_UNIT_LABELS};${ARG_LABELS}")
+  # gtest_discover_tests flattens PROPERTIES: a plain "unit;asan" would make
+  # `asan` a property name, not a label. Escaped, every discovered test gets
+  # every label.
+  set(labels ${MARQ_UNIT_LABELS} ${ARG_LABELS})
+  string(REPLACE ";" "\\;" labels "${labels}")
+  set(props LABELS "${labels}")
   if(ARG_FIXTURES)
     list(APPEND props FIXTURES_REQUIRED "${ARG_FIXTURES}")
   endif()
