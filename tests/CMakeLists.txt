@@ -12,16 +12,22 @@ get_filename_component(MARQ_SHARED_TESTDATA "${PROJECT_SOURCE_DIR}/../shared/tes
 add_library(marq_test_alloc_counter OBJECT support/alloc_counter.cpp)
 target_include_directories(marq_test_alloc_counter PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 
-# The labels of every unit test: in the sanitizer tree (MARQ_SANITIZE) also
-# `asan`, so `ctest -L asan` there is the whole unit suite.
-set(MARQ_UNIT_LABELS unit)
+# The label of every unit test: `unit`, and in the sanitizer tree
+# (MARQ_SANITIZE) `asan` instead, so `ctest -L asan` there is the whole unit
+# suite. One label only: gtest_discover_tests (CMake 3.25) passes PROPERTIES
+# through a -D list that no escaping survives, so "unit;asan" would make
+# `asan` a property name (tried: \; and \\; both lose the separator).
 if(MARQ_SANITIZE)
-  list(APPEND MARQ_UNIT_LABELS asan)
+  set(MARQ_UNIT_LABEL asan)
+else()
+  set(MARQ_UNIT_LABEL unit)
 endif()
+# For tests added with add_test, whose LABELS take a list.
+set(MARQ_UNIT_LABELS ${MARQ_UNIT_LABEL})
 
-# marq_add_test(NAME SOURCES ... LIBS ... [FIXTURES ...] [LABELS ...])
+# marq_add_test(NAME SOURCES ... LIBS ... [FIXTURES ...])
 function(marq_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;FIXTURES;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;FIXTURES" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
@@ -32,12 +38,7 @@ function(marq_add_test name)
     MARQ_BINARY="$<TARGET_FILE:marq>"
     MARQD_BINARY="$<TARGET_FILE:marqd>"
     MARQ_EMULATOR="${CMAKE_CROSSCOMPILING_EMULATOR}")
-  # gtest_discover_tests flattens PROPERTIES: a plain "unit;asan" would make
-  # `asan` a property name, not a label. Escaped, every discovered test gets
-  # every label.
-  set(labels ${MARQ_UNIT_LABELS} ${ARG_LABELS})
-  string(REPLACE ";" "\\;" labels "${labels}")
-  set(props LABELS "${labels}")
+  set(props LABELS ${MARQ_UNIT_LABEL})
   if(ARG_FIXTURES)
     list(APPEND props FIXTURES_REQUIRED "${ARG_FIXTURES}")
   endif()
@@ -59,7 +60,7 @@ add_test(NAME generate_test_videos
   COMMAND ${CMAKE_COMMAND} "-DMARQ=${MARQ_TEST_RENDERER}" -DOUT=${MARQ_GENERATED_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/generate_videos.cmake)
 set_tests_properties(generate_test_videos PROPERTIES FIXTURES_SETUP synth_videos
-  LABELS "${MARQ_UNIT_LABELS}")
+  LABELS ${MARQ_UNIT_LABEL})
 
 add_subdirectory(base)
 add_subdirectory(capture)

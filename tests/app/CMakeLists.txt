@@ -12,12 +12,11 @@ if(MARQ_WITH_DDS)
 endif()
 # The programs as users run them: exit codes, messages, written files.
 marq_add_test(test_programs SOURCES test_programs.cpp
-  LIBS marq::capture PNG::PNG nlohmann_json::nlohmann_json FIXTURES synth_videos
-  LABELS programs)
+  LIBS marq::capture PNG::PNG nlohmann_json::nlohmann_json FIXTURES synth_videos)
 target_compile_definitions(test_programs PRIVATE MARQ_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Every program's --help, --version and usage errors (exit code 2).
-marq_add_test(test_command_lines SOURCES test_command_lines.cpp LABELS programs)
+marq_add_test(test_command_lines SOURCES test_command_lines.cpp)
 target_compile_definitions(test_command_lines PRIVATE
   MARQ_PROJECT_VERSION="${PROJECT_VERSION}"
   MARQ_EXHIBITD_BINARY="$<TARGET_FILE:marq-exhibitd>"
