@@ -484,8 +484,11 @@ TEST(Raster, LinesFarOutsideStayInsideTheFramebuffer) {
             for (int t = 0; t <= 4; ++t) raster::drawLine(buffer.view, a, b, 0x123456, t);
         }
         raster::fillSquare(buffer.view, a, 5, 0x654321);
-        font::drawText(buffer.view, static_cast<int>(std::clamp(a.x(), -1e9, 1e9)),
-                       static_cast<int>(std::clamp(a.y(), -1e9, 1e9)), "36h11:7", 0xABCDEF, 3);
+        // Text takes pixel ints: NaN has none (its cast is undefined), so 0.
+        const auto pixel = [](double v) {
+            return std::isnan(v) ? 0 : static_cast<int>(std::clamp(v, -1e9, 1e9));
+        };
+        font::drawText(buffer.view, pixel(a.x()), pixel(a.y()), "36h11:7", 0xABCDEF, 3);
     }
     // Rectangles and text just beside each edge, partly and wholly outside.
     for (const int o : {-50, -41, -7, -5, -3, -1, 0, 25, 29, 35, 39, 40, 45}) {

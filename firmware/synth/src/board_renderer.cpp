@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <random>
 
 #include "marq/base/error.h"
@@ -190,7 +191,10 @@ BoardLayout mixedBoardLayout(double markerSizeM, const std::vector<int>& tagIds,
 }
 
 BoardTexture::BoardTexture(const BoardLayout& layout) : layout_(layout) {
-    apriltag_family_t* family = tag36h11_create();
+    // Owned for the whole constructor: a bad .patt or id throws from the loop.
+    const std::unique_ptr<apriltag_family_t, void (*)(apriltag_family_t*)> owned(tag36h11_create(),
+                                                                                 tag36h11_destroy);
+    apriltag_family_t* family = owned.get();
     const int tagSide = family->total_width;
     const double tagCell = layout.markerSizeM / family->width_at_border;
     // Every marker gets the tags' white quiet zone (one cell on each side).
@@ -204,10 +208,8 @@ BoardTexture::BoardTexture(const BoardLayout& layout) : layout_(layout) {
             continue;
         }
         if (marker.id < 0 || static_cast<std::uint32_t>(marker.id) >= family->ncodes) {
-            const auto count = family->ncodes;
-            tag36h11_destroy(family);
             throw Error("marker id " + std::to_string(marker.id) + " is not in tag36h11 (0.." +
-                        std::to_string(count - 1) + ")");
+                        std::to_string(family->ncodes - 1) + ")");
         }
         image_u8_t* image = apriltag_to_image(family, marker.id);
         cells.side = tagSide;
@@ -221,7 +223,6 @@ BoardTexture::BoardTexture(const BoardLayout& layout) : layout_(layout) {
         image_u8_destroy(image);
         markers_.push_back(std::move(cells));
     }
-    tag36h11_destroy(family);
 }
 
 BoardTexture::MarkerCells BoardTexture::templateCells(const std::string& patternFile,
