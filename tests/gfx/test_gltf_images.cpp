@@ -18,6 +18,7 @@
 #include "marq/base/error.h"
 #include "scene/gltf_content.h"
 #include "scene/gltf_images.h"
+#include "support/base64.h"
 #include "support/scratch_dir.h"
 
 namespace marq::gfx::scene {
@@ -25,21 +26,7 @@ namespace {
 
 const std::filesystem::path kScenes = std::filesystem::path(MARQ_TEST_DATA_DIR) / "scenes";
 
-std::string base64(const std::vector<std::uint8_t>& bytes) {
-    static constexpr char kAlphabet[] =
-        "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string out;
-    for (std::size_t i = 0; i < bytes.size(); i += 3) {
-        const std::uint32_t n = (static_cast<std::uint32_t>(bytes[i]) << 16) |
-                                (i + 1 < bytes.size() ? bytes[i + 1] << 8 : 0U) |
-                                (i + 2 < bytes.size() ? bytes[i + 2] : 0U);
-        out += kAlphabet[(n >> 18) & 63];
-        out += kAlphabet[(n >> 12) & 63];
-        out += i + 1 < bytes.size() ? kAlphabet[(n >> 6) & 63] : '=';
-        out += i + 2 < bytes.size() ? kAlphabet[n & 63] : '=';
-    }
-    return out;
-}
+using marq::testing::base64;
 
 /// What a PNG holds, for the writer below.
 struct PngSpec {
