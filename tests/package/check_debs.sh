@@ -36,7 +36,7 @@ check "debian/changelog's version $version is project()'s $project_version" \
     test "${version%%-*}" = "$project_version"
 
 start=$SECONDS
-"$top/scripts/make-debs"
+"$top/scripts/make-debs" --werror
 echo "make-debs took $((SECONDS - start)) s"
 dir=$out/$arch
 check "lintian reports no errors" sh -c "! grep -q '^E: ' '$dir/lintian.txt'"
