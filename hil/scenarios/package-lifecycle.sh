@@ -9,8 +9,8 @@
 #    conffiles stay (status rc), the data stays;
 #  - apt-get purge: nothing of the packages is left (every path dpkg listed,
 #    /etc/marq, /var/cache/marq, the units' enablement links), except the
-#    data in /var/lib/marq and /var/lib/marq-exhibit and the marq user who
-#    owns it;
+#    data in /var/lib/marq (marq-exhibitd's in /var/lib/marq/exhibit) and
+#    the marq user who owns it;
 #  - apt-get install again: marqd reaches READY from its unit, enabled,
 #    marq-exhibitd runs again, and the data from before is all there.
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
@@ -38,7 +38,7 @@ wait_running() {
 # state NAME: the data directories, every entry with mode, owner and the
 # content's hash, into $HIL_OUT/state-NAME.txt.
 state() {
-    find /var/lib/marq /var/lib/marq-exhibit -printf '%y %m %u:%g %p\n' 2>/dev/null | sort |
+    find /var/lib/marq -printf '%y %m %u:%g %p\n' 2>/dev/null | sort |
         while read -r type mode owner path; do
             sum=-
             [ "$type" = f ] && sum=$(sha256sum "$path" | cut -d' ' -f1)
@@ -173,5 +173,5 @@ check() {
         [ "$(fact exhibitd-reinstalled)" = "active/running user=marq" ]
     expect reinstall-keeps-data "data from before the removal missing after the reinstall: $(comm -23 "$out/state-before.txt" "$out/state-reinstalled.txt" | head -n 3 | tr '\n' ' ')" \
         [ -z "$(comm -23 "$out/state-before.txt" "$out/state-reinstalled.txt")" ]
-    echo "    data: $(grep -c . "$out/state-before.txt") entries in /var/lib/marq and /var/lib/marq-exhibit"
+    echo "    data: $(grep -c . "$out/state-before.txt") entries in /var/lib/marq"
 }

@@ -2,7 +2,7 @@
 // marq-exhibitd's configuration file (docs/exhibit.md):
 //
 //   board: /usr/share/marq/boards/raspberry-pi-4.yaml   # relative to this file, or absolute
-//   state_directory: /var/lib/marq-exhibit               # default: $STATE_DIRECTORY
+//   state_directory: /var/lib/marq/exhibit               # default: $STATE_DIRECTORY
 //   status_lamp: status_lamp                             # optional output, active while running
 //   exhibits:
 //     morse:

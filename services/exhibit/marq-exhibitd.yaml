@@ -1,6 +1,6 @@
 # marq-exhibitd on a Raspberry Pi 4 exhibit controller (docs/exhibit.md).
 board: /usr/share/marq/boards/raspberry-pi-4.yaml
-# state_directory: default $STATE_DIRECTORY (/var/lib/marq-exhibit from the unit)
+# state_directory: default $STATE_DIRECTORY (/var/lib/marq/exhibit from the unit)
 status_lamp: status_lamp
 exhibits:
   morse:
