@@ -853,23 +853,29 @@ void forgeSession() {
             dds::Reader<marq_state_ReplyBatch>(sub.get(), topic, protocol::replyReaderQos()), Error)
             << "kiosk2's permissions must not allow reading kiosk1's replies";
     }
-    // What it sends in kiosk1's session name from its own partition...
-    // kiosk1's ids are (1 << 32) + n (boot epoch 1, no offline directory):
-    // +2 is its last (a forger answered for it reads kiosk1's reply), +3 its
-    // next (a forger let through makes kiosk1's next request a duplicate),
-    // +100.. are new (a forger let through applies them).
+    // Each session below has a participant of its own, one at a time: with
+    // two secure participants alive in one process, Cyclone 0.10.2's
+    // access-control plugin leaks what it allocated for them (LeakSanitizer,
+    // docs/testing.md), and a device has one participant anyway.
+    {
+        // Its own session, from its own partition, is served...
+        RawSession own("kiosk2/own", kiosk2, "kiosk2", "own");
+        own.send({RawRequest{1, 0, 0, itemBy("kiosk2-own")}});
+        const auto ownReplies = own.collect(1);
+        ASSERT_EQ(ownReplies.count(1), 1u);
+        EXPECT_TRUE(ownReplies.at(1).result.ok());
+    }
+    // ...but what it sends in kiosk1's session name from that partition is
+    // not. kiosk1's ids are (1 << 32) + n (boot epoch 1, no offline
+    // directory): +2 is its last (a forger answered for it reads kiosk1's
+    // reply), +3 its next (a forger let through makes kiosk1's next request a
+    // duplicate), +100.. are new (a forger let through applies them).
     RawSession forger("kiosk1/game", kiosk2, "kiosk2", "forger");
     std::vector<RawRequest> claims;
     constexpr std::uint64_t kEpoch = std::uint64_t{1} << 32;
     for (const std::uint64_t n : {2, 3, 100, 101, 102, 103})
         claims.push_back(RawRequest{kEpoch + n, 0, 0, itemBy("kiosk2")});
     forger.send(claims);
-    // ...while its own session, from the same partition, is served.
-    RawSession own("kiosk2/own", kiosk2, "kiosk2", "own");
-    own.send({RawRequest{1, 0, 0, itemBy("kiosk2-own")}});
-    const auto ownReplies = own.collect(1);
-    ASSERT_EQ(ownReplies.count(1), 1u);
-    EXPECT_TRUE(ownReplies.at(1).result.ok());
     EXPECT_TRUE(forger.tryCollect(1, milliseconds(1500)).empty())
         << "a request in kiosk1's session from kiosk2 was answered";
 }
