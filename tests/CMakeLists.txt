@@ -22,8 +22,6 @@ if(MARQ_SANITIZE)
 else()
   set(MARQ_UNIT_LABEL unit)
 endif()
-# For tests added with add_test, whose LABELS take a list.
-set(MARQ_UNIT_LABELS ${MARQ_UNIT_LABEL})
 
 # marq_add_test(NAME SOURCES ... LIBS ... [FIXTURES ...])
 function(marq_add_test name)

@@ -30,13 +30,13 @@ endif()
 
 # The built-in demo, rendered exactly as `marq replay` does on first use.
 add_test(NAME generate_demo_video COMMAND ${MARQ_TEST_RENDERER} synth --demo)
-set_tests_properties(generate_demo_video PROPERTIES FIXTURES_SETUP synth_videos LABELS "${MARQ_UNIT_LABELS}"
+set_tests_properties(generate_demo_video PROPERTIES FIXTURES_SETUP synth_videos LABELS "${MARQ_UNIT_LABEL}"
   ENVIRONMENT "MARQ_DEMO_DIR=${MARQ_GENERATED_DIR}/demo")
 
 # docs/config.md's reference equals what the configuration tables generate.
 add_test(NAME docs_config_reference
   COMMAND marq-config-doc --check ${PROJECT_SOURCE_DIR}/docs/config.md)
-set_tests_properties(docs_config_reference PROPERTIES LABELS "${MARQ_UNIT_LABELS}")
+set_tests_properties(docs_config_reference PROPERTIES LABELS "${MARQ_UNIT_LABEL}")
 
 # The soak, 5 minutes in CI: `marq soak` on the demo video for
 # MARQ_SOAK_SECONDS, failing when resident memory grows after the warm-up or

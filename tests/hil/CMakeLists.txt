@@ -5,6 +5,6 @@ if(NOT CMAKE_CROSSCOMPILING)
   foreach(step rootfs kernel modules busybox probes initramfs image clip libgpiod2)
     add_test(NAME hil_cache_${step}
       COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cache_steps.sh ${PROJECT_SOURCE_DIR} ${step})
-    set_tests_properties(hil_cache_${step} PROPERTIES LABELS "${MARQ_UNIT_LABELS};hil-cache" TIMEOUT 300)
+    set_tests_properties(hil_cache_${step} PROPERTIES LABELS "${MARQ_UNIT_LABEL};hil-cache" TIMEOUT 300)
   endforeach()
 endif()

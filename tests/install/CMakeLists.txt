@@ -6,5 +6,5 @@ if(NOT CMAKE_CROSSCOMPILING AND MARQ_SYSTEMD_ANALYZE)
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_layout.sh ${CMAKE_BINARY_DIR}
             ${CMAKE_INSTALL_PREFIX} ${MARQ_SYSTEMD_UNITDIR} ${MARQ_SYSUSERSDIR}
             ${MARQ_UDEVRULESDIR} ${CMAKE_INSTALL_FULL_SYSCONFDIR})
-  set_tests_properties(install_layout PROPERTIES LABELS "${MARQ_UNIT_LABELS};services;install" TIMEOUT 300)
+  set_tests_properties(install_layout PROPERTIES LABELS "${MARQ_UNIT_LABEL};services;install" TIMEOUT 300)
 endif()
