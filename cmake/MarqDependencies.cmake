@@ -30,6 +30,28 @@ target_link_libraries(marq_apriltag_external INTERFACE ${APRILTAG_LIBRARY}
                       Threads::Threads m)
 add_library(Apriltag::apriltag ALIAS marq_apriltag_external)
 
+# Duktape: the ECMAScript data model of the chart interpreter (firmware/chart).
+# Found by header and library: Debian's duktape.pc (2.7.0-2) says 2.2.0, so
+# the version comes from DUK_VERSION in duktape.h.
+find_path(DUKTAPE_INCLUDE_DIR duktape.h)
+find_library(DUKTAPE_LIBRARY NAMES duktape libduktape.so.207)
+if(NOT DUKTAPE_INCLUDE_DIR OR NOT DUKTAPE_LIBRARY)
+  message(FATAL_ERROR "Duktape not found: install duktape-dev (scripts/setup does)")
+endif()
+file(STRINGS "${DUKTAPE_INCLUDE_DIR}/duktape.h" _marq_duk_version REGEX "^#define DUK_VERSION +[0-9]+L")
+string(REGEX REPLACE "^#define DUK_VERSION +([0-9]+)L.*" "\\1" _marq_duk_version "${_marq_duk_version}")
+math(EXPR _marq_duk_major "${_marq_duk_version} / 10000")
+math(EXPR _marq_duk_minor "(${_marq_duk_version} / 100) % 100")
+math(EXPR _marq_duk_patch "${_marq_duk_version} % 100")
+set(DUKTAPE_VERSION "${_marq_duk_major}.${_marq_duk_minor}.${_marq_duk_patch}")
+if(DUKTAPE_VERSION VERSION_LESS 2.0)
+  message(FATAL_ERROR "Duktape ${DUKTAPE_VERSION} is too old: the chart room needs 2.x")
+endif()
+add_library(marq_duktape_external INTERFACE)
+target_include_directories(marq_duktape_external SYSTEM INTERFACE ${DUKTAPE_INCLUDE_DIR})
+target_link_libraries(marq_duktape_external INTERFACE ${DUKTAPE_LIBRARY} m)
+add_library(Duktape::duktape ALIAS marq_duktape_external)
+
 # marq_pkg_option(OPTION PREFIX MODULE LABEL DEBIAN_PACKAGE HELP): an optional
 # backend found through pkg-config. OPTION defaults ON when MODULE is found;
 # forcing it ON without MODULE is a configure error naming the package.
@@ -127,6 +149,7 @@ _marq_library(apriltag "${_marq_apriltag_version}")
 if(MARQ_WITH_DDS)
   _marq_library(cyclonedds "${CycloneDDS_VERSION}")
 endif()
+_marq_library(duktape "${DUKTAPE_VERSION}")
 _marq_library(eigen "${Eigen3_VERSION}")
 if(MARQ_WITH_EGL)
   _marq_library(egl "${MARQ_EGL_egl_VERSION}")

@@ -1,0 +1,927 @@
+// The W3C SCXML algorithm (SCXML 1.0 appendix D) over detail::Model, with
+// sessions as data on one loop. Function names follow the appendix so the
+// two can be read side by side.
+
+#include "marq/chart/runtime.h"
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <map>
+#include <regex>
+#include <unordered_map>
+
+#include "model.h"
+
+namespace marq::chart {
+
+using detail::Action;
+using detail::Block;
+using detail::Content;
+using detail::Invoke;
+using detail::Model;
+using detail::Param;
+using detail::StateKind;
+using detail::Transition;
+
+namespace {
+
+constexpr const char* kScxmlProcessor = "http://www.w3.org/TR/scxml/#SCXMLEventProcessor";
+
+bool isScxmlProcessorType(const std::string& type) {
+    return type.empty() || type == "scxml" || type == kScxmlProcessor;
+}
+
+bool isScxmlInvokeType(std::string type) {
+    while (!type.empty() && type.back() == '/') type.pop_back();
+    return type.empty() || type == "scxml" || type == "http://www.w3.org/TR/scxml";
+}
+
+/// An event descriptor ("foo", "foo.*", "*") matches the event name and
+/// every name it is a dotted prefix of (section 3.12.1).
+bool descriptorMatches(std::string descriptor, const std::string& name) {
+    if (descriptor == "*") return true;
+    if (descriptor.size() >= 2 && descriptor.compare(descriptor.size() - 2, 2, ".*") == 0)
+        descriptor.resize(descriptor.size() - 2);
+    while (!descriptor.empty() && descriptor.back() == '.') descriptor.pop_back();
+    if (name.rfind(descriptor, 0) != 0) return false;
+    return name.size() == descriptor.size() || name[descriptor.size()] == '.';
+}
+
+/// A CSS2 time ("2s", "150ms", "0.5s") in milliseconds; -1 when malformed.
+std::int64_t parseDelay(const std::string& text) {
+    static const std::regex kTime(R"(^\s*([0-9]*\.?[0-9]+)\s*(ms|s)?\s*$)");
+    std::smatch match;
+    if (!std::regex_match(text, match, kTime)) return -1;
+    const double value = std::stod(match[1].str());
+    const double ms = match[2].str() == "s" ? value * 1000.0 : value;
+    return static_cast<std::int64_t>(std::llround(ms));
+}
+
+std::string normalizedSpace(const std::string& text) {
+    std::string out;
+    bool space = false;
+    for (char c : text) {
+        if (c == ' ' || c == '\t' || c == '\n' || c == '\r') {
+            space = !out.empty();
+            continue;
+        }
+        if (space) out += ' ';
+        space = false;
+        out += c;
+    }
+    return out;
+}
+
+/// Inline text as a value: JSON when it parses, else the text with its
+/// white space normalised (appendix B.2.3).
+Json valueOfText(const std::string& text) {
+    Json parsed = Json::parse(text, nullptr, false);
+    if (!parsed.is_discarded()) return parsed;
+    return normalizedSpace(text);
+}
+
+struct Timer {
+    std::int64_t due = 0;
+    std::uint64_t sequence = 0;
+    std::string owner;
+    std::string sendid;
+    std::string target;
+    Event event;
+};
+
+}  // namespace
+
+class Session;
+
+struct Runtime::Impl {
+    std::unordered_map<std::string, std::unique_ptr<Session>> sessions;
+    std::vector<std::string> order;  // creation order: the loop's round robin
+    std::vector<Timer> timers;       // sorted by (due, sequence)
+    std::int64_t clock = 0;
+    std::uint64_t timerSequence = 0;
+    std::uint64_t sessionSerial = 0;
+    std::unique_ptr<DataModelEngine> ecmascript;
+    std::unique_ptr<DataModelEngine> nullModel;
+    std::vector<LogEntry> log;
+    std::vector<std::string> errors;
+
+    DataModelEngine& engineFor(const std::string& name) {
+        if (name == "ecmascript") {
+            if (!ecmascript) ecmascript = makeEcmaScriptEngine();
+            return *ecmascript;
+        }
+        if (!nullModel) nullModel = makeNullEngine();
+        return *nullModel;
+    }
+
+    Session* find(const std::string& id) {
+        const auto it = sessions.find(id);
+        return it == sessions.end() ? nullptr : it->second.get();
+    }
+    std::string create(std::shared_ptr<const Model> model, const std::string& name,
+                       const std::string& parent, const std::string& invokeId, Json passed);
+    bool deliver(const std::string& id, Event event);
+    void schedule(Timer timer) {
+        timer.sequence = ++timerSequence;
+        const auto at = std::upper_bound(timers.begin(), timers.end(), timer,
+                                         [](const Timer& a, const Timer& b) {
+                                             return a.due != b.due ? a.due < b.due
+                                                                   : a.sequence < b.sequence;
+                                         });
+        timers.insert(at, std::move(timer));
+    }
+    void cancelTimer(const std::string& owner, const std::string& sendid) {
+        std::erase_if(timers,
+                      [&](const Timer& t) { return t.owner == owner && t.sendid == sendid; });
+    }
+    void terminate(const std::string& id);
+    void fire(const Timer& timer);
+};
+
+class Session final : public DataModelHost {
+public:
+    enum class Phase : std::uint8_t { NotStarted, Running, Done };
+
+    Session(Runtime::Impl& runtime, std::string id, std::shared_ptr<const Model> model,
+            std::string name, std::string parent, std::string invokeId, Json passed)
+        : rt_(runtime),
+          id_(std::move(id)),
+          name_(std::move(name)),
+          parent_(std::move(parent)),
+          invokeId_(std::move(invokeId)),
+          passed_(std::move(passed)),
+          model_(std::move(model)),
+          m_(*model_) {}
+
+    Phase phase() const { return phase_; }
+    bool hasExternal() const { return !external_.empty(); }
+    void pushExternal(Event e) { external_.push_back(std::move(e)); }
+    Event popExternal() {
+        Event e = std::move(external_.front());
+        external_.pop_front();
+        return e;
+    }
+    const std::string& parent() const { return parent_; }
+    std::vector<std::string> invokedChildren() const {
+        std::vector<std::string> ids;
+        for (const auto& i : invokes_) ids.push_back(i.child);
+        return ids;
+    }
+
+    bool inState(std::string_view stateId) const override {
+        const auto it = m_.ids.find(std::string(stateId));
+        return it != m_.ids.end() && !active_.empty() && active_[it->second];
+    }
+
+    std::vector<std::string> configuration() const {
+        if (phase_ == Phase::Done) return finalConfiguration_;
+        std::vector<std::string> ids;
+        for (std::size_t s = 1; s < active_.size(); ++s)
+            if (active_[s]) ids.push_back(m_.states[s].id);
+        return ids;
+    }
+
+    void start() {
+        const std::size_t n = m_.states.size();
+        active_.assign(n, 0);
+        toInvoke_.assign(n, 0);
+        dataReady_.assign(n, 0);
+        dm_ = rt_.engineFor(m_.dataModel).create(*this);
+        const std::string location = "#_scxml_" + id_;
+        dm_->setSystemVariables(
+            id_, name_,
+            Json{{"scxml", {{"location", location}}}, {kScxmlProcessor, {{"location", location}}}});
+        phase_ = Phase::Running;
+        if (m_.lateBinding) {
+            for (const auto& s : m_.states)
+                for (const auto& d : s.data) dm_->declare(d.id);
+            initializeData(0);
+        } else {
+            for (std::size_t s = 0; s < n; ++s) initializeData(static_cast<int>(s));
+        }
+        executeBlock(m_.script);
+        enterStates({m_.states[0].initial});
+        settle();
+    }
+
+    void processExternal(Event event) {
+        if (phase_ != Phase::Running) return;
+        if (!event.invokeid.empty() &&
+            std::none_of(invokes_.begin(), invokes_.end(),
+                         [&](const ActiveInvoke& i) { return i.id == event.invokeid; }))
+            return;  // from an invocation that was cancelled
+        dm_->setEvent(event);
+        for (std::size_t i = 0; i < invokes_.size(); ++i) {
+            const ActiveInvoke inv = invokes_[i];
+            if (inv.id == event.invokeid) executeBlock(inv.invoke->finalize);
+            if (inv.invoke->autoforward) rt_.deliver(inv.child, event);
+        }
+        const std::vector<int> enabled = selectTransitions(&event);
+        if (!enabled.empty()) microstep(enabled);
+        settle();
+    }
+
+    /// Stops at once (a cancelled invocation): no onexit, no done event.
+    void halt() {
+        finalConfiguration_ = configuration();
+        phase_ = Phase::Done;
+    }
+
+private:
+    struct ActiveInvoke {
+        std::string id;
+        int state;
+        const Invoke* invoke;
+        std::string child;
+    };
+
+    // ---- macrosteps ------------------------------------------------------
+
+    void settle() {
+        for (;;) {
+            while (phase_ == Phase::Running) {
+                if (!running_) {
+                    exitInterpreter();
+                    return;
+                }
+                std::vector<int> enabled = selectTransitions(nullptr);
+                if (enabled.empty()) {
+                    if (internal_.empty()) break;
+                    const Event event = std::move(internal_.front());
+                    internal_.pop_front();
+                    dm_->setEvent(event);
+                    enabled = selectTransitions(&event);
+                }
+                if (!enabled.empty()) microstep(enabled);
+            }
+            if (phase_ != Phase::Running) return;
+            startInvokes();
+            if (internal_.empty()) return;
+        }
+    }
+
+    void startInvokes() {
+        for (std::size_t s = 0; s < toInvoke_.size(); ++s) {
+            if (!toInvoke_[s]) continue;
+            toInvoke_[s] = 0;
+            for (const Invoke& inv : m_.states[s].invokes) invoke(static_cast<int>(s), inv);
+        }
+    }
+
+    void exitInterpreter() {
+        finalConfiguration_ = configuration();
+        for (int s = static_cast<int>(active_.size()) - 1; s > 0; --s) {
+            if (!active_[s]) continue;
+            for (const Block& b : m_.states[s].onexit) executeBlock(b);
+            cancelInvokes(s);
+            active_[s] = 0;
+            if (m_.states[s].kind == StateKind::Final && m_.states[s].parent == 0)
+                returnDoneEvent(s);
+        }
+        phase_ = Phase::Done;
+    }
+
+    void returnDoneEvent(int finalState) {
+        if (parent_.empty()) return;
+        Event done;
+        done.name = "done.invoke." + invokeId_;
+        done.invokeid = invokeId_;
+        done.data = doneData(finalState);
+        rt_.deliver(parent_, std::move(done));
+    }
+
+    // ---- transition selection -------------------------------------------
+
+    bool conditionHolds(const Transition& t) {
+        if (t.cond.empty()) return true;
+        try {
+            return dm_->condition(t.cond);
+        } catch (const ExecutionError& e) {
+            raiseError("error.execution", e.what());
+            return false;
+        }
+    }
+
+    std::vector<int> selectTransitions(const Event* event) {
+        std::vector<int> enabled;
+        for (std::size_t atomic = 1; atomic < active_.size(); ++atomic) {
+            if (!active_[atomic] || !m_.isAtomic(static_cast<int>(atomic))) continue;
+            for (int s = static_cast<int>(atomic); s > 0; s = m_.states[s].parent) {
+                bool found = false;
+                for (int t : m_.states[s].transitions) {
+                    const Transition& tr = m_.transitions[t];
+                    const bool eventMatches =
+                        event ? std::any_of(tr.events.begin(), tr.events.end(),
+                                            [&](const std::string& d) {
+                                                return descriptorMatches(d, event->name);
+                                            })
+                              : tr.events.empty();
+                    if (!eventMatches || !conditionHolds(tr)) continue;
+                    if (std::find(enabled.begin(), enabled.end(), t) == enabled.end())
+                        enabled.push_back(t);
+                    found = true;
+                    break;
+                }
+                if (found) break;
+            }
+        }
+        return removeConflictingTransitions(enabled);
+    }
+
+    std::vector<int> removeConflictingTransitions(const std::vector<int>& enabled) {
+        std::vector<int> filtered;
+        for (int t1 : enabled) {
+            bool preempted = false;
+            std::vector<int> toRemove;
+            const std::vector<char> exit1 = computeExitSet({t1});
+            for (int t2 : filtered) {
+                const std::vector<char> exit2 = computeExitSet({t2});
+                bool intersect = false;
+                for (std::size_t i = 0; i < exit1.size() && !intersect; ++i)
+                    intersect = exit1[i] && exit2[i];
+                if (!intersect) continue;
+                if (isDescendant(m_.transitions[t1].source, m_.transitions[t2].source)) {
+                    toRemove.push_back(t2);
+                } else {
+                    preempted = true;
+                    break;
+                }
+            }
+            if (preempted) continue;
+            std::erase_if(filtered, [&](int t) {
+                return std::find(toRemove.begin(), toRemove.end(), t) != toRemove.end();
+            });
+            filtered.push_back(t1);
+        }
+        return filtered;
+    }
+
+    // ---- microsteps -----------------------------------------------------
+
+    void microstep(const std::vector<int>& enabled) {
+        exitStates(enabled);
+        for (int t : enabled) executeBlock(m_.transitions[t].body);
+        enterStates(enabled);
+    }
+
+    void exitStates(const std::vector<int>& enabled) {
+        const std::vector<char> toExit = computeExitSet(enabled);
+        for (std::size_t s = 0; s < toExit.size(); ++s)
+            if (toExit[s]) toInvoke_[s] = 0;
+        for (std::size_t s = 0; s < toExit.size(); ++s) {
+            if (!toExit[s]) continue;
+            for (int h : m_.states[s].history) {
+                std::vector<int> remembered;
+                for (std::size_t d = 0; d < active_.size(); ++d) {
+                    if (!active_[d]) continue;
+                    const bool keep = m_.states[h].deepHistory
+                                          ? m_.isAtomic(static_cast<int>(d)) &&
+                                                isDescendant(static_cast<int>(d), static_cast<int>(s))
+                                          : m_.states[d].parent == static_cast<int>(s);
+                    if (keep) remembered.push_back(static_cast<int>(d));
+                }
+                history_[h] = remembered;
+            }
+        }
+        for (int s = static_cast<int>(toExit.size()) - 1; s >= 0; --s) {
+            if (!toExit[s]) continue;
+            for (const Block& b : m_.states[s].onexit) executeBlock(b);
+            cancelInvokes(s);
+            active_[s] = 0;
+        }
+    }
+
+    std::vector<char> computeExitSet(const std::vector<int>& transitions) const {
+        std::vector<char> toExit(active_.size(), 0);
+        for (int t : transitions) {
+            if (m_.transitions[t].targets.empty()) continue;
+            const int domain = transitionDomain(t);
+            for (std::size_t s = 0; s < active_.size(); ++s)
+                if (active_[s] && isDescendant(static_cast<int>(s), domain)) toExit[s] = 1;
+        }
+        return toExit;
+    }
+
+    struct EntrySet {
+        std::vector<char> enter, defaultEntry;
+        std::map<int, const Block*> historyContent;
+    };
+
+    void enterStates(const std::vector<int>& enabled) {
+        EntrySet set{std::vector<char>(active_.size(), 0), std::vector<char>(active_.size(), 0),
+                     {}};
+        for (int t : enabled) {
+            for (int s : m_.transitions[t].targets) addDescendantStatesToEnter(s, set);
+            const int ancestor = transitionDomain(t);
+            for (int s : effectiveTargetStates(t)) addAncestorStatesToEnter(s, ancestor, set);
+        }
+        for (std::size_t i = 0; i < set.enter.size(); ++i) {
+            if (!set.enter[i]) continue;
+            const int s = static_cast<int>(i);
+            active_[s] = 1;
+            toInvoke_[s] = 1;
+            if (m_.lateBinding && !dataReady_[s]) initializeData(s);
+            for (const Block& b : m_.states[s].onentry) executeBlock(b);
+            if (set.defaultEntry[s] && m_.states[s].initial >= 0)
+                executeBlock(m_.transitions[m_.states[s].initial].body);
+            if (const auto h = set.historyContent.find(s); h != set.historyContent.end())
+                executeBlock(*h->second);
+            if (m_.states[s].kind == StateKind::Final) enteredFinal(s);
+        }
+    }
+
+    void enteredFinal(int s) {
+        const int parent = m_.states[s].parent;
+        if (parent == 0) {
+            running_ = false;
+            return;
+        }
+        Event done;
+        done.name = "done.state." + m_.states[parent].id;
+        done.type = Event::Type::Internal;
+        done.data = doneData(s);
+        internal_.push_back(std::move(done));
+        const int grandparent = m_.states[parent].parent;
+        if (grandparent > 0 && m_.states[grandparent].kind == StateKind::Parallel) {
+            const auto& children = m_.states[grandparent].children;
+            if (std::all_of(children.begin(), children.end(),
+                            [&](int c) { return isInFinalState(c); })) {
+                Event all;
+                all.name = "done.state." + m_.states[grandparent].id;
+                all.type = Event::Type::Internal;
+                internal_.push_back(std::move(all));
+            }
+        }
+    }
+
+    void addDescendantStatesToEnter(int s, EntrySet& set) {
+        const auto& state = m_.states[s];
+        if (state.kind == StateKind::History) {
+            const auto h = history_.find(s);
+            if (h != history_.end()) {
+                for (int r : h->second) addDescendantStatesToEnter(r, set);
+                for (int r : h->second) addAncestorStatesToEnter(r, state.parent, set);
+            } else {
+                const Transition& t = m_.transitions[state.initial];
+                set.historyContent[state.parent] = &t.body;
+                for (int r : t.targets) addDescendantStatesToEnter(r, set);
+                for (int r : t.targets) addAncestorStatesToEnter(r, state.parent, set);
+            }
+            return;
+        }
+        set.enter[s] = 1;
+        if (m_.isCompound(s)) {
+            set.defaultEntry[s] = 1;
+            const Transition& t = m_.transitions[state.initial];
+            for (int r : t.targets) addDescendantStatesToEnter(r, set);
+            for (int r : t.targets) addAncestorStatesToEnter(r, s, set);
+        } else if (state.kind == StateKind::Parallel) {
+            for (int child : state.children)
+                if (!anyEnteredWithin(child, set)) addDescendantStatesToEnter(child, set);
+        }
+    }
+
+    void addAncestorStatesToEnter(int s, int ancestor, EntrySet& set) {
+        for (int a = m_.states[s].parent; a >= 0 && a != ancestor; a = m_.states[a].parent) {
+            set.enter[a] = 1;
+            if (m_.states[a].kind == StateKind::Parallel)
+                for (int child : m_.states[a].children)
+                    if (!anyEnteredWithin(child, set)) addDescendantStatesToEnter(child, set);
+        }
+    }
+
+    bool anyEnteredWithin(int state, const EntrySet& set) const {
+        for (std::size_t s = 0; s < set.enter.size(); ++s)
+            if (set.enter[s] && isDescendant(static_cast<int>(s), state)) return true;
+        return false;
+    }
+
+    bool isInFinalState(int s) const {
+        const auto& state = m_.states[s];
+        if (m_.isCompound(s))
+            return std::any_of(state.children.begin(), state.children.end(), [&](int c) {
+                return m_.states[c].kind == StateKind::Final && active_[c];
+            });
+        if (state.kind == StateKind::Parallel)
+            return std::all_of(state.children.begin(), state.children.end(),
+                               [&](int c) { return isInFinalState(c); });
+        return false;
+    }
+
+    /// Whether `s` lies strictly inside `ancestor`.
+    bool isDescendant(int s, int ancestor) const {
+        for (int p = m_.states[s].parent; p >= 0; p = m_.states[p].parent)
+            if (p == ancestor) return true;
+        return false;
+    }
+
+    std::vector<int> effectiveTargetStates(int t) const {
+        std::vector<int> targets;
+        for (int s : m_.transitions[t].targets) {
+            std::vector<int> add;
+            if (m_.states[s].kind == StateKind::History) {
+                const auto h = history_.find(s);
+                add = h != history_.end() ? h->second : effectiveTargetStates(m_.states[s].initial);
+            } else {
+                add = {s};
+            }
+            for (int a : add)
+                if (std::find(targets.begin(), targets.end(), a) == targets.end())
+                    targets.push_back(a);
+        }
+        return targets;
+    }
+
+    int transitionDomain(int t) const {
+        const Transition& tr = m_.transitions[t];
+        const std::vector<int> targets = effectiveTargetStates(t);
+        if (targets.empty()) return -1;
+        if (tr.internal && m_.isCompound(tr.source) &&
+            std::all_of(targets.begin(), targets.end(),
+                        [&](int s) { return isDescendant(s, tr.source); }))
+            return tr.source;
+        std::vector<int> states{tr.source};
+        states.insert(states.end(), targets.begin(), targets.end());
+        return findLcca(states);
+    }
+
+    int findLcca(const std::vector<int>& states) const {
+        for (int a = m_.states[states[0]].parent; a >= 0; a = m_.states[a].parent) {
+            if (!m_.isCompound(a)) continue;
+            if (std::all_of(states.begin() + 1, states.end(),
+                            [&](int s) { return isDescendant(s, a); }))
+                return a;
+        }
+        return 0;
+    }
+
+    // ---- data -------------------------------------------------------------
+
+    void initializeData(int s) {
+        dataReady_[s] = 1;
+        for (const detail::Data& d : m_.states[s].data) {
+            try {
+                if (passed_.is_object() && passed_.contains(d.id)) {
+                    dm_->declareValue(d.id, passed_[d.id]);
+                } else if (!d.expr.empty()) {
+                    dm_->declareExpr(d.id, d.expr);
+                } else if (d.hasSrc) {
+                    dm_->declare(d.id);
+                    if (d.srcMissing)
+                        throw ExecutionError(d.where.text() + ": cannot read the src of <data id='" +
+                                             d.id + "'>");
+                    dm_->declareValue(d.id, valueOfText(d.srcText));
+                } else if (d.inlineValue.present) {
+                    dm_->declareValue(d.id, contentValue(d.inlineValue));
+                } else {
+                    dm_->declare(d.id);
+                }
+            } catch (const ExecutionError& e) {
+                raiseError("error.execution", e.what());
+            }
+        }
+    }
+
+    Json contentValue(const Content& c) {
+        if (!c.expr.empty()) return dm_->evaluate(c.expr);
+        if (c.markup) return c.text;
+        return valueOfText(c.text);
+    }
+
+    Json paramsValue(const std::vector<Param>& params, const std::vector<Expr>& namelist) {
+        Json data = Json::object();
+        for (const Expr& name : namelist) {
+            const Expr location{name.text, name.where};
+            data[name.text] = dm_->evaluate(location);
+        }
+        for (const Param& p : params) {
+            if (!p.location.empty())
+                data[p.name] = dm_->evaluate(p.location);
+            else if (!p.expr.empty())
+                data[p.name] = dm_->evaluate(p.expr);
+            else
+                throw ExecutionError(p.where.text() + ": <param name='" + p.name +
+                                     "'> has neither 'expr' nor 'location'");
+        }
+        return data;
+    }
+
+    Json doneData(int finalState) {
+        const auto& s = m_.states[finalState];
+        if (!s.hasDoneData) return Json();
+        try {
+            if (s.doneContent.present) return contentValue(s.doneContent);
+            return paramsValue(s.doneParams, {});
+        } catch (const ExecutionError& e) {
+            raiseError("error.execution", e.what());
+            return Json();
+        }
+    }
+
+    // ---- executable content -----------------------------------------------
+
+    void raiseError(const std::string& name, const std::string& reason,
+                    const std::string& sendid = {}) {
+        Event e;
+        e.name = name;
+        e.type = Event::Type::Platform;
+        e.sendid = sendid;
+        internal_.push_back(std::move(e));
+        rt_.errors.push_back(name + ": " + reason);
+    }
+
+    void executeBlock(const Block& block) {
+        try {
+            executeActions(block);
+        } catch (const ExecutionError& e) {
+            raiseError("error.execution", e.what());
+        }
+    }
+
+    void executeActions(const Block& block) {
+        for (const Action& a : block) execute(a);
+    }
+
+    std::string textOf(const std::string& literal, const Expr& expr) {
+        if (expr.empty()) return literal;
+        const Json v = dm_->evaluate(expr);
+        return v.is_string() ? v.get<std::string>() : v.dump();
+    }
+
+    void execute(const Action& a) {
+        switch (a.kind) {
+            case Action::Kind::Raise: {
+                Event e;
+                e.name = a.event;
+                e.type = Event::Type::Internal;
+                internal_.push_back(std::move(e));
+                break;
+            }
+            case Action::Kind::Log:
+                rt_.log.push_back({name_, a.label, a.expr.empty() ? "" : dm_->evaluateText(a.expr)});
+                break;
+            case Action::Kind::Assign:
+                if (a.content.present)
+                    dm_->assignValue(a.location, contentValue(a.content));
+                else if (!a.expr.empty())
+                    dm_->assign(a.location, a.expr);
+                else
+                    dm_->assignValue(a.location, Json());
+                break;
+            case Action::Kind::If:
+                for (const detail::Branch& b : a.branches) {
+                    if (dm_->condition(b.cond)) {
+                        executeActions(b.body);
+                        break;
+                    }
+                }
+                break;
+            case Action::Kind::Foreach:
+                dm_->forEach(a.array, a.item, a.index, [&] { executeActions(a.body); });
+                break;
+            case Action::Kind::Script: dm_->execute(a.expr); break;
+            case Action::Kind::Cancel: rt_.cancelTimer(id_, textOf(a.sendid, a.sendidexpr)); break;
+            case Action::Kind::Send: send(a); break;
+        }
+    }
+
+    void send(const Action& a) {
+        std::string sendid = a.id;
+        if (!a.idlocation.empty()) {
+            sendid = id_ + ".send" + std::to_string(++serial_);
+            dm_->assignValue(a.idlocation, sendid);
+        }
+        Event e;
+        try {
+            e.name = textOf(a.event, a.eventexpr);
+            const std::string target = textOf(a.target, a.targetexpr);
+            const std::string type = textOf(a.type, a.typeexpr);
+            const std::string delayText = textOf(a.delay, a.delayexpr);
+            if (a.content.present)
+                e.data = contentValue(a.content);
+            else if (!a.params.empty() || !a.namelist.empty())
+                e.data = paramsValue(a.params, a.namelist);
+            if (!isScxmlProcessorType(type))
+                throw ExecutionError(a.where.text() + ": unsupported send type '" + type + "'");
+            const std::int64_t delay = delayText.empty() ? 0 : parseDelay(delayText);
+            if (delay < 0)
+                throw ExecutionError(a.where.text() + ": bad delay '" + delayText + "'");
+            if (!target.empty() && target.rfind("#_", 0) != 0)
+                throw ExecutionError(a.where.text() + ": unsupported send target '" + target +
+                                     "'");
+            if (delay > 0 && target == "#_internal")
+                throw ExecutionError(a.where.text() + ": a delayed send cannot target #_internal");
+            e.sendid = sendid;
+            e.origin = "#_scxml_" + id_;
+            e.origintype = kScxmlProcessor;
+            if (delay > 0) {
+                rt_.schedule({rt_.clock + delay, 0, id_, sendid, target, std::move(e)});
+                return;
+            }
+            if (!route(target, std::move(e)))
+                raiseError("error.communication",
+                           a.where.text() + ": cannot reach send target '" + target + "'", sendid);
+        } catch (const ExecutionError& err) {
+            raiseError("error.execution", err.what(), sendid);
+        }
+    }
+
+public:
+    /// Delivers an event this session sent; false when the target is gone.
+    bool route(const std::string& target, Event e) {
+        if (target.empty()) return rt_.deliver(id_, std::move(e));
+        if (target == "#_internal") {
+            internal_.push_back(std::move(e));
+            return true;
+        }
+        if (target == "#_parent") {
+            if (parent_.empty()) return false;
+            e.invokeid = invokeId_;
+            return rt_.deliver(parent_, std::move(e));
+        }
+        if (target.rfind("#_scxml_", 0) == 0) return rt_.deliver(target.substr(8), std::move(e));
+        const std::string invokeId = target.substr(2);
+        for (const ActiveInvoke& i : invokes_)
+            if (i.id == invokeId) return rt_.deliver(i.child, std::move(e));
+        return false;
+    }
+
+    void communicationFailed(const Timer& t) {
+        raiseError("error.communication", "cannot reach send target '" + t.target + "'",
+                   t.sendid);
+    }
+
+private:
+    // ---- invoke ------------------------------------------------------------
+
+    void invoke(int state, const Invoke& inv) {
+        std::string invokeId = inv.id;
+        try {
+            if (!inv.idlocation.empty()) {
+                invokeId = m_.states[state].id + "." + id_ + "." + std::to_string(++serial_);
+                dm_->assignValue(inv.idlocation, invokeId);
+            }
+            if (invokeId.empty())
+                invokeId = m_.states[state].id + "." + id_ + "." + std::to_string(++serial_);
+            const std::string type = textOf(inv.type, inv.typeexpr);
+            if (!isScxmlInvokeType(type))
+                throw ExecutionError(inv.where.text() + ": unsupported invoke type '" + type +
+                                     "'");
+            std::shared_ptr<const Model> child = inv.inlineChart;
+            if (!child && inv.content.present) {
+                const Json source = contentValue(inv.content);
+                const std::string xml = source.is_string() ? source.get<std::string>() : "";
+                child = detail::parseModel(xml, inv.where.text(), m_.folder);
+            } else if (!child) {
+                std::string src = textOf(inv.src, inv.srcexpr);
+                if (src.rfind("file:", 0) == 0) src = src.substr(5);
+                std::filesystem::path path(src);
+                if (path.is_relative()) path = m_.folder / path;
+                child = loadChart(path).shared();
+            }
+            Json passed = paramsValue(inv.params, inv.namelist);
+            const std::string childId =
+                rt_.create(child, child->name, id_, invokeId, std::move(passed));
+            invokes_.push_back({invokeId, state, &inv, childId});
+        } catch (const LoadError& e) {
+            raiseError("error.execution", inv.where.text() + ": cannot invoke: " + e.what());
+        } catch (const ExecutionError& e) {
+            raiseError("error.execution", e.what());
+        }
+    }
+
+    void cancelInvokes(int state) {
+        for (auto it = invokes_.begin(); it != invokes_.end();) {
+            if (it->state != state) {
+                ++it;
+                continue;
+            }
+            rt_.terminate(it->child);
+            it = invokes_.erase(it);
+        }
+    }
+
+    Runtime::Impl& rt_;
+    std::string id_;
+    std::string name_;
+    std::string parent_;
+    std::string invokeId_;
+    Json passed_;
+    std::shared_ptr<const Model> model_;
+    const Model& m_;
+    std::unique_ptr<DataModel> dm_;
+    Phase phase_ = Phase::NotStarted;
+    bool running_ = true;
+    std::vector<char> active_, toInvoke_, dataReady_;
+    std::map<int, std::vector<int>> history_;
+    std::deque<Event> internal_, external_;
+    std::vector<ActiveInvoke> invokes_;
+    std::vector<std::string> finalConfiguration_;
+    std::uint64_t serial_ = 0;
+};
+
+std::string Runtime::Impl::create(std::shared_ptr<const Model> model, const std::string& name,
+                                  const std::string& parent, const std::string& invokeId,
+                                  Json passed) {
+    const std::string id = std::to_string(++sessionSerial);
+    sessions.emplace(id, std::make_unique<Session>(*this, id, std::move(model), name, parent,
+                                                   invokeId, std::move(passed)));
+    order.push_back(id);
+    return id;
+}
+
+bool Runtime::Impl::deliver(const std::string& id, Event event) {
+    Session* s = find(id);
+    if (!s || s->phase() == Session::Phase::Done) return false;
+    s->pushExternal(std::move(event));
+    return true;
+}
+
+void Runtime::Impl::terminate(const std::string& id) {
+    Session* s = find(id);
+    if (!s) return;
+    for (const std::string& child : s->invokedChildren()) terminate(child);
+    std::erase_if(timers, [&](const Timer& t) { return t.owner == id; });
+    s->halt();
+}
+
+void Runtime::Impl::fire(const Timer& timer) {
+    Session* owner = find(timer.owner);
+    if (!owner || owner->phase() == Session::Phase::Done) return;
+    if (!owner->route(timer.target, timer.event)) owner->communicationFailed(timer);
+}
+
+Runtime::Runtime() : impl_(std::make_unique<Impl>()) {}
+Runtime::~Runtime() = default;
+
+std::string Runtime::start(const Chart& chart, const std::string& name) {
+    return impl_->create(chart.shared(), name.empty() ? chart.name() : name, {}, {}, Json());
+}
+
+void Runtime::send(const std::string& sessionId, Event event) {
+    impl_->deliver(sessionId, std::move(event));
+}
+
+void Runtime::run() {
+    for (;;) {
+        bool progress = false;
+        for (std::size_t i = 0; i < impl_->order.size(); ++i) {
+            Session* s = impl_->find(impl_->order[i]);
+            if (!s) continue;
+            if (s->phase() == Session::Phase::NotStarted) {
+                s->start();
+                progress = true;
+            } else if (s->phase() == Session::Phase::Running && s->hasExternal()) {
+                s->processExternal(s->popExternal());
+                progress = true;
+            }
+        }
+        // Invoked sessions that ended are gone; top-level ones stay to be asked.
+        std::erase_if(impl_->order, [&](const std::string& id) {
+            Session* s = impl_->find(id);
+            if (s && !s->parent().empty() && s->phase() == Session::Phase::Done) {
+                impl_->sessions.erase(id);
+                return true;
+            }
+            return s == nullptr;
+        });
+        if (!progress) return;
+    }
+}
+
+std::optional<std::int64_t> Runtime::nextDeadline() const {
+    if (impl_->timers.empty()) return std::nullopt;
+    return impl_->timers.front().due;
+}
+
+void Runtime::advanceTo(std::int64_t ms) {
+    impl_->clock = std::max(impl_->clock, ms);
+    while (!impl_->timers.empty() && impl_->timers.front().due <= impl_->clock) {
+        const Timer timer = std::move(impl_->timers.front());
+        impl_->timers.erase(impl_->timers.begin());
+        impl_->fire(timer);
+    }
+}
+
+std::int64_t Runtime::now() const { return impl_->clock; }
+
+bool Runtime::finished(const std::string& sessionId) const {
+    Session* s = impl_->find(sessionId);
+    return !s || s->phase() == Session::Phase::Done;
+}
+
+std::vector<std::string> Runtime::configuration(const std::string& sessionId) const {
+    Session* s = impl_->find(sessionId);
+    return s ? s->configuration() : std::vector<std::string>{};
+}
+
+std::size_t Runtime::sessionCount() const { return impl_->sessions.size(); }
+const std::vector<LogEntry>& Runtime::log() const { return impl_->log; }
+const std::vector<std::string>& Runtime::errors() const { return impl_->errors; }
+
+std::size_t Runtime::dataModelHeapBytes() const {
+    return impl_->ecmascript ? impl_->ecmascript->heapBytes() : 0;
+}
+
+}  // namespace marq::chart
