@@ -1,0 +1,36 @@
+marq_add_test(chart_test
+  SOURCES test_loader.cpp test_runtime.cpp test_isolation.cpp
+  LIBS marq::chart)
+target_compile_definitions(chart_test PRIVATE MARQ_CHART_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# The W3C SCXML conformance suite (ECMAScript data model): one CTest test per
+# chart of ../shared/testdata/scxml-w3c, found at configure time, labelled
+# `scxml` (ctest -L scxml) and with the unit label so scripts/test runs it.
+# The charts that others load (test*sub*.scxml) are not tests of their own.
+add_executable(chart_w3c w3c_driver.cpp)
+target_link_libraries(chart_w3c PRIVATE marq::chart)
+set(MARQ_SCXML_W3C_DIR "${MARQ_SHARED_TESTDATA}/scxml-w3c" CACHE PATH
+    "The W3C SCXML conformance tests (ECMAScript), mandatory/ and optional/")
+if(NOT IS_DIRECTORY "${MARQ_SCXML_W3C_DIR}/mandatory")
+  # Not a skip: without the suite the interpreter is untested.
+  add_test(NAME scxml_w3c_suite_missing
+    COMMAND ${CMAKE_COMMAND} -E false)
+  set_tests_properties(scxml_w3c_suite_missing PROPERTIES LABELS "scxml;${MARQ_UNIT_LABEL}")
+  message(WARNING "W3C SCXML tests not found in ${MARQ_SCXML_W3C_DIR}: scxml_w3c_suite_missing fails")
+else()
+  add_test(NAME scxml_w3c_expected_missing COMMAND chart_w3c --missing)
+  set_tests_properties(scxml_w3c_expected_missing PROPERTIES LABELS "scxml;${MARQ_UNIT_LABEL}")
+  foreach(kind mandatory optional)
+    file(GLOB charts CONFIGURE_DEPENDS "${MARQ_SCXML_W3C_DIR}/${kind}/test*.scxml")
+    list(SORT charts)
+    foreach(chart IN LISTS charts)
+      get_filename_component(stem "${chart}" NAME_WE)
+      if(stem MATCHES "sub[0-9]*$")
+        continue()
+      endif()
+      add_test(NAME scxml_w3c_${kind}_${stem} COMMAND chart_w3c "${chart}")
+      set_tests_properties(scxml_w3c_${kind}_${stem} PROPERTIES
+        LABELS "scxml;${MARQ_UNIT_LABEL}" SKIP_RETURN_CODE 77 TIMEOUT 30)
+    endforeach()
+  endforeach()
+endif()

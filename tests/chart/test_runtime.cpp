@@ -1,0 +1,156 @@
+// The interpreter on small charts: the parts the W3C suite exercises only
+// through pass/fail, checked here by configuration, log and clock.
+
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "marq/chart/chart.h"
+#include "marq/chart/runtime.h"
+
+namespace marq::chart {
+namespace {
+
+Chart chartOf(const std::string& body, const std::string& datamodel = "ecmascript") {
+    return parseChart("<scxml xmlns=\"http://www.w3.org/2005/07/scxml\" version=\"1.0\" "
+                      "datamodel=\"" +
+                          datamodel + "\">" + body + "</scxml>",
+                      "test.scxml", ".");
+}
+
+Event event(const std::string& name, Json data = Json()) {
+    Event e;
+    e.name = name;
+    e.data = std::move(data);
+    return e;
+}
+
+TEST(ChartRuntime, TakesExternalEventsWithDataAndGuards) {
+    Runtime rt;
+    const std::string s = rt.start(chartOf(R"SCXML(
+      <datamodel><data id="score" expr="0"/></datamodel>
+      <state id="question">
+        <transition event="answer" cond="_event.data.choice === 2" target="right">
+          <assign location="score" expr="score + 10"/>
+        </transition>
+        <transition event="answer" target="wrong"/>
+      </state>
+      <state id="right"><onentry><log label="score" expr="score"/></onentry></state>
+      <state id="wrong"/>)SCXML"));
+    rt.run();
+    EXPECT_EQ(rt.configuration(s), std::vector<std::string>{"question"});
+    rt.send(s, event("answer", Json{{"choice", 2}}));
+    rt.run();
+    EXPECT_EQ(rt.configuration(s), std::vector<std::string>{"right"});
+    ASSERT_EQ(rt.log().size(), 1u);
+    EXPECT_EQ(rt.log()[0].text, "10");
+    EXPECT_FALSE(rt.finished(s));
+}
+
+TEST(ChartRuntime, DelaysRunOnTheRuntimeClockAndCanBeCancelled) {
+    Runtime rt;
+    const std::string s = rt.start(chartOf(R"SCXML(
+      <state id="wait">
+        <onentry>
+          <send event="late" delay="1.5s"/>
+          <send event="never" id="x" delay="1s"/>
+          <cancel sendid="x"/>
+        </onentry>
+        <transition event="never" target="wrong"/>
+        <transition event="late" target="done"/>
+      </state>
+      <final id="wrong"/>
+      <final id="done"/>)SCXML"));
+    rt.run();
+    ASSERT_EQ(rt.nextDeadline(), std::optional<std::int64_t>(1500));
+    rt.advanceTo(1499);
+    rt.run();
+    EXPECT_EQ(rt.configuration(s), std::vector<std::string>{"wait"});
+    rt.advanceTo(1500);
+    rt.run();
+    EXPECT_TRUE(rt.finished(s));
+    EXPECT_EQ(rt.configuration(s), std::vector<std::string>{"done"});
+    EXPECT_FALSE(rt.nextDeadline());
+}
+
+TEST(ChartRuntime, ParallelRegionsFinishWithDoneState) {
+    Runtime rt;
+    const std::string s = rt.start(chartOf(R"SCXML(
+      <parallel id="both">
+        <state id="a"><state id="a1"><transition event="x" target="af"/></state><final id="af"/></state>
+        <state id="b"><state id="b1"><transition event="y" target="bf"/></state><final id="bf"/></state>
+        <transition event="done.state.both" target="over"/>
+      </parallel>
+      <final id="over"/>)SCXML",
+                                           "null"));
+    rt.run();
+    EXPECT_EQ(rt.configuration(s), (std::vector<std::string>{"both", "a", "a1", "b", "b1"}));
+    rt.send(s, event("x"));
+    rt.run();
+    EXPECT_EQ(rt.configuration(s), (std::vector<std::string>{"both", "a", "af", "b", "b1"}));
+    rt.send(s, event("y"));
+    rt.run();
+    EXPECT_EQ(rt.configuration(s), std::vector<std::string>{"over"});
+}
+
+TEST(ChartRuntime, DeepHistoryReturnsToTheInnermostState) {
+    Runtime rt;
+    const std::string s = rt.start(chartOf(R"SCXML(
+      <state id="game">
+        <history id="h" type="deep"><transition target="intro"/></history>
+        <state id="intro"><transition event="next" target="q2"/></state>
+        <state id="quiz"><state id="q1"/><state id="q2"/></state>
+        <transition event="pause" target="paused"/>
+      </state>
+      <state id="paused"><transition event="resume" target="h"/></state>)SCXML",
+                                           "null"));
+    for (const char* e : {"next", "pause", "resume"}) {
+        rt.run();
+        rt.send(s, event(e));
+    }
+    rt.run();
+    EXPECT_EQ(rt.configuration(s), (std::vector<std::string>{"game", "quiz", "q2"}));
+}
+
+TEST(ChartRuntime, NullDataModelHasInAndRaisesErrorsForExpressions) {
+    Runtime rt;
+    const std::string s = rt.start(chartOf(R"SCXML(
+      <parallel id="p">
+        <state id="door"><transition event="check" cond="In('light')" target="door"/>
+          <onentry><log label="entered" expr="1"/></onentry></state>
+        <state id="light"/>
+      </parallel>)SCXML",
+                                           "null"));
+    rt.run();
+    ASSERT_EQ(rt.errors().size(), 1u);
+    EXPECT_NE(rt.errors()[0].find("test.scxml:3: the null data model has no expressions"),
+              std::string::npos)
+        << rt.errors()[0];
+}
+
+TEST(ChartRuntime, InvokedChildTalksToItsParent) {
+    Runtime rt;
+    const std::string s = rt.start(chartOf(R"SCXML(
+      <state id="main">
+        <invoke id="child">
+          <content><scxml xmlns="http://www.w3.org/2005/07/scxml" version="1.0" datamodel="ecmascript">
+            <state id="c"><onentry><send target="#_parent" event="hello"/></onentry>
+              <transition event="bye" target="cf"/></state>
+            <final id="cf"/></scxml></content>
+        </invoke>
+        <transition event="hello" target="main2"><send target="#_child" event="bye"/></transition>
+      </state>
+      <state id="main2">
+        <invoke id="child2" src="nothing-here.scxml"/>
+        <transition event="done.invoke.child" target="wrong"/>
+        <transition event="error.execution" target="over"/>
+      </state>
+      <final id="over"/><final id="wrong"/>)SCXML"));
+    rt.run();
+    EXPECT_TRUE(rt.finished(s));
+    EXPECT_EQ(rt.configuration(s), std::vector<std::string>{"over"});
+    EXPECT_EQ(rt.sessionCount(), 1u);
+}
+
+}  // namespace
+}  // namespace marq::chart
