@@ -13,6 +13,9 @@ target_link_libraries(marq PRIVATE Apriltag::apriltag)
 # `marq state` / `marq bench state`: the shared-state client (firmware/net).
 target_sources(marq PRIVATE src/command_state.cpp src/command_telemetry.cpp src/bench_state.cpp)
 target_link_libraries(marq PRIVATE marq::net)
+# `marq chart`: the SCXML interpreter (firmware/chart).
+target_sources(marq PRIVATE src/command_chart.cpp)
+target_link_libraries(marq PRIVATE marq::chart)
 # build/firmware/app/marq, beside marqd, as scripts, hil/ and the docs name it.
 set_target_properties(marq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/firmware/app)
 

@@ -38,6 +38,8 @@ constexpr Command kCommands[] = {
     {"input", "show the UI actions of the board's keys and touch screen", marq::app::commandInput},
     {"cameras", "list the cameras (V4L2, libcamera) with their formats and modes",
      marq::app::commandCameras},
+    {"chart", "check and run SCXML state charts (hotspots) without a server",
+     marq::app::commandChart},
 };
 
 int run(int argc, char** argv) {
