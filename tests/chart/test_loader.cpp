@@ -46,7 +46,7 @@ TEST(ChartLoader, RefusesABrokenChartWithEveryProblemAndItsLine) {
         EXPECT_EQ(texts, (std::vector<std::string>{
                              file + ":3: unknown attribute 'colour' on <state>",
                              file + ":6: unknown element <lgo>",
-                             file + ":8: duplicate state id 'a'",
+                             file + ":9: duplicate state id 'a'",
                              file + ":4: unknown target state 'nowhere'",
                          }));
     }

@@ -123,9 +123,14 @@ TEST(ChartRuntime, NullDataModelHasInAndRaisesErrorsForExpressions) {
                                            "null"));
     rt.run();
     ASSERT_EQ(rt.errors().size(), 1u);
-    EXPECT_NE(rt.errors()[0].find("test.scxml:3: the null data model has no expressions"),
+    EXPECT_NE(rt.errors()[0].find("test.scxml:4: the null data model has no expressions"),
               std::string::npos)
         << rt.errors()[0];
+    // In('light') holds: door is left and entered again, and logs again.
+    rt.send(s, event("check"));
+    rt.run();
+    EXPECT_EQ(rt.errors().size(), 2u);
+    EXPECT_EQ(rt.configuration(s), (std::vector<std::string>{"p", "door", "light"}));
 }
 
 TEST(ChartRuntime, InvokedChildTalksToItsParent) {

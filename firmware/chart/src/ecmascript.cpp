@@ -102,6 +102,14 @@ std::string trimmed(const std::string& text) {
     return text.substr(b, e - b + 1);
 }
 
+/// "new f();" is an expression as charts write it; inside return (...) the
+/// semicolon would be a syntax error.
+std::string withoutTrailingSemicolons(const std::string& text) {
+    std::string out = trimmed(text);
+    while (!out.empty() && out.back() == ';') out = trimmed(out.substr(0, out.size() - 1));
+    return out;
+}
+
 bool isSystemLocation(const std::string& location) {
     static const std::regex kSystem("^(_event|_sessionid|_name|_ioprocessors|_x)([.\\[].*)?$");
     return std::regex_match(trimmed(location), kSystem);
@@ -163,7 +171,7 @@ void EcmaEngine::pushCode(Kind kind, const Expr& code) {
         duk_uint_t flags = 0;
         switch (kind) {
             case Kind::Expression:
-                source = "function(){return (" + code.text + "\n);}";
+                source = "function(){return (" + withoutTrailingSemicolons(code.text) + "\n);}";
                 flags = DUK_COMPILE_FUNCTION;
                 break;
             case Kind::Setter:

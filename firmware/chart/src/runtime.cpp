@@ -9,6 +9,7 @@
 #include <deque>
 #include <map>
 #include <regex>
+#include <set>
 #include <unordered_map>
 
 #include "model.h"
@@ -95,14 +96,16 @@ struct Timer {
 class Session;
 
 struct Runtime::Impl {
+    // The engines first: sessions hold data models of theirs, and members
+    // are destroyed in reverse order.
+    std::unique_ptr<DataModelEngine> ecmascript;
+    std::unique_ptr<DataModelEngine> nullModel;
     std::unordered_map<std::string, std::unique_ptr<Session>> sessions;
     std::vector<std::string> order;  // creation order: the loop's round robin
     std::vector<Timer> timers;       // sorted by (due, sequence)
     std::int64_t clock = 0;
     std::uint64_t timerSequence = 0;
     std::uint64_t sessionSerial = 0;
-    std::unique_ptr<DataModelEngine> ecmascript;
-    std::unique_ptr<DataModelEngine> nullModel;
     std::vector<LogEntry> log;
     std::vector<std::string> errors;
 
@@ -207,10 +210,8 @@ public:
 
     void processExternal(Event event) {
         if (phase_ != Phase::Running) return;
-        if (!event.invokeid.empty() &&
-            std::none_of(invokes_.begin(), invokes_.end(),
-                         [&](const ActiveInvoke& i) { return i.id == event.invokeid; }))
-            return;  // from an invocation that was cancelled
+        if (!event.invokeid.empty() && cancelledInvokes_.count(event.invokeid))
+            return;  // sent by an invocation before it was cancelled
         dm_->setEvent(event);
         for (std::size_t i = 0; i < invokes_.size(); ++i) {
             const ActiveInvoke inv = invokes_[i];
@@ -798,6 +799,7 @@ private:
                 continue;
             }
             rt_.terminate(it->child);
+            cancelledInvokes_.insert(it->id);
             it = invokes_.erase(it);
         }
     }
@@ -817,6 +819,7 @@ private:
     std::map<int, std::vector<int>> history_;
     std::deque<Event> internal_, external_;
     std::vector<ActiveInvoke> invokes_;
+    std::set<std::string> cancelledInvokes_;
     std::vector<std::string> finalConfiguration_;
     std::uint64_t serial_ = 0;
 };
