@@ -27,10 +27,10 @@ TEST(ChartIsolation, InstancesInOneHeapCannotSeeEachOthersData) {
     a->declareValue("secret", Json("a's"));
     // Every way a script can leave a name behind: var, a function, a bare
     // assignment, `this`, and changing a built-in.
-    a->execute(expr("var v = 1; function f() { return 2; } bare = 3; this.viaThis = 4;"
-                    "Math.leak = 5; Object.prototype.leak = 6; JSON.stringify = null;"));
-    EXPECT_EQ(a->evaluate(expr("[secret, v, f(), bare, viaThis]")),
-              (Json{"a's", 1, 2, 3, 4}));
+    a->execute(
+        expr("var v = 1; function f() { return 2; } bare = 3; this.viaThis = 4;"
+             "Math.leak = 5; Object.prototype.leak = 6; JSON.stringify = null;"));
+    EXPECT_EQ(a->evaluate(expr("[secret, v, f(), bare, viaThis]")), (Json{"a's", 1, 2, 3, 4}));
     EXPECT_EQ(b->evaluate(expr("[typeof secret, typeof v, typeof f, typeof bare, typeof viaThis,"
                                " typeof Math.leak, typeof ({}).leak, typeof JSON.stringify]")),
               (Json{"undefined", "undefined", "undefined", "undefined", "undefined", "undefined",
@@ -41,6 +41,25 @@ TEST(ChartIsolation, InstancesInOneHeapCannotSeeEachOthersData) {
     EXPECT_EQ(a->evaluate(expr("secret")), Json("a's"));
     EXPECT_EQ(b->evaluate(expr("secret")), Json("b's"));
     EXPECT_TRUE(a->condition(expr("In('here') && !In('there')")));
+}
+
+TEST(ChartIsolation, XmlValuesAreDocumentsOfTheirOwn) {
+    auto engine = makeEcmaScriptEngine();
+    NoStates host;
+    auto a = engine->create(host);
+    auto b = engine->create(host);
+    a->declareDocument("books", "<books><book title='t1'/><book title='t2'>text</book></books>");
+    b->declareDocument("books", "<books/>");
+    a->execute(expr("Object.getPrototypeOf(books.documentElement).getAttribute = null;"));
+    EXPECT_EQ(a->evaluate(expr("books.getElementsByTagName('book')[1].getAttribute('title') +"
+                               " books.documentElement.textContent")),
+              Json("t2text"));
+    EXPECT_EQ(b->evaluate(expr("books.getElementsByTagName('book').length")), Json(0));
+    EXPECT_EQ(a->evaluate(expr("books.getElementsByTagName('book')[0].getAttribute('title')")),
+              Json("t1"));
+    // A document serialises to its markup (what <content expr> sends).
+    EXPECT_EQ(b->evaluate(expr("books")), Json("<books/>"));
+    EXPECT_THROW(a->declareDocument("bad", "<open>"), ExecutionError);
 }
 
 TEST(ChartIsolation, SystemVariablesCannotBeAssigned) {

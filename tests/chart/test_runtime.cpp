@@ -12,10 +12,11 @@ namespace marq::chart {
 namespace {
 
 Chart chartOf(const std::string& body, const std::string& datamodel = "ecmascript") {
-    return parseChart("<scxml xmlns=\"http://www.w3.org/2005/07/scxml\" version=\"1.0\" "
-                      "datamodel=\"" +
-                          datamodel + "\">" + body + "</scxml>",
-                      "test.scxml", ".");
+    return parseChart(
+        "<scxml xmlns=\"http://www.w3.org/2005/07/scxml\" version=\"1.0\" "
+        "datamodel=\"" +
+            datamodel + "\">" + body + "</scxml>",
+        "test.scxml", ".");
 }
 
 Event event(const std::string& name, Json data = Json()) {

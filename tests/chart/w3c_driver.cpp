@@ -85,8 +85,7 @@ int main(int argc, char** argv) {
     }
     if (missing != expectedMissing().end()) {
         if (passed) {
-            std::printf("%s passes: take it off the expected-missing list\n",
-                        file.stem().c_str());
+            std::printf("%s passes: take it off the expected-missing list\n", file.stem().c_str());
             return 1;
         }
         std::printf("expected missing: %s: %s\n", file.stem().c_str(), missing->second.c_str());

@@ -16,6 +16,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <pugixml.hpp>
 #include <regex>
 #include <unordered_map>
 
@@ -251,6 +252,19 @@ public:
         define(id);
     }
 
+    void declareDocument(const std::string& id, const std::string& xml) override {
+        StackGuard guard(ctx_);
+        pushDocument(xml, {});
+        define(id);
+    }
+
+    void assignDocument(const Expr& location, const std::string& xml) override {
+        StackGuard guard(ctx_);
+        checkLocation(location);
+        pushDocument(xml, location.where);
+        store(location);
+    }
+
     Json evaluate(const Expr& expr) override {
         StackGuard guard(ctx_);
         pushValue(expr);
@@ -378,6 +392,31 @@ private:
         duk_json_decode(ctx_, -1);  // our own dump: always valid JSON
     }
 
+    /// Pushes the DOM of `xml`, built by the built-in __marqDocument from a
+    /// JSON tree of it.
+    void pushDocument(const std::string& xml, const SourceLocation& where) {
+        pugi::xml_document doc;
+        if (!doc.load_buffer(xml.data(), xml.size()))
+            throw ExecutionError(where.text() + ": the XML value is not well-formed");
+        engine_.enter(this, global_);
+        duk_get_global_string(ctx_, "__marqDocument");
+        pushJson(xmlTree(doc));
+        duk_push_lstring(ctx_, xml.data(), xml.size());
+        if (duk_pcall(ctx_, 2) != 0) throwScriptError(ctx_, where);
+    }
+
+    static Json xmlTree(const pugi::xml_node& node) {
+        if (node.type() == pugi::node_pcdata || node.type() == pugi::node_cdata)
+            return Json{{"t", node.value()}};
+        Json tree{{"n", node.name()}, {"a", Json::object()}, {"c", Json::array()}};
+        for (const pugi::xml_attribute& a : node.attributes()) tree["a"][a.name()] = a.value();
+        for (const pugi::xml_node& c : node.children())
+            if (c.type() == pugi::node_element || c.type() == pugi::node_pcdata ||
+                c.type() == pugi::node_cdata)
+                tree["c"].push_back(xmlTree(c));
+        return tree;
+    }
+
     /// The stack top as JSON (undefined and functions are null).
     Json toJson(const SourceLocation& where) {
         if (duk_is_undefined(ctx_, -1) || duk_is_function(ctx_, -1)) return Json();
@@ -444,6 +483,56 @@ constexpr const char* kFreezeBuiltins = R"JS((function (g) {
   freeze(g);
 })(this))JS";
 
+// The XML values of the ECMAScript data model (appendix B.2.3): the DOM
+// subset charts use, over a JSON tree {n: name, a: attributes, c: children}
+// or {t: text}. A node serialises (JSON.stringify, <content expr>) to its
+// markup.
+constexpr const char* kDocument = R"JS((function (g) {
+  function Node(tree) {
+    if ('t' in tree) {
+      this.nodeType = 3; this.nodeName = '#text'; this.nodeValue = tree.t;
+      this.childNodes = []; return;
+    }
+    this.nodeType = 1; this.nodeName = this.tagName = this.localName = tree.n;
+    this.attributes = tree.a;
+    this.childNodes = tree.c.map(function (c) { return new Node(c); });
+  }
+  Node.prototype.getAttribute = function (name) {
+    return Object.prototype.hasOwnProperty.call(this.attributes || {}, name)
+        ? this.attributes[name] : null;
+  };
+  Node.prototype.hasAttribute = function (name) { return this.getAttribute(name) !== null; };
+  Node.prototype.getElementsByTagName = function (name) {
+    var found = [];
+    (function walk(node) {
+      node.childNodes.forEach(function (c) {
+        if (c.nodeType !== 1) return;
+        if (name === '*' || c.nodeName === name) found.push(c);
+        walk(c);
+      });
+    })(this);
+    return found;
+  };
+  Object.defineProperty(Node.prototype, 'textContent', {
+    get: function () {
+      if (this.nodeType === 3) return this.nodeValue;
+      return this.childNodes.map(function (c) { return c.textContent; }).join('');
+    }
+  });
+  Object.defineProperty(Node.prototype, 'firstChild', {
+    get: function () { return this.childNodes.length ? this.childNodes[0] : null; }
+  });
+  Object.freeze(Node.prototype);  // not reachable from the global object
+  g.__marqDocument = function (tree, markup) {
+    var doc = new Node({n: '#document', a: {}, c: tree.c});
+    doc.nodeType = 9;
+    doc.documentElement = doc.childNodes.filter(function (c) { return c.nodeType === 1; })[0] || null;
+    doc.toJSON = function () { return markup; };
+    doc.toString = doc.toJSON;
+    return doc;
+  };
+})(this))JS";
+
 EcmaEngine::EcmaEngine() {
     counter_.owner = this;
     ctx_ = duk_create_heap(countedAlloc, countedRealloc, countedFree, &counter_, fatal);
@@ -459,6 +548,9 @@ EcmaEngine::EcmaEngine() {
     duk_put_prop_string(ctx_, -2, "stringify");
     duk_pop_3(ctx_);
     builtins_ = duk_get_heapptr(ctx_, -1);
+    duk_pop(ctx_);
+    if (duk_peval_string(ctx_, kDocument) != 0)
+        throw Error(std::string("cannot set up the XML values: ") + duk_safe_to_string(ctx_, -1));
     duk_pop(ctx_);
     if (duk_peval_string(ctx_, kFreezeBuiltins) != 0)
         throw Error(std::string("cannot freeze the ECMAScript built-ins: ") +

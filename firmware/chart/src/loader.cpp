@@ -128,8 +128,8 @@ public:
         m_->folder = folder_;
         const Namespaces ns = namespacesAt(root, outer);
         if (elementName(root, ns) != "scxml") {
-            error(root, "the root element must be <scxml> in namespace " +
-                            std::string(kScxmlNamespace));
+            error(root,
+                  "the root element must be <scxml> in namespace " + std::string(kScxmlNamespace));
             return model;
         }
         checkAttributes(root, "scxml");
@@ -277,8 +277,7 @@ private:
         s.id = node.attribute("id").value();
         const int index = static_cast<int>(m_->states.size());
         if (s.id.empty()) s.id = "__state" + std::to_string(index);
-        if (!ids_.emplace(s.id, index).second)
-            error(node, "duplicate state id '" + s.id + "'");
+        if (!ids_.emplace(s.id, index).second) error(node, "duplicate state id '" + s.id + "'");
         m_->states.push_back(std::move(s));
         if (kind == StateKind::History)
             m_->states[parent].history.push_back(index);
@@ -305,8 +304,8 @@ private:
         const int index = static_cast<int>(m_->transitions.size());
         m_->transitions.push_back(std::move(t));
         if (node.attribute("target"))
-            pending_.push_back({index, node.attribute("target").value(), where(node),
-                                mustDescendFrom});
+            pending_.push_back(
+                {index, node.attribute("target").value(), where(node), mustDescendFrom});
         return index;
     }
 
@@ -315,8 +314,8 @@ private:
         static const std::map<std::string, std::set<std::string>> kChildren = {
             {"scxml", {"state", "parallel", "final", "datamodel", "script"}},
             {"state",
-             {"onentry", "onexit", "transition", "initial", "state", "parallel", "final",
-              "history", "datamodel", "invoke"}},
+             {"onentry", "onexit", "transition", "initial", "state", "parallel", "final", "history",
+              "datamodel", "invoke"}},
             {"parallel",
              {"onentry", "onexit", "transition", "state", "parallel", "history", "datamodel",
               "invoke"}},

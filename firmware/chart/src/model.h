@@ -131,7 +131,7 @@ struct Model {
     bool lateBinding = false;
     std::vector<State> states;  ///< [0] is <scxml>; document order
     std::vector<Transition> transitions;
-    Block script;  ///< top-level <script>
+    Block script;                    ///< top-level <script>
     std::map<std::string, int> ids;  ///< state id -> index
     bool isCompound(int s) const {
         return states[s].kind == StateKind::Root ||

@@ -21,6 +21,10 @@ public:
     void declare(const std::string&) override {}
     void declareExpr(const std::string&, const Expr& expr) override { noExpressions(expr); }
     void declareValue(const std::string&, const Json&) override {}
+    void declareDocument(const std::string&, const std::string&) override {}
+    void assignDocument(const Expr& location, const std::string&) override {
+        noExpressions(location);
+    }
     Json evaluate(const Expr& expr) override { noExpressions(expr); }
     std::string evaluateText(const Expr& expr) override { noExpressions(expr); }
     bool condition(const Expr& expr) override {

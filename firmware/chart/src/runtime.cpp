@@ -5,6 +5,7 @@
 #include "marq/chart/runtime.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <deque>
 #include <map>
@@ -82,6 +83,13 @@ Json valueOfText(const std::string& text) {
     return normalizedSpace(text);
 }
 
+/// A src file of XML (after white space and a byte-order mark).
+bool looksLikeMarkup(const std::string& text) {
+    std::size_t i = text.rfind("\xEF\xBB\xBF", 0) == 0 ? 3 : 0;
+    while (i < text.size() && std::isspace(static_cast<unsigned char>(text[i]))) ++i;
+    return i < text.size() && text[i] == '<';
+}
+
 struct Timer {
     std::int64_t due = 0;
     std::uint64_t sequence = 0;
@@ -127,11 +135,10 @@ struct Runtime::Impl {
     bool deliver(const std::string& id, Event event);
     void schedule(Timer timer) {
         timer.sequence = ++timerSequence;
-        const auto at = std::upper_bound(timers.begin(), timers.end(), timer,
-                                         [](const Timer& a, const Timer& b) {
-                                             return a.due != b.due ? a.due < b.due
-                                                                   : a.sequence < b.sequence;
-                                         });
+        const auto at = std::upper_bound(
+            timers.begin(), timers.end(), timer, [](const Timer& a, const Timer& b) {
+                return a.due != b.due ? a.due < b.due : a.sequence < b.sequence;
+            });
         timers.insert(at, std::move(timer));
     }
     void cancelTimer(const std::string& owner, const std::string& sendid) {
@@ -376,10 +383,11 @@ private:
                 std::vector<int> remembered;
                 for (std::size_t d = 0; d < active_.size(); ++d) {
                     if (!active_[d]) continue;
-                    const bool keep = m_.states[h].deepHistory
-                                          ? m_.isAtomic(static_cast<int>(d)) &&
-                                                isDescendant(static_cast<int>(d), static_cast<int>(s))
-                                          : m_.states[d].parent == static_cast<int>(s);
+                    const bool keep =
+                        m_.states[h].deepHistory
+                            ? m_.isAtomic(static_cast<int>(d)) &&
+                                  isDescendant(static_cast<int>(d), static_cast<int>(s))
+                            : m_.states[d].parent == static_cast<int>(s);
                     if (keep) remembered.push_back(static_cast<int>(d));
                 }
                 history_[h] = remembered;
@@ -410,8 +418,8 @@ private:
     };
 
     void enterStates(const std::vector<int>& enabled) {
-        EntrySet set{std::vector<char>(active_.size(), 0), std::vector<char>(active_.size(), 0),
-                     {}};
+        EntrySet set{
+            std::vector<char>(active_.size(), 0), std::vector<char>(active_.size(), 0), {}};
         for (int t : enabled) {
             for (int s : m_.transitions[t].targets) addDescendantStatesToEnter(s, set);
             const int ancestor = transitionDomain(t);
@@ -570,9 +578,14 @@ private:
                 } else if (d.hasSrc) {
                     dm_->declare(d.id);
                     if (d.srcMissing)
-                        throw ExecutionError(d.where.text() + ": cannot read the src of <data id='" +
-                                             d.id + "'>");
-                    dm_->declareValue(d.id, valueOfText(d.srcText));
+                        throw ExecutionError(d.where.text() +
+                                             ": cannot read the src of <data id='" + d.id + "'>");
+                    if (looksLikeMarkup(d.srcText))
+                        dm_->declareDocument(d.id, d.srcText);
+                    else
+                        dm_->declareValue(d.id, valueOfText(d.srcText));
+                } else if (d.inlineValue.markup) {
+                    dm_->declareDocument(d.id, d.inlineValue.text);
                 } else if (d.inlineValue.present) {
                     dm_->declareValue(d.id, contentValue(d.inlineValue));
                 } else {
@@ -660,10 +673,13 @@ private:
                 break;
             }
             case Action::Kind::Log:
-                rt_.log.push_back({name_, a.label, a.expr.empty() ? "" : dm_->evaluateText(a.expr)});
+                rt_.log.push_back(
+                    {name_, a.label, a.expr.empty() ? "" : dm_->evaluateText(a.expr)});
                 break;
             case Action::Kind::Assign:
-                if (a.content.present)
+                if (a.content.markup)
+                    dm_->assignDocument(a.location, a.content.text);
+                else if (a.content.present)
                     dm_->assignValue(a.location, contentValue(a.content));
                 else if (!a.expr.empty())
                     dm_->assign(a.location, a.expr);
@@ -706,11 +722,9 @@ private:
             if (!isScxmlProcessorType(type))
                 throw ExecutionError(a.where.text() + ": unsupported send type '" + type + "'");
             const std::int64_t delay = delayText.empty() ? 0 : parseDelay(delayText);
-            if (delay < 0)
-                throw ExecutionError(a.where.text() + ": bad delay '" + delayText + "'");
+            if (delay < 0) throw ExecutionError(a.where.text() + ": bad delay '" + delayText + "'");
             if (!target.empty() && target.rfind("#_", 0) != 0)
-                throw ExecutionError(a.where.text() + ": unsupported send target '" + target +
-                                     "'");
+                throw ExecutionError(a.where.text() + ": unsupported send target '" + target + "'");
             if (delay > 0 && target == "#_internal")
                 throw ExecutionError(a.where.text() + ": a delayed send cannot target #_internal");
             e.sendid = sendid;
@@ -749,8 +763,7 @@ public:
     }
 
     void communicationFailed(const Timer& t) {
-        raiseError("error.communication", "cannot reach send target '" + t.target + "'",
-                   t.sendid);
+        raiseError("error.communication", "cannot reach send target '" + t.target + "'", t.sendid);
     }
 
 private:
@@ -767,8 +780,7 @@ private:
                 invokeId = m_.states[state].id + "." + id_ + "." + std::to_string(++serial_);
             const std::string type = textOf(inv.type, inv.typeexpr);
             if (!isScxmlInvokeType(type))
-                throw ExecutionError(inv.where.text() + ": unsupported invoke type '" + type +
-                                     "'");
+                throw ExecutionError(inv.where.text() + ": unsupported invoke type '" + type + "'");
             std::shared_ptr<const Model> child = inv.inlineChart;
             if (!child && inv.content.present) {
                 const Json source = contentValue(inv.content);

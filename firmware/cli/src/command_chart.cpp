@@ -89,17 +89,15 @@ int chartRun(int argc, char** argv) {
     }
     const std::vector<std::string> final = runtime.configuration(session);
     if (args.has("json")) {
-        nlohmann::json out{{"final", final},
-                           {"log", nlohmann::json::array()},
-                           {"errors", runtime.errors()}};
+        nlohmann::json out{
+            {"final", final}, {"log", nlohmann::json::array()}, {"errors", runtime.errors()}};
         for (const chart::LogEntry& l : runtime.log())
             out["log"].push_back({{"label", l.label}, {"text", l.text}});
         std::printf("%s\n", out.dump().c_str());
         return kExitOk;
     }
     for (const chart::LogEntry& l : runtime.log())
-        std::printf("log: %s%s%s\n", l.label.c_str(), l.label.empty() ? "" : ": ",
-                    l.text.c_str());
+        std::printf("log: %s%s%s\n", l.label.c_str(), l.label.empty() ? "" : ": ", l.text.c_str());
     for (const std::string& e : runtime.errors()) std::printf("error: %s\n", e.c_str());
     std::string states;
     for (const std::string& s : final) states += (states.empty() ? "" : " ") + s;

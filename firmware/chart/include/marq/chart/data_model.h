@@ -90,6 +90,14 @@ public:
     /// Declares `id` with a value.
     virtual void declareValue(const std::string& id, const Json& value) = 0;
 
+    /// Declares `id` with an XML value (<data> with markup, or a src file
+    /// of XML): ECMAScript makes it a DOM subset (getElementsByTagName,
+    /// getAttribute, childNodes, textContent) that serialises back to the
+    /// markup. Throws ExecutionError when `xml` is not well-formed.
+    virtual void declareDocument(const std::string& id, const std::string& xml) = 0;
+    /// `location` = an XML value, as declareDocument.
+    virtual void assignDocument(const Expr& location, const std::string& xml) = 0;
+
     virtual Json evaluate(const Expr& expr) = 0;
     /// The value as <log> shows it: strings as they are, objects as JSON.
     virtual std::string evaluateText(const Expr& expr) = 0;
