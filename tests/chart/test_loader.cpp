@@ -100,5 +100,20 @@ TEST(ChartLoader, RefusesAnotherRootOrDataModel) {
                   "chart.scxml:1: unknown datamodel 'xpath' (ecmascript or null)"}));
 }
 
+TEST(ChartLoader, RefusesNestingDeeperThanTwoHundred) {
+    std::string xml = "<scxml xmlns=\"http://www.w3.org/2005/07/scxml\">";
+    for (int i = 0; i < 300; ++i) xml += "<state id=\"s" + std::to_string(i) + "\">";
+    for (int i = 0; i < 300; ++i) xml += "</state>";
+    xml += "</scxml>";
+    EXPECT_EQ(diagnosticsOf(xml),
+              (std::vector<std::string>{"chart.scxml:1: elements nest deeper than 200"}));
+}
+
+TEST(ChartLoader, RefusesAScriptItCannotRead) {
+    EXPECT_EQ(diagnosticsOf(R"(<scxml xmlns="http://www.w3.org/2005/07/scxml" datamodel="ecmascript">
+<script src="/dev/zero"/><final id="f"/></scxml>)"),
+              (std::vector<std::string>{"chart.scxml:2: cannot read script '/dev/zero'"}));
+}
+
 }  // namespace
 }  // namespace marq::chart

@@ -134,6 +134,22 @@ TEST(ChartRuntime, NullDataModelHasInAndRaisesErrorsForExpressions) {
     EXPECT_EQ(rt.configuration(s), (std::vector<std::string>{"p", "door", "light"}));
 }
 
+TEST(ChartRuntime, StopsASessionWhoseMacrostepNeverSettles) {
+    Runtime rt;
+    const std::string loop = rt.start(chartOf(R"SCXML(
+      <state id="a"><transition target="b"/></state>
+      <state id="b"><transition target="a"/></state>)SCXML",
+                                              "null"));
+    const std::string fine = rt.start(chartOf(R"SCXML(<state id="idle"/>)SCXML", "null"));
+    rt.run();
+    EXPECT_TRUE(rt.finished(loop));
+    ASSERT_EQ(rt.errors().size(), 1u);
+    EXPECT_NE(rt.errors()[0].find("did not settle after 100000 microsteps"), std::string::npos)
+        << rt.errors()[0];
+    EXPECT_FALSE(rt.finished(fine));
+    EXPECT_EQ(rt.configuration(fine), std::vector<std::string>{"idle"});
+}
+
 TEST(ChartRuntime, InvokedChildTalksToItsParent) {
     Runtime rt;
     const std::string s = rt.start(chartOf(R"SCXML(

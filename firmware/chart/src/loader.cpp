@@ -64,7 +64,19 @@ std::vector<std::string> splitWords(const std::string& text) {
     return words;
 }
 
+/// Files a chart names are small (scripts, data); 4 MiB keeps a chart that
+/// names /dev/zero or a disk image from filling the memory.
+constexpr std::uintmax_t kMaxSourceBytes = 4u << 20;
+
+/// Elements nest at most this deep: the loader recurses once a level, and
+/// real charts stay under 20.
+constexpr int kMaxDepth = 200;
+
 bool readFile(const std::filesystem::path& path, std::string& text) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec) ||
+        std::filesystem::file_size(path, ec) > kMaxSourceBytes || ec)
+        return false;
     std::ifstream in(path, std::ios::binary);
     if (!in) return false;
     std::ostringstream all;
@@ -160,6 +172,25 @@ private:
         std::string targets;
         SourceLocation where;
         int mustDescendFrom;  ///< initial attribute: its state; else -1
+    };
+
+    /// Counts one level of nesting while it lives; past kMaxDepth the
+    /// element is refused (once) and not descended into.
+    class DepthGuard {
+    public:
+        DepthGuard(Loader& loader, const pugi::xml_node& node) : loader_(loader) {
+            if (++loader_.depth_ > kMaxDepth && !loader_.tooDeepReported_) {
+                loader_.tooDeepReported_ = true;
+                loader_.error(node, "elements nest deeper than " + std::to_string(kMaxDepth));
+            }
+        }
+        ~DepthGuard() { --loader_.depth_; }
+        DepthGuard(const DepthGuard&) = delete;
+        DepthGuard& operator=(const DepthGuard&) = delete;
+        bool tooDeep() const { return loader_.depth_ > kMaxDepth; }
+
+    private:
+        Loader& loader_;
     };
 
     int lineOf(const pugi::xml_node& node) const {
@@ -323,6 +354,8 @@ private:
             {"history", {"transition"}},
         };
         const std::set<std::string>& allowed = kChildren.at(element);
+        const DepthGuard depth(*this, node);
+        if (depth.tooDeep()) return;
         pugi::xml_node initialChild;
         for (const pugi::xml_node& child : node.children()) {
             if (child.type() != pugi::node_element) continue;
@@ -522,6 +555,8 @@ private:
 
     Block blockOf(const pugi::xml_node& node, const Namespaces& outer, const std::string& parent) {
         Block block;
+        const DepthGuard depth(*this, node);
+        if (depth.tooDeep()) return block;
         for (const pugi::xml_node& child : node.children()) {
             if (child.type() != pugi::node_element) continue;
             const Namespaces ns = namespacesAt(child, outer);
@@ -693,6 +728,8 @@ private:
     Model* m_ = nullptr;
     std::map<std::string, int> ids_;
     std::vector<PendingTargets> pending_;
+    int depth_ = 0;
+    bool tooDeepReported_ = false;
 };
 
 }  // namespace

@@ -90,6 +90,11 @@ bool looksLikeMarkup(const std::string& text) {
     return i < text.size() && text[i] == '<';
 }
 
+/// A macrostep that takes this many microsteps loops for ever (eventless
+/// transitions or raised events that never settle); a hotspot's macrosteps
+/// take a handful. The session is stopped rather than the whole loop hung.
+constexpr std::size_t kMaxMicrosteps = 100'000;
+
 struct Timer {
     std::int64_t due = 0;
     std::uint64_t sequence = 0;
@@ -215,7 +220,7 @@ public:
         settle();
     }
 
-    void processExternal(Event event) {
+    void processExternal(const Event& event) {
         if (phase_ != Phase::Running) return;
         if (!event.invokeid.empty() && cancelledInvokes_.count(event.invokeid))
             return;  // sent by an invocation before it was cancelled
@@ -247,10 +252,20 @@ private:
     // ---- macrosteps ------------------------------------------------------
 
     void settle() {
+        std::size_t steps = 0;
         for (;;) {
             while (phase_ == Phase::Running) {
                 if (!running_) {
                     exitInterpreter();
+                    return;
+                }
+                if (++steps > kMaxMicrosteps) {
+                    rt_.errors.push_back("error.platform: session " + id_ + " (" + name_ +
+                                         "): a macrostep did not settle after " +
+                                         std::to_string(kMaxMicrosteps) +
+                                         " microsteps (eventless transitions or raised events "
+                                         "in a loop); the session is stopped");
+                    halt();
                     return;
                 }
                 std::vector<int> enabled = selectTransitions(nullptr);
@@ -839,7 +854,7 @@ private:
 std::string Runtime::Impl::create(std::shared_ptr<const Model> model, const std::string& name,
                                   const std::string& parent, const std::string& invokeId,
                                   Json passed) {
-    const std::string id = std::to_string(++sessionSerial);
+    std::string id = std::to_string(++sessionSerial);
     sessions.emplace(id, std::make_unique<Session>(*this, id, std::move(model), name, parent,
                                                    invokeId, std::move(passed)));
     order.push_back(id);
