@@ -36,7 +36,8 @@ python () {
 
 inherit cmake pkgconfig systemd useradd
 
-DEPENDS = "libeigen yaml-cpp nlohmann-json libpng pugixml apriltag"
+# duktape: meta-oe (duktape_2.7.0.bb), the chart interpreter's ECMAScript.
+DEPENDS = "libeigen yaml-cpp nlohmann-json libpng pugixml apriltag duktape"
 
 # One option per optional backend; each maps to MARQ_WITH_<NAME> in
 # cmake/MarqDependencies.cmake. All are on for a device; DISTRO_FEATURES
