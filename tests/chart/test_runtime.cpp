@@ -2,7 +2,9 @@
 // through pass/fail, checked here by configuration, log and clock.
 
 #include <gtest/gtest.h>
+#include <malloc.h>
 
+#include <chrono>
 #include <string>
 
 #include "marq/chart/chart.h"
@@ -172,6 +174,34 @@ TEST(ChartRuntime, InvokedChildTalksToItsParent) {
     EXPECT_TRUE(rt.finished(s));
     EXPECT_EQ(rt.configuration(s), std::vector<std::string>{"over"});
     EXPECT_EQ(rt.sessionCount(), 1u);
+}
+
+// The bench of docs/chart.md: 2,000 bare ECMAScript sessions (a game's 50
+// teams x 40 hotspots) in one runtime, with what they cost.
+TEST(ChartRuntime, TwoThousandBareSessionsStartInLittleTimeAndMemory) {
+    const Chart bare = chartOf(R"SCXML(<state id="idle"/>)SCXML");
+    Runtime rt;
+    rt.start(bare);
+    rt.run();  // the engine's own heap, built-ins included, is not an instance's
+    const std::size_t heapBefore = rt.dataModelHeapBytes();
+    const std::size_t mallocBefore = mallinfo2().uordblks;
+    const auto t0 = std::chrono::steady_clock::now();
+    constexpr int kSessions = 2000;
+    std::vector<std::string> ids;
+    for (int i = 0; i < kSessions; ++i) ids.push_back(rt.start(bare, "team.hotspot"));
+    rt.run();
+    const double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double heapPer = static_cast<double>(rt.dataModelHeapBytes() - heapBefore) / kSessions;
+    const double allPer = static_cast<double>(mallinfo2().uordblks - mallocBefore) / kSessions;
+    std::printf(
+        "%d bare sessions: started in %.1f ms; %.0f bytes each in the ECMAScript heap, "
+        "%.0f bytes each in all\n",
+        kSessions, ms, heapPer, allPer);
+    for (const std::string& id : ids)
+        ASSERT_EQ(rt.configuration(id), std::vector<std::string>{"idle"});
+    EXPECT_LT(heapPer, 2048.0);
+    EXPECT_LT(allPer, 8192.0);
 }
 
 }  // namespace
