@@ -110,9 +110,10 @@ TEST(ChartLoader, RefusesNestingDeeperThanTwoHundred) {
 }
 
 TEST(ChartLoader, RefusesAScriptItCannotRead) {
-    EXPECT_EQ(diagnosticsOf(R"(<scxml xmlns="http://www.w3.org/2005/07/scxml" datamodel="ecmascript">
+    EXPECT_EQ(
+        diagnosticsOf(R"(<scxml xmlns="http://www.w3.org/2005/07/scxml" datamodel="ecmascript">
 <script src="/dev/zero"/><final id="f"/></scxml>)"),
-              (std::vector<std::string>{"chart.scxml:2: cannot read script '/dev/zero'"}));
+        (std::vector<std::string>{"chart.scxml:2: cannot read script '/dev/zero'"}));
 }
 
 }  // namespace
