@@ -39,14 +39,16 @@ std::vector<Program> everyProgram() {
 #ifdef MARQ_STATED_BINARY
     programs.push_back({{MARQ_STATED_BINARY}, "marq-stated"});
 #endif
-    for (const char* command :
-         {"replay", "track", "synth", "record", "bench", "state", "gpio", "input", "cameras"})
+    for (const char* command : {"replay", "track", "synth", "record", "bench", "state", "gpio",
+                                "input", "cameras", "chart"})
         programs.push_back({{kMarq, command}, std::string("marq ") + command});
     for (const char* subject : {"capture", "state", "gfx", "track", "pose"})
         programs.push_back({{kMarq, "bench", subject}, std::string("marq bench ") + subject});
     for (const char* action : {"list", "get", "set", "watch", "safe"})
         programs.push_back({{kMarq, "gpio", action}, std::string("marq gpio ") + action});
     programs.push_back({{kMarq, "input", "watch"}, "marq input watch"});
+    for (const char* action : {"check", "run"})
+        programs.push_back({{kMarq, "chart", action}, std::string("marq chart ") + action});
     return programs;
 }
 

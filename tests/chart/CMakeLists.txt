@@ -3,6 +3,11 @@ marq_add_test(chart_test
   LIBS marq::chart)
 target_compile_definitions(chart_test PRIVATE MARQ_CHART_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+# marq chart as users run it.
+marq_add_test(chart_cli_test SOURCES test_marq_chart.cpp LIBS nlohmann_json::nlohmann_json)
+target_include_directories(chart_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+add_dependencies(chart_cli_test marq)
+
 # The W3C SCXML conformance suite (ECMAScript data model): one CTest test per
 # chart of ../shared/testdata/scxml-w3c, found at configure time, labelled
 # `scxml` (ctest -L scxml) and with the unit label so scripts/test runs it.
@@ -11,6 +16,8 @@ add_executable(chart_w3c w3c_driver.cpp)
 target_link_libraries(chart_w3c PRIVATE marq::chart)
 set(MARQ_SCXML_W3C_DIR "${MARQ_SHARED_TESTDATA}/scxml-w3c" CACHE PATH
     "The W3C SCXML conformance tests (ECMAScript), mandatory/ and optional/")
+target_compile_definitions(chart_cli_test PRIVATE
+  MARQ_CHART_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" MARQ_SCXML_W3C_DIR="${MARQ_SCXML_W3C_DIR}")
 if(NOT IS_DIRECTORY "${MARQ_SCXML_W3C_DIR}/mandatory")
   # Not a skip: without the suite the interpreter is untested.
   add_test(NAME scxml_w3c_suite_missing

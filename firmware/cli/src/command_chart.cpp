@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 
 #include "commands.h"
@@ -64,15 +65,15 @@ int chartRun(int argc, char** argv) {
     if (!args.parse(argc, argv)) return kExitOk;
     std::vector<chart::Event> events;
     for (const std::string& text : args.values("event")) events.push_back(parseEvent(args, text));
-    chart::Chart c = [&] {
-        try {
-            return chart::loadChart(args.positionals().front());
-        } catch (const chart::LoadError& e) {
-            for (const chart::Diagnostic& d : e.diagnostics())
-                std::fprintf(stderr, "%s\n", d.text().c_str());
-            throw;
-        }
-    }();
+    std::optional<chart::Chart> loaded;
+    try {
+        loaded = chart::loadChart(args.positionals().front());
+    } catch (const chart::LoadError& e) {
+        for (const chart::Diagnostic& d : e.diagnostics())
+            std::fprintf(stderr, "%s\n", d.text().c_str());
+        return kExitUsage;
+    }
+    const chart::Chart& c = *loaded;
     chart::Runtime runtime;
     const std::string session = runtime.start(c);
     runtime.run();
