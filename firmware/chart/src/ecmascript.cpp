@@ -154,6 +154,7 @@ private:
     void* builtins_ = nullptr;
     void* stringify_ = nullptr;
     EcmaInstance* current_ = nullptr;
+    std::uint64_t instanceSerial_ = 0;  // names each instance's global in the heap stash
     std::unordered_map<std::string, std::string> bytecode_;
 };
 
@@ -559,8 +560,7 @@ EcmaEngine::EcmaEngine() {
 }
 
 std::unique_ptr<DataModel> EcmaEngine::create(DataModelHost& host) {
-    static std::uint64_t serial = 0;
-    return std::make_unique<EcmaInstance>(*this, host, ++serial);
+    return std::make_unique<EcmaInstance>(*this, host, ++instanceSerial_);
 }
 
 }  // namespace

@@ -16,7 +16,9 @@
 /// Thread safety: none. An engine and every DataModel it created belong to
 /// one thread (the runtime's event loop). Allocation: every call may allocate
 /// inside the engine's heap; compiled code is cached per expression text, so
-/// an expression is compiled once for all instances.
+/// an expression is compiled once for all instances. A heap that runs out of
+/// memory aborts the process (Duktape's fatal handler): evaluation errors,
+/// including a script's own throw, are ExecutionError instead.
 
 #include <cstddef>
 #include <cstdint>
