@@ -24,15 +24,12 @@ constexpr int kExitExpectedMissing = 77;
 // Test number -> why it cannot pass here. One list, printed by --missing
 // and by every run of a listed test.
 const std::map<std::string, std::string>& expectedMissing() {
+    static const std::string kHttp =
+        "needs the Basic HTTP Event I/O Processor (SCXML C.2), which is to stand on the HTTP "
+        "library of the staff console rather than a second one";
     static const std::map<std::string, std::string> kMissing = {
-        {"test201", "needs the Basic HTTP Event I/O Processor (not built yet)"},
-        {"test510", "needs the Basic HTTP Event I/O Processor (not built yet)"},
-        {"test518", "needs the Basic HTTP Event I/O Processor (not built yet)"},
-        {"test519", "needs the Basic HTTP Event I/O Processor (not built yet)"},
-        {"test522", "needs the Basic HTTP Event I/O Processor (not built yet)"},
-        {"test531", "needs the Basic HTTP Event I/O Processor (not built yet)"},
-        {"test532", "needs the Basic HTTP Event I/O Processor (not built yet)"},
-        {"test567", "needs the Basic HTTP Event I/O Processor (not built yet)"},
+        {"test201", kHttp}, {"test510", kHttp}, {"test518", kHttp}, {"test519", kHttp},
+        {"test522", kHttp}, {"test531", kHttp}, {"test532", kHttp}, {"test567", kHttp},
     };
     return kMissing;
 }
