@@ -266,7 +266,7 @@ private:
         return c;
     }
 
-    Content contentOf(const pugi::xml_node& node, const Namespaces& outer) {
+    Content contentOf(const pugi::xml_node& node) {
         checkAttributes(node, "content");
         Content c;
         if (node.attribute("expr")) {
@@ -276,7 +276,6 @@ private:
             c.expr = exprOf(node, "expr");
             return c;
         }
-        (void)outer;
         return inlineContent(node);
     }
 
@@ -497,7 +496,7 @@ private:
             const Namespaces ns = namespacesAt(child, outer);
             const std::string name = elementName(child, ns);
             if (name == "content") {
-                m_->states[state].doneContent = contentOf(child, ns);
+                m_->states[state].doneContent = contentOf(child);
             } else if (name == "param") {
                 m_->states[state].doneParams.push_back(paramOf(child));
             } else if (!name.empty()) {
@@ -531,7 +530,7 @@ private:
             const Namespaces ns = namespacesAt(child, outer);
             const std::string name = elementName(child, ns);
             if (name == "content") {
-                inv.content = contentOf(child, ns);
+                inv.content = contentOf(child);
                 for (const pugi::xml_node& sub : child.children()) {
                     if (sub.type() != pugi::node_element) continue;
                     const Namespaces subNs = namespacesAt(sub, ns);
@@ -680,7 +679,7 @@ private:
             const Namespaces ns = namespacesAt(child, outer);
             const std::string name = elementName(child, ns);
             if (name == "content") {
-                a.content = contentOf(child, ns);
+                a.content = contentOf(child);
             } else if (name == "param") {
                 a.params.push_back(paramOf(child));
             } else if (!name.empty()) {
