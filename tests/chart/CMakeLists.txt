@@ -19,9 +19,10 @@ set(MARQ_SCXML_W3C_DIR "${MARQ_SHARED_TESTDATA}/scxml-w3c" CACHE PATH
 target_compile_definitions(chart_cli_test PRIVATE
   MARQ_CHART_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" MARQ_SCXML_W3C_DIR="${MARQ_SCXML_W3C_DIR}")
 if(NOT IS_DIRECTORY "${MARQ_SCXML_W3C_DIR}/mandatory")
-  # Not a skip: without the suite the interpreter is untested.
+  # Not a skip: without the suite the interpreter is untested. The failing
+  # command names the file it looked for.
   add_test(NAME scxml_w3c_suite_missing
-    COMMAND ${CMAKE_COMMAND} -E false)
+    COMMAND ${CMAKE_COMMAND} -E cat "${MARQ_SCXML_W3C_DIR}/mandatory/test144.scxml")
   set_tests_properties(scxml_w3c_suite_missing PROPERTIES LABELS "scxml;${MARQ_UNIT_LABEL}")
   message(WARNING "W3C SCXML tests not found in ${MARQ_SCXML_W3C_DIR}: scxml_w3c_suite_missing fails")
 else()
