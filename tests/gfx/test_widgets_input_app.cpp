@@ -217,16 +217,26 @@ TEST(UiInputApp, BoardKeysDriveTheUiThroughTheFrameLoop) {
     EXPECT_EQ(events[3].widget, "help");
 }
 
-TEST(UiInputApp, TheInputKeyNeedsABoardAUiAndItsDevices) {
+TEST(UiInputApp, TheInputKeyNeedsABoardAUiAndWaitsForItsDevices) {
     const std::string board = "input:\n  board: " + kBoard.string() + "\n";
     const PipelineConfig config = uiConfig(board + "  devices: [/nonexistent/event9]\n");
     ASSERT_TRUE(config.input.board.has_value());
     EXPECT_EQ(config.input.devices, std::vector<std::string>{"/nonexistent/event9"});
+    // A device that is not there (a keypad unplugged at boot) is waited
+    // for: the pipeline runs, and the input says what it waits for.
+    {
+        const EvdevUiInput input(hal::loadBoardFile(kBoard), config.input.devices, 640, 480);
+        EXPECT_EQ(input.describe(), "waiting for /nonexistent/event9");
+        EXPECT_NO_THROW(buildPipeline(config));
+    }
+    // One that is there but is no evdev device cannot become one by waiting.
+    PipelineConfig notEvdev = config;
+    notEvdev.input.devices = {"/dev/null"};
     try {
-        buildPipeline(config);
-        FAIL() << "a missing device was accepted";
+        buildPipeline(notEvdev);
+        FAIL() << "a device that is not evdev was accepted";
     } catch (const Error& e) {
-        EXPECT_NE(std::string(e.what()).find("cannot open input device /nonexistent/event9"),
+        EXPECT_NE(std::string(e.what()).find("/dev/null: EVIOCGNAME (not an evdev device?)"),
                   std::string::npos)
             << e.what();
     }
