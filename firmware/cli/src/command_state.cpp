@@ -70,6 +70,10 @@ void declareOptions(ArgParser& args) {
         .repeatable();
     args.integerOption("count", "N", "watch: stop after N changes", 1, 1L << 40);
     args.option("run", "NAME", "script: run this script once registered");
+    args.option("https-name", "NAME",
+                "provision: also an HTTPS certificate per device for this DNS name or IP "
+                "(the staff console)")
+        .repeatable();
 }
 
 /// The command's arity, checked before anything connects.
@@ -277,6 +281,7 @@ int provision(const ArgParser& args) {
     net::ProvisionOptions options;
     options.directory = args.positionals()[0];
     options.devices.assign(args.positionals().begin() + 1, args.positionals().end());
+    options.httpsNames = args.values("https-name");
     net::provisionVenue(options);
     if (args.has("json")) {
         std::cout << nlohmann::json(

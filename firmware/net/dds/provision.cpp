@@ -1,7 +1,9 @@
+#include <arpa/inet.h>
 #include <fcntl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <ctime>
 #include <fstream>
@@ -163,7 +165,52 @@ std::string randomSerial() {
     return s.str();
 }
 
+/// DEVICE.https.pem/.key: a TLS server certificate (not a CA, serverAuth
+/// only) for the names given, signed by the venue CA.
+void issueHttpsCertificate(const std::filesystem::path& dir, const std::string& device,
+                           const std::vector<std::string>& names, const std::string& days) {
+    const auto file = [&](const std::string& name) { return (dir / name).string(); };
+    std::string altNames;
+    for (const auto& n : names) altNames += (altNames.empty() ? "" : ",") + subjectAltName(n);
+    writeText(dir / (device + ".https.ext"),
+              "basicConstraints=critical,CA:FALSE\n"
+              "keyUsage=critical,digitalSignature,keyEncipherment\n"
+              "extendedKeyUsage=serverAuth\n"
+              "subjectAltName=" +
+                  altNames + "\n");
+    openssl({"genpkey", "-algorithm", "EC", "-pkeyopt", "ec_paramgen_curve:P-256", "-out",
+             file(device + ".https.key")},
+            dir);
+    openssl({"req", "-new", "-key", file(device + ".https.key"), "-subj", "/CN=" + device, "-out",
+             file(device + ".https.csr")},
+            dir);
+    openssl(
+        {"x509", "-req", "-in", file(device + ".https.csr"), "-CA", file("identity_ca.pem"),
+         "-CAkey", file("identity_ca.key"), "-set_serial", randomSerial(), "-days", days, "-sha256",
+         "-extfile", file(device + ".https.ext"), "-out", file(device + ".https.pem")},
+        dir);
+    std::error_code ec;
+    std::filesystem::remove(dir / (device + ".https.csr"), ec);
+    std::filesystem::remove(dir / (device + ".https.ext"), ec);
+}
+
 }  // namespace
+
+std::string subjectAltName(const std::string& name) {
+    unsigned char address[16];
+    if (::inet_pton(AF_INET, name.c_str(), address) == 1 ||
+        ::inet_pton(AF_INET6, name.c_str(), address) == 1)
+        return "IP:" + name;
+    const bool hostName = !name.empty() && name.size() <= 253 && name.front() != '.' &&
+                          name.front() != '-' && std::all_of(name.begin(), name.end(), [](char c) {
+                              return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                                     (c >= '0' && c <= '9') || c == '-' || c == '.';
+                          });
+    if (!hostName)
+        throw Error("provision: HTTPS name '" + name +
+                    "' is neither an IP address nor a host name (letters, digits, '-', '.')");
+    return "DNS:" + name;
+}
 
 void provisionVenue(const ProvisionOptions& options) {
     if (options.devices.empty()) throw Error("provision: name at least one device (e.g. server)");
@@ -212,6 +259,8 @@ void provisionVenue(const ProvisionOptions& options) {
                  file(device + ".permissions.p7s"), "-signer", file("identity_ca.pem"), "-inkey",
                  file("identity_ca.key")},
                 dir);
+        if (!options.httpsNames.empty())
+            issueHttpsCertificate(dir, device, options.httpsNames, days);
     }
 }
 

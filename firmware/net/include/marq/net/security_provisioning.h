@@ -41,10 +41,21 @@ struct ProvisionOptions {
     /// An existing CA in `directory` is reused (adding devices later);
     /// otherwise one is created.
     int validDays = 3650;
+    /// Non-empty: each device also gets an HTTPS server certificate from the
+    /// venue CA, DEVICE.https.pem and DEVICE.https.key, valid for these DNS
+    /// names and IP addresses (subjectAltName; browsers ignore the CN). The
+    /// staff console serves it (docs/console.md, "Certificates"); a browser
+    /// that trusts identity_ca.pem trusts the console.
+    std::vector<std::string> httpsNames;
 };
 
 /// Creates the files; throws marq::Error naming the openssl step that failed.
 void provisionVenue(const ProvisionOptions& options);
+
+/// A subjectAltName entry: "IP:10.0.0.5" for an IPv4 or IPv6 address,
+/// "DNS:console.museum.example" for a host name. Throws marq::Error for
+/// anything else (spaces, commas, an empty name).
+std::string subjectAltName(const std::string& name);
 
 /// The security part of a transport for `device` provisioned in `directory`.
 SecurityConfig provisionedSecurity(const std::filesystem::path& directory,
