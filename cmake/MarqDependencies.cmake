@@ -122,6 +122,15 @@ else()
   _marq_note("shared state (Cyclone DDS)" OFF "CycloneDDS not found")
 endif()
 
+# The staff console (services/console, marq-consoled): libmicrohttpd for
+# HTTPS and Server-Sent Events (GnuTLS inside), libsodium for Argon2id
+# password hashes and tokens; it also needs the shared state (MARQ_WITH_DDS).
+marq_pkg_option(MARQ_WITH_CONSOLE MARQ_CONSOLE "libmicrohttpd;libsodium" "staff console"
+  "libmicrohttpd-dev libsodium-dev" "The staff console marq-consoled (services/console)")
+if(MARQ_WITH_CONSOLE AND NOT MARQ_WITH_DDS)
+  message(FATAL_ERROR "MARQ_WITH_CONSOLE=ON needs MARQ_WITH_DDS=ON (the console is a state-server client)")
+endif()
+
 # The libraries this build uses, with the versions found at configure time
 # (pkg-config's modversion or the CMake package's), for every program's
 # --version (marq/base/version.h). FreeType's pkg-config version is its
@@ -168,6 +177,10 @@ if(MARQ_WITH_KMS)
 endif()
 if(MARQ_WITH_GPIOD)
   _marq_library(libgpiod "${LIBGPIOD_VERSION}")
+endif()
+if(MARQ_WITH_CONSOLE)
+  _marq_library(libmicrohttpd "${MARQ_CONSOLE_libmicrohttpd_VERSION}")
+  _marq_library(libsodium "${MARQ_CONSOLE_libsodium_VERSION}")
 endif()
 _marq_library(libpng "${PNG_VERSION_STRING}")
 if(MARQ_WITH_SYSTEMD)

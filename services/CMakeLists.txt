@@ -13,6 +13,8 @@ install(FILES demo.yaml DESTINATION ${CMAKE_INSTALL_DATADIR}/marq)
 add_subdirectory(state)
 # marq-exhibitd, the exhibit controller (switches, hands-on exhibit modes).
 add_subdirectory(exhibit)
+# marq-consoled, the staff console (only with MARQ_WITH_CONSOLE).
+add_subdirectory(console)
 
 if(BUILD_TESTING)
   find_program(MARQ_SYSTEMD_ANALYZE systemd-analyze)

@@ -2,7 +2,7 @@
 # Builds the host architecture's Debian packages with scripts/make-debs
 # (lintian errors fail it) and checks what debian/ promises:
 #   - debian/changelog's version is project()'s;
-#   - marq, marq-stated and marq-exhibitd hold their programs, units,
+#   - marq, marq-stated, marq-exhibitd and marq-consoled hold their programs, units,
 #     configuration (as conffiles), sysusers and udev files, every unit's
 #     Exec* program is in its package, and no package holds headers or
 #     static libraries (there is no -dev package);
@@ -59,9 +59,14 @@ declare -A files=(
     [marq-exhibitd]="/usr/bin/marq-exhibitd /etc/marq/marq-exhibitd.yaml
             /lib/systemd/system/marq-exhibitd.service /usr/lib/sysusers.d/marq-exhibitd.conf
             /lib/udev/rules.d/60-marq-gpio.rules"
+    [marq-consoled]="/usr/bin/marq-consoled /etc/marq/marq-consoled.yaml
+            /lib/systemd/system/marq-consoled.service /usr/lib/sysusers.d/marq-consoled.conf
+            /usr/share/marq/console/index.html /usr/share/marq/console/console.js"
 )
-declare -A conffiles=([marq]=marqd.yaml [marq-stated]=marq-stated.yaml [marq-exhibitd]=marq-exhibitd.yaml)
-declare -A units=([marq]=marqd.service [marq-stated]=marq-stated.service [marq-exhibitd]=marq-exhibitd.service)
+declare -A conffiles=([marq]=marqd.yaml [marq-stated]=marq-stated.yaml [marq-exhibitd]=marq-exhibitd.yaml
+                    [marq-consoled]=marq-consoled.yaml)
+declare -A units=([marq]=marqd.service [marq-stated]=marq-stated.service [marq-exhibitd]=marq-exhibitd.service
+                [marq-consoled]=marq-consoled.service)
 
 # owner_of LIBRARY: the package that holds the host's library, by any of
 # its names (merged /usr: dpkg knows libc6's files under /lib, others'
@@ -79,7 +84,7 @@ owner_of() {
 depends_on() { tr ',|' '\n' <<<"$1" | awk '{ print $1 }' | grep -cxF -- "$2" >/dev/null; }
 
 check "no -dev package" sh -c "! ls '$dir' | grep -q -- '-dev_'"
-for pkg in marq marq-stated marq-exhibitd; do
+for pkg in marq marq-stated marq-exhibitd marq-consoled; do
     [ -f "$(deb "$pkg")" ] || { fail "$pkg: $(deb "$pkg") was not built"; continue; }
     for f in ${files[$pkg]}; do
         check "$pkg holds $f" has_file "$pkg" "$f"
@@ -112,9 +117,9 @@ for pkg in marq marq-stated marq-exhibitd; do
     done
     rm -rf "$tmp"
 done
-for pkg in marq marq-exhibitd; do
+for pkg in marq marq-exhibitd marq-consoled; do
     sysusers=marq.conf
-    [ "$pkg" = marq ] || sysusers=marq-exhibitd.conf
+    [ "$pkg" = marq ] || sysusers=$pkg.conf
     check "$pkg: postinst runs systemd-sysusers $sysusers" \
         script_has "$pkg" postinst "systemd-sysusers.* $sysusers"
 done
@@ -127,7 +132,7 @@ maintainer_scripts() {
     local script
     for script in preinst postinst prerm postrm; do control "$1" "$script" || true; done | grep -v '^ *#' || true
 }
-for pkg in marq marq-stated marq-exhibitd; do
+for pkg in marq marq-stated marq-exhibitd marq-consoled; do
     check "$pkg: no maintainer script touches /var/lib/marq" \
         sh -c "! printf '%s\n' \"\$1\" | grep -q /var/lib/marq" - "$(maintainer_scripts "$pkg")"
 done

@@ -1,7 +1,7 @@
 SUMMARY = "marq: AR camera appliance firmware"
 DESCRIPTION = "Camera capture, fixed-point marker tracking and compositing \
-(marqd and the marq CLI), the shared game state server (marq-stated) and \
-the exhibit controller (marq-exhibitd)."
+(marqd and the marq CLI), the shared game state server (marq-stated), \
+the exhibit controller (marq-exhibitd) and the staff console (marq-consoled)."
 HOMEPAGE = "${MARQ_GIT_URI}"
 LICENSE = "Apache-2.0"
 LIC_FILES_CHKSUM = "file://LICENSE;md5=3b83ef96387f14655fc854ddc3c6bd57"
@@ -42,7 +42,7 @@ DEPENDS = "libeigen yaml-cpp nlohmann-json libpng pugixml apriltag duktape"
 # One option per optional backend; each maps to MARQ_WITH_<NAME> in
 # cmake/MarqDependencies.cmake. All are on for a device; DISTRO_FEATURES
 # decide the ones that need systemd or OpenGL.
-PACKAGECONFIG ??= "libcamera kms gpiod dds gltf freetype \
+PACKAGECONFIG ??= "libcamera kms gpiod dds gltf freetype console \
     ${@bb.utils.filter('DISTRO_FEATURES', 'systemd', d)} \
     ${@bb.utils.contains('DISTRO_FEATURES', 'opengl', 'egl', '', d)}"
 PACKAGECONFIG[libcamera] = "-DMARQ_WITH_LIBCAMERA=ON,-DMARQ_WITH_LIBCAMERA=OFF,libcamera"
@@ -53,6 +53,8 @@ PACKAGECONFIG[gpiod] = "-DMARQ_WITH_GPIOD=ON,-DMARQ_WITH_GPIOD=OFF,libgpiod"
 PACKAGECONFIG[systemd] = "-DMARQ_WITH_SYSTEMD=ON,-DMARQ_WITH_SYSTEMD=OFF,systemd"
 PACKAGECONFIG[gltf] = "-DMARQ_WITH_GLTF=ON,-DMARQ_WITH_GLTF=OFF,tinygltf"
 PACKAGECONFIG[freetype] = "-DMARQ_WITH_FREETYPE=ON,-DMARQ_WITH_FREETYPE=OFF,freetype"
+# The staff console: libmicrohttpd (oe-core) and libsodium (meta-oe); needs dds.
+PACKAGECONFIG[console] = "-DMARQ_WITH_CONSOLE=ON,-DMARQ_WITH_CONSOLE=OFF,libmicrohttpd libsodium"
 
 # The install directories of cmake/MarqInstallDirs.cmake, from Yocto's own
 # variables (systemd.pc is not in every sysroot, and merged /usr differs).
@@ -66,8 +68,9 @@ EXTRA_OECMAKE = " \
 "
 
 # Split like the Debian packages: the device daemon with the marq CLI, the
-# state server, the exhibit controller.
-PACKAGES =+ "${PN}-stated ${PN}-exhibitd"
+# state server, the exhibit controller, the staff console (first, so its
+# page under ${datadir}/marq/console is not the main package's).
+PACKAGES =+ "${PN}-stated ${PN}-exhibitd ${PN}-consoled"
 
 FILES:${PN} += " \
     ${systemd_system_unitdir}/marqd.service \
@@ -86,6 +89,14 @@ FILES:${PN}-exhibitd = " \
     ${nonarch_libdir}/sysusers.d/marq-exhibitd.conf \
     ${nonarch_base_libdir}/udev/rules.d/60-marq-gpio.rules \
 "
+FILES:${PN}-consoled = " \
+    ${bindir}/marq-consoled \
+    ${sysconfdir}/marq/marq-consoled.yaml \
+    ${systemd_system_unitdir}/marq-consoled.service \
+    ${nonarch_libdir}/sysusers.d/marq-consoled.conf \
+    ${datadir}/marq/console \
+"
+RDEPENDS:${PN}-consoled = "${PN}"
 # The daemons run as the marq user that the main package creates.
 RDEPENDS:${PN}-stated = "${PN}"
 RDEPENDS:${PN}-exhibitd = "${PN}"
@@ -94,17 +105,20 @@ RDEPENDS:${PN}-exhibitd = "${PN}"
 CONFFILES:${PN} = "${sysconfdir}/marq/marqd.yaml"
 CONFFILES:${PN}-stated = "${sysconfdir}/marq/marq-stated.yaml"
 CONFFILES:${PN}-exhibitd = "${sysconfdir}/marq/marq-exhibitd.yaml"
+CONFFILES:${PN}-consoled = "${sysconfdir}/marq/marq-consoled.yaml"
 
 # marq-stated exists with the dds option only.
-SYSTEMD_PACKAGES = "${PN} ${PN}-exhibitd ${@bb.utils.contains('PACKAGECONFIG', 'dds', '${PN}-stated', '', d)}"
+SYSTEMD_PACKAGES = "${PN} ${PN}-exhibitd ${@bb.utils.contains('PACKAGECONFIG', 'dds', '${PN}-stated', '', d)} \
+    ${@bb.utils.contains('PACKAGECONFIG', 'console', '${PN}-consoled', '', d)}"
 SYSTEMD_SERVICE:${PN} = "marqd.service"
 SYSTEMD_SERVICE:${PN}-stated = "marq-stated.service"
 SYSTEMD_SERVICE:${PN}-exhibitd = "marq-exhibitd.service"
+SYSTEMD_SERVICE:${PN}-consoled = "marq-consoled.service"
 
 # Neither release has a sysusers class: the users and groups of
 # services/marq.sysusers and services/exhibit/marq-exhibitd.sysusers, created
 # at rootfs time (a read-only root cannot run systemd-sysusers on boot).
-USERADD_PACKAGES = "${PN} ${PN}-exhibitd"
+USERADD_PACKAGES = "${PN} ${PN}-exhibitd ${PN}-consoled"
 GROUPADD_PARAM:${PN} = "-r video; -r render; -r input"
 USERADD_PARAM:${PN} = "--system --home-dir ${localstatedir}/lib/marq --no-create-home \
     --shell /sbin/nologin --user-group --groups video,render,input \
@@ -112,6 +126,10 @@ USERADD_PARAM:${PN} = "--system --home-dir ${localstatedir}/lib/marq --no-create
 GROUPADD_PARAM:${PN}-exhibitd = "-r gpio"
 # usermod -aG: the marq user joins gpio for the exhibit controller.
 GROUPMEMS_PARAM:${PN}-exhibitd = "--add marq --group gpio"
+# services/console/marq-consoled.sysusers: the console's own user.
+USERADD_PARAM:${PN}-consoled = "--system --home-dir ${localstatedir}/lib/marq/console \
+    --no-create-home --shell /sbin/nologin --user-group --comment 'marq staff console' \
+    marq-console"
 
 # What the useradd class cannot express as files: the state directory's owner.
 do_install:append() {

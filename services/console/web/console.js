@@ -1,0 +1,201 @@
+// marq staff console page (docs/console.md). Plain JavaScript, no library:
+// it logs in, follows the venue through Server-Sent Events (/api/events)
+// and sends mode changes with the session's CSRF token. Everything shown
+// comes from the server as text (textContent), never as markup.
+"use strict";
+
+const state = { csrf: "", role: "", user: "", modes: [], events: null, venue: null };
+
+const $ = (id) => document.getElementById(id);
+
+function el(tag, attrs, ...children) {
+  const node = document.createElement(tag);
+  for (const [k, v] of Object.entries(attrs || {})) {
+    if (k === "class") node.className = v;
+    else node.setAttribute(k, v);
+  }
+  for (const c of children) node.append(c instanceof Node ? c : document.createTextNode(String(c)));
+  return node;
+}
+
+function notice(text) { $("notice").textContent = text; }
+
+async function api(method, path, body) {
+  const headers = {};
+  if (body !== undefined) headers["Content-Type"] = "application/json";
+  if (method !== "GET") headers["X-CSRF-Token"] = state.csrf;
+  const response = await fetch(path, {
+    method, headers, credentials: "same-origin",
+    body: body === undefined ? undefined : JSON.stringify(body),
+  });
+  let data = {};
+  try { data = await response.json(); } catch (e) { data = {}; }
+  return { status: response.status, data };
+}
+
+function showLogin(message) {
+  if (state.events) { state.events.close(); state.events = null; }
+  state.csrf = "";
+  $("tabs").hidden = true;
+  $("who").hidden = true;
+  $("view-exhibits").hidden = true;
+  $("view-devices").hidden = true;
+  $("login").hidden = false;
+  $("login-error").textContent = message || "";
+  $("user").focus();
+}
+
+function showConsole(session) {
+  Object.assign(state, { csrf: session.csrf, role: session.role, user: session.user,
+                         modes: session.modes || [] });
+  $("login").hidden = true;
+  $("tabs").hidden = false;
+  $("who").hidden = false;
+  $("who-name").textContent = session.user + " (" + session.role + ")";
+  selectTab(location.hash === "#devices" ? "devices" : "exhibits");
+  follow();
+}
+
+function follow() {
+  if (state.events) state.events.close();
+  const events = new EventSource("/api/events");
+  state.events = events;
+  events.addEventListener("venue", (e) => render(JSON.parse(e.data)));
+  events.onerror = async () => {
+    // The stream ends when the session does; a network blip reconnects by itself.
+    if (events.readyState !== EventSource.CLOSED) return;
+    const s = await api("GET", "/api/session");
+    if (s.status === 401) showLogin("Your session expired: log in again.");
+    else setTimeout(follow, 1000);
+  };
+}
+
+function selectTab(name) {
+  for (const view of ["exhibits", "devices"]) {
+    const selected = view === name;
+    $("tab-" + view).setAttribute("aria-selected", String(selected));
+    $("tab-" + view).tabIndex = selected ? 0 : -1;
+    $("view-" + view).hidden = !selected;
+  }
+  history.replaceState(null, "", "#" + name);
+}
+
+function render(venue) {
+  state.venue = venue;
+  $("link").hidden = venue.stateReachable;
+  renderExhibits(venue.exhibits);
+  renderAudit(venue.audit);
+  renderDevices(venue.devices, venue.staleAfterMs);
+}
+
+function renderExhibits(exhibits) {
+  const box = $("exhibits");
+  const focused = document.activeElement && document.activeElement.dataset.mode
+    ? [document.activeElement.dataset.exhibit, document.activeElement.dataset.mode] : null;
+  box.replaceChildren();
+  if (exhibits.length === 0) box.append(el("p", {}, "No exhibit controller has joined the game state yet."));
+  const mayChange = state.role === "staff" || state.role === "admin";
+  for (const x of exhibits) {
+    const card = el("article", { class: "card", "data-exhibit": x.id, "aria-label": x.name });
+    card.append(el("h3", {}, x.name));
+    const dl = el("dl");
+    const row = (term, value) => dl.append(el("dt", {}, term), el("dd", {}, value));
+    row("Switch", el("span", { class: "badge " + (x.inGame ? "on" : "off"), "data-field": "switch" },
+                     x.inGame ? "on (in the game)" : "off (out of the game)"));
+    row("Mode", el("span", { "data-field": "mode" }, x.inGame ? x.mode : "—"));
+    row("Changed by", el("span", { "data-field": "modeBy" }, x.inGame ? (x.modeBy || "—") : "—"));
+    row("Hotspot", el("span", { "data-field": "hotspot" }, x.hotspot || "—"));
+    row("Switched by", el("span", { "data-field": "hotspotBy" }, x.hotspotBy || "—"));
+    card.append(dl);
+    const modes = el("div", { class: "modes", role: "group", "aria-label": "Mode of " + x.name });
+    for (const m of state.modes) {
+      const b = el("button", { type: "button", "data-exhibit": x.id, "data-mode": m,
+                               "aria-pressed": String(x.inGame && x.mode === m) }, m);
+      if (!x.inGame) { b.disabled = true; b.title = "Switched off at its staff switch"; }
+      else if (!mayChange) { b.disabled = true; b.title = "Your role (" + state.role + ") may not change modes"; }
+      b.addEventListener("click", () => setMode(x.id, m));
+      modes.append(b);
+    }
+    card.append(modes);
+    box.append(card);
+  }
+  if (focused) {
+    const again = box.querySelector(`button[data-exhibit="${CSS.escape(focused[0])}"][data-mode="${CSS.escape(focused[1])}"]`);
+    if (again) again.focus();
+  }
+}
+
+function renderAudit(entries) {
+  const list = $("audit");
+  list.replaceChildren();
+  if (entries.length === 0) list.append(el("li", {}, "None yet."));
+  for (const a of entries) {
+    const what = a.action === "mode" ? `set ${a.target} to ${a.value}` : a.action;
+    list.append(el("li", {}, `${a.time} ${a.user}: ${what}` + (a.result && a.result !== "ok" ? ` (${a.result})` : "")));
+  }
+}
+
+function age(ms) {
+  if (ms < 1000) return "now";
+  const s = Math.round(ms / 1000);
+  return s < 120 ? `${s} s ago` : `${Math.round(s / 60)} min ago`;
+}
+
+function renderDevices(devices, staleAfterMs) {
+  $("stale-after").textContent = String(staleAfterMs / 1000);
+  const body = $("devices").tBodies[0];
+  body.replaceChildren();
+  if (devices.length === 0) {
+    body.append(el("tr", {}, el("td", { colspan: "7" }, "No device has sent a heartbeat yet.")));
+  }
+  for (const d of devices) {
+    const heartbeat = el("td", { "data-field": "heartbeat" }, age(d.ageMs));
+    if (d.stale) heartbeat.prepend(el("span", { class: "badge stale" }, "STALE"), " ");
+    body.append(el("tr", { class: d.stale ? "stale" : "", "data-device": d.device },
+      el("th", { scope: "row" }, d.device), heartbeat,
+      el("td", {}, d.fps.toFixed(1)), el("td", {}, d.frame), el("td", {}, d.dropped),
+      el("td", {}, d.markers.length ? d.markers.join(", ") : "none"), el("td", {}, d.status || "")));
+  }
+}
+
+async function setMode(exhibit, mode) {
+  notice(`Setting ${exhibit} to ${mode}…`);
+  const r = await api("POST", `/api/exhibits/${encodeURIComponent(exhibit)}/mode`, { mode });
+  if (r.status === 200) notice(`${exhibit} is now ${mode}.`);
+  else if (r.status === 401) showLogin("Your session expired: log in again.");
+  else notice(`Refused: ${r.data.error || "status " + r.status}`);
+}
+
+async function login(event) {
+  event.preventDefault();
+  const r = await api("POST", "/api/login", { user: $("user").value, password: $("password").value });
+  $("password").value = "";
+  if (r.status === 200) { notice(""); showConsole(r.data); }
+  else $("login-error").textContent = r.data.error || "Login failed (status " + r.status + ")";
+}
+
+async function logout() {
+  await api("POST", "/api/logout", {});
+  showLogin("Logged out.");
+}
+
+function tabKeys(event) {
+  // Arrow keys move between the tabs (WAI-ARIA tabs pattern).
+  if (event.key !== "ArrowLeft" && event.key !== "ArrowRight") return;
+  const next = $("tab-exhibits").getAttribute("aria-selected") === "true" ? "devices" : "exhibits";
+  selectTab(next);
+  $("tab-" + next).focus();
+}
+
+async function start() {
+  $("login").addEventListener("submit", login);
+  $("logout").addEventListener("click", logout);
+  $("tab-exhibits").addEventListener("click", () => selectTab("exhibits"));
+  $("tab-devices").addEventListener("click", () => selectTab("devices"));
+  $("tabs").addEventListener("keydown", tabKeys);
+  const s = await api("GET", "/api/session");
+  if (s.status === 200) showConsole(s.data);
+  else showLogin("");
+}
+
+document.addEventListener("DOMContentLoaded", start);
