@@ -27,6 +27,11 @@ if(MARQ_WITH_DDS)
     MARQ_STATED_BINARY="$<TARGET_FILE:marq-stated>")
   add_dependencies(test_command_lines marq-stated)
 endif()
+if(TARGET marq-consoled)
+  target_compile_definitions(test_command_lines PRIVATE
+    MARQ_CONSOLED_BINARY="$<TARGET_FILE:marq-consoled>")
+  add_dependencies(test_command_lines marq-consoled)
+endif()
 
 # The built-in demo, rendered exactly as `marq replay` does on first use.
 add_test(NAME generate_demo_video COMMAND ${MARQ_TEST_RENDERER} synth --demo)

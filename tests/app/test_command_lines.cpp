@@ -1,5 +1,5 @@
 // Every program's command line as users meet it: marq and each of its
-// commands, marqd, marq-stated and marq-exhibitd answer --help and
+// commands, marqd, marq-stated, marq-exhibitd and marq-consoled answer --help and
 // --version with exit code 0, and an unknown option with exit code 2 and a
 // "did you mean"; arguments are checked before any slow work.
 
@@ -38,6 +38,10 @@ std::vector<Program> everyProgram() {
     };
 #ifdef MARQ_STATED_BINARY
     programs.push_back({{MARQ_STATED_BINARY}, "marq-stated"});
+#endif
+#ifdef MARQ_CONSOLED_BINARY
+    programs.push_back({{MARQ_CONSOLED_BINARY}, "marq-consoled"});
+    programs.push_back({{MARQ_CONSOLED_BINARY, "user"}, "marq-consoled user"});
 #endif
     for (const char* command : {"replay", "track", "synth", "record", "bench", "state", "gpio",
                                 "input", "cameras", "chart"})
