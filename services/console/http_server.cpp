@@ -178,6 +178,8 @@ HttpServer::HttpServer(HttpServerOptions options, Handler handler)
     // last ten years has them, and the older versions have known attacks.
     static const char* kPriorities = "NORMAL:-VERS-ALL:+VERS-TLS1.3:+VERS-TLS1.2";
     std::vector<MHD_OptionItem> items = {
+        // First, so that MHD's own messages about the options below reach the journal.
+        {MHD_OPTION_EXTERNAL_LOGGER, reinterpret_cast<intptr_t>(&logFromMhd), nullptr},
         {MHD_OPTION_SOCK_ADDR, 0, &impl_->address},
         {MHD_OPTION_CONNECTION_LIMIT, static_cast<intptr_t>(o.maxConnections), nullptr},
         {MHD_OPTION_PER_IP_CONNECTION_LIMIT, static_cast<intptr_t>(o.maxConnectionsPerAddress),
@@ -185,8 +187,7 @@ HttpServer::HttpServer(HttpServerOptions options, Handler handler)
         // Idle connections (no request, no stream write) end after 30 s.
         {MHD_OPTION_CONNECTION_TIMEOUT, 30, nullptr},
         {MHD_OPTION_CONNECTION_MEMORY_LIMIT, 64 * 1024, nullptr},
-        {MHD_OPTION_NOTIFY_COMPLETED, reinterpret_cast<intptr_t>(&Impl::completed), nullptr},
-        {MHD_OPTION_EXTERNAL_LOGGER, reinterpret_cast<intptr_t>(&logFromMhd), nullptr}};
+        {MHD_OPTION_NOTIFY_COMPLETED, reinterpret_cast<intptr_t>(&Impl::completed), nullptr}};
     if (tls) {
         // MHD keeps the pointers: the strings live in impl_->options.
         items.push_back(

@@ -66,19 +66,30 @@ std::string readPassword() {
     return first;
 }
 
-int userCommand(int argc, char** argv, const std::string& defaultAccounts) {
+int userCommand(int argc, char** argv) {
     ArgParser args("marq-consoled user",
                    "Manages the console's staff accounts (docs/console.md, \"Accounts\"):\n"
                    "  add NAME --role viewer|staff|admin   password from the terminal or stdin\n"
                    "  remove NAME\n"
                    "  list");
+    args.option("config", "FILE",
+                std::string("read 'accounts' here (default ") + kDefaultConfig + ")")
+        .shortName('c');
     args.option("accounts", "FILE", "the account file (default: the configuration's 'accounts')");
     args.option("role", "ROLE", "viewer, staff or admin (add)");
     args.positional("ACTION [NAME]", "add, remove or list, and the account", true, true);
     if (!args.parse(argc, argv)) return kExitOk;
     const auto& words = args.positionals();
     args.requireChoice("action", words[0], {"add", "remove", "list"});
-    AccountFile accounts(args.value("accounts").value_or(defaultAccounts));
+    std::filesystem::path file = "/etc/marq/console-accounts";
+    if (const auto given = args.value("accounts")) {
+        file = *given;
+    } else {
+        const std::filesystem::path config = args.value("config").value_or(kDefaultConfig);
+        if (args.has("config") || std::filesystem::exists(config))
+            file = loadConsoleConfig(config).accounts;
+    }
+    AccountFile accounts(file);
     if (words[0] == "list") {
         if (words.size() != 1) throw args.usageError("list takes no account name");
         if (!std::filesystem::exists(accounts.path())) return kExitOk;
@@ -150,17 +161,15 @@ int main(int argc, char** argv) {
                        "exhibit modes from it (docs/console.md).");
         args.option("config", "FILE", std::string("configuration (default ") + kDefaultConfig + ")")
             .shortName('c');
-        args.command("user", "add, remove or list staff accounts (marq-consoled user --help)");
-        args.epilog("MARQ_LOG_LEVEL=debug|info|notice|warning|error sets how much is logged.");
+        args.epilog(
+            "marq-consoled user add|remove|list ... manages the staff accounts\n"
+            "(marq-consoled user --help).\n"
+            "MARQ_LOG_LEVEL=debug|info|notice|warning|error sets how much is logged.");
+        // The daemon runs without a command (its unit's command line), so
+        // the account tool is a first word of its own.
+        if (argc > 1 && std::string(argv[1]) == "user") return userCommand(argc - 2, argv + 2);
         if (!args.parse(argc - 1, argv + 1)) return kExitOk;
-        const std::filesystem::path configFile = args.value("config").value_or(kDefaultConfig);
-        if (args.command() == "user") {
-            std::filesystem::path defaultAccounts = "/etc/marq/console-accounts";
-            if (std::filesystem::exists(configFile))
-                defaultAccounts = loadConsoleConfig(configFile).accounts;
-            return userCommand(args.commandArgc(), args.commandArgv(), defaultAccounts.string());
-        }
-        return runConsole(loadConsoleConfig(configFile));
+        return runConsole(loadConsoleConfig(args.value("config").value_or(kDefaultConfig)));
     } catch (const UsageError& e) {
         MARQ_LOG(Error) << e.what();
         return kExitUsage;
