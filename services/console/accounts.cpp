@@ -123,6 +123,15 @@ std::optional<Account> AccountFile::verify(std::string_view name, std::string_vi
     return found;
 }
 
+std::optional<Role> AccountFile::currentRole(std::string_view name) {
+    const std::lock_guard lock(mutex_);
+    refresh();
+    const auto it = std::find_if(cached_.begin(), cached_.end(),
+                                 [&](const Account& a) { return a.name == name; });
+    if (it == cached_.end()) return std::nullopt;
+    return it->role;
+}
+
 void AccountFile::save(const std::vector<Account>& accounts) const {
     const std::filesystem::path tmp = file_.string() + ".tmp";
     {

@@ -54,6 +54,11 @@ public:
     /// it changed on disk, so `user add` needs no restart.
     std::optional<Account> verify(std::string_view name, std::string_view password);
 
+    /// The role `name` has in the file now (re-read when it changed);
+    /// nullopt when the account is gone. A session asks on every request,
+    /// so a removed account or a lowered role takes effect at once.
+    std::optional<Role> currentRole(std::string_view name);
+
     /// Reads the file now; throws marq::Error "FILE:LINE: reason".
     std::vector<Account> load() const;
     /// Adds or replaces `name`; writes the file atomically with mode 0640.

@@ -122,7 +122,17 @@ void ConsoleApp::decorate(HttpResponse& r) const {
 std::optional<Session> ConsoleApp::sessionOf(const HttpRequest& r) {
     const std::string token = cookieValue(header(r, "cookie"), kSessionCookie);
     if (token.empty()) return std::nullopt;
-    return sessions_.find(token, now_());
+    auto session = sessions_.find(token, now_());
+    if (!session) return std::nullopt;
+    const auto role = accounts_.currentRole(session->user);
+    if (!role) {
+        sessions_.close(token);
+        MARQ_LOG(Notice) << "console: " << session->user
+                         << "'s session ended: the account was removed";
+        return std::nullopt;
+    }
+    session->role = *role;
+    return session;
 }
 
 HttpResponse ConsoleApp::handle(const HttpRequest& r) {
@@ -244,9 +254,13 @@ HttpResponse ConsoleApp::events(const Session& session) {
 
 HttpResponse ConsoleApp::setMode(const HttpRequest& r, const Session& session,
                                  const std::string& exhibit) {
-    if (session.role < Role::Staff)
+    if (session.role < Role::Staff) {
+        venue_.record(session.user, "refused: a mode change of '" + exhibit.substr(0, 64) +
+                                        "' (the " + std::string(roleName(session.role)) +
+                                        " role may not)");
         return error(403, "the " + std::string(roleName(session.role)) +
                               " role may not change exhibits (staff or admin may)");
+    }
     if (!validExhibitId(exhibit)) return error(404, "no exhibit '" + exhibit + "'");
     json body;
     if (auto bad = badBody(r, body)) return *bad;

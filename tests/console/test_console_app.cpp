@@ -179,6 +179,8 @@ TEST_F(ConsoleTest, AViewerMaySeeButNotChange) {
     EXPECT_EQ(r.status, 403);
     EXPECT_NE(errorOf(r).find("viewer role"), std::string::npos) << r.body;
     EXPECT_TRUE(venue_.changes.empty());
+    EXPECT_EQ(venue_.events.back(),
+              "victor: refused: a mode change of 'enigma' (the viewer role may not)");
 }
 
 TEST_F(ConsoleTest, BadInputGetsAClearErrorAndReachesNothing) {
@@ -241,6 +243,19 @@ TEST_F(ConsoleTest, TheEventStreamCarriesSnapshotsAndEndsWithTheSession) {
               "event: venue\ndata: {\"exhibits\":[1]}\n\n");
     now_ += std::chrono::seconds(61);
     EXPECT_FALSE(r.stream(std::chrono::milliseconds(10)).has_value());
+}
+
+TEST_F(ConsoleTest, ARemovedAccountOrALoweredRoleTakesEffectAtOnce) {
+    const Login l = login("anna", "anna-secret");
+    const Login v = login("victor", "victor-secret");
+    // Lowered to viewer: the open session may no longer change anything.
+    accounts_.put("anna", Role::Viewer, "anna-secret");
+    EXPECT_EQ(
+        request("POST", "/api/exhibits/enigma/mode", R"({"mode":"free"})", l.token, l.csrf).status,
+        403);
+    EXPECT_TRUE(accounts_.remove("victor"));
+    EXPECT_EQ(request("GET", "/api/venue", "", v.token).status, 401);
+    EXPECT_TRUE(venue_.changes.empty());
 }
 
 TEST_F(ConsoleTest, LogoutEndsTheSession) {
