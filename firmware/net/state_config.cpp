@@ -28,7 +28,10 @@ const config::Section<StateConfig>& stateSection() {
                  "Journal of requests made while no server is reachable (fdatasync); none: "
                  "kept in memory only."),
          K::boolean("telemetry", &StateConfig::telemetry,
-                    "Heartbeat, pose and visible markers each frame, best effort.")});
+                    "Heartbeat, pose and visible markers each frame, best effort."),
+         K::text("role", &StateConfig::role,
+                 "What the device is (kiosk, handheld, ...), in its heartbeat for the staff "
+                 "console.")});
     return section;
 }
 

@@ -9,6 +9,7 @@
 #include "marq/base/clock.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
+#include "marq/base/version.h"
 #include "marq/net/security_provisioning.h"
 #include "marq/net/state_client.h"
 #include "marq/net/state_document.h"
@@ -50,14 +51,16 @@ constexpr std::size_t kMarkerCapacity = 256;
 
 }  // namespace
 
-DeviceState::DeviceState(const net::StateConfig& config)
+DeviceState::DeviceState(const net::StateConfig& config, std::string board)
     : device_(deviceName(config)),
       xpath_("/Game/Devices/Device[@id='" + device_ + "']"),
       connection_(std::make_shared<net::StateConnection>(config.transport)),
       client_(std::make_unique<net::StateClient>(connection_, clientOptions(config, device_))),
       serverStatus_("starting") {
     if (config.telemetry)
-        telemetry_ = std::make_unique<net::TelemetryPublisher>(config.transport, device_);
+        telemetry_ = std::make_unique<net::TelemetryPublisher>(
+            config.transport, device_,
+            net::DeviceIdentity{config.role, std::move(board), std::string(kVersion)});
     visible_.reserve(kMarkerCapacity);
     sent_.reserve(kMarkerCapacity);
     markersText_.reserve(kMarkerCapacity * 4);
@@ -84,6 +87,7 @@ std::string DeviceState::status() const {
 void DeviceState::logFailure(const char* what, const std::string& message) {
     ++counters_.failures;
     MARQ_LOG(Warning) << "shared state: " << what << " refused: " << message;
+    if (telemetry_) telemetry_->lastError(std::string(what) + " refused: " + message);
 }
 
 void DeviceState::sendRequests() {

@@ -67,7 +67,8 @@ int main(int argc, char** argv) {
 #if MARQ_WITH_DDS
         std::unique_ptr<marq::app::DeviceState> deviceState;
         if (config.state.enabled) {
-            deviceState = std::make_unique<marq::app::DeviceState>(config.state);
+            deviceState = std::make_unique<marq::app::DeviceState>(
+                config.state, config.input.board ? config.input.board->stem().string() : "");
             hooks.network = deviceState.get();
             stateStatus = [&deviceState] { return ", " + deviceState->status(); };
         }

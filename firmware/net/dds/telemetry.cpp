@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <algorithm>
+#include <chrono>
 
 #include "device_identity.h"
 #include "state_protocol.h"
@@ -38,8 +39,10 @@ struct TelemetryTopics {
 }  // namespace
 
 struct TelemetryPublisher::Impl {
-    Impl(const TransportConfig& config, std::string name)
+    Impl(const TransportConfig& config, std::string name, DeviceIdentity who)
         : device(std::move(name)),
+          identity(std::move(who)),
+          started(std::chrono::steady_clock::now()),
           topics(config),
           publisher(dds::createPublisher(
               topics.participant,
@@ -49,6 +52,9 @@ struct TelemetryPublisher::Impl {
           markers(publisher.get(), topics.markers, protocol::telemetryQos()) {}
 
     std::string device;
+    DeviceIdentity identity;
+    std::chrono::steady_clock::time_point started;
+    std::string lastError;
     TelemetryTopics topics;
     /// The device's own partition (device_identity.h): with security on, the
     /// only one its permissions let it write telemetry in.
@@ -58,8 +64,11 @@ struct TelemetryPublisher::Impl {
     dds::Writer<marq_state_VisibleMarkers> markers;
 };
 
-TelemetryPublisher::TelemetryPublisher(const TransportConfig& config, std::string device)
-    : impl_(std::make_unique<Impl>(config, std::move(device))) {}
+TelemetryPublisher::TelemetryPublisher(const TransportConfig& config, std::string device,
+                                       DeviceIdentity identity)
+    : impl_(std::make_unique<Impl>(config, std::move(device), std::move(identity))) {}
+
+void TelemetryPublisher::lastError(std::string message) { impl_->lastError = std::move(message); }
 TelemetryPublisher::~TelemetryPublisher() = default;
 
 void TelemetryPublisher::heartbeat(std::uint32_t frame, float fps, std::uint32_t dropped,
@@ -71,6 +80,13 @@ void TelemetryPublisher::heartbeat(std::uint32_t frame, float fps, std::uint32_t
     s.fps = fps;
     s.status = protocol::cstr(status);
     s.dropped = dropped;
+    s.role = protocol::cstr(impl_->identity.role);
+    s.board = protocol::cstr(impl_->identity.board);
+    s.version = protocol::cstr(impl_->identity.version);
+    s.uptime_ms = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::milliseconds>(
+                                                 std::chrono::steady_clock::now() - impl_->started)
+                                                 .count());
+    s.last_error = protocol::cstr(impl_->lastError);
     impl_->heartbeats.write(s);
 }
 
@@ -136,7 +152,8 @@ std::vector<HeartbeatSample> TelemetryListener::takeHeartbeats() {
     impl_->heartbeats.take([&](const marq_state_Heartbeat& s, const dds_sample_info_t& info) {
         if (!impl_->accept(impl_->heartbeatWriters, s.device, info)) return;
         out.push_back({protocol::str(s.device), s.time_ns, s.frame, s.fps, protocol::str(s.status),
-                       s.dropped});
+                       s.dropped, protocol::str(s.role), protocol::str(s.board),
+                       protocol::str(s.version), s.uptime_ms, protocol::str(s.last_error)});
     });
     return out;
 }

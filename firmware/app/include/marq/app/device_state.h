@@ -53,7 +53,8 @@ class DeviceState final : public FrameNetwork {
 public:
     /// Joins the DDS domain (no server needed). Throws marq::Error for a bad
     /// offline directory or DDS configuration.
-    explicit DeviceState(const net::StateConfig& config);
+    /// `board`: the board file's name for the heartbeat ("" without one).
+    explicit DeviceState(const net::StateConfig& config, std::string board = {});
     ~DeviceState() override;
     DeviceState(const DeviceState&) = delete;
     DeviceState& operator=(const DeviceState&) = delete;

@@ -28,6 +28,8 @@ struct StateConfig {
     std::filesystem::path offlineDirectory;
     /// Heartbeat, pose and visible markers every frame, best effort.
     bool telemetry = true;
+    /// What the device is, in its heartbeat (the staff console shows it).
+    std::string role;
     /// The file's `dds:` section (domain, peers, interfaces, security), the
     /// same one marq-stated and `marq state` read; not in stateSection(),
     /// loadTransportConfig reads it.

@@ -30,6 +30,19 @@ struct HeartbeatSample {
     float fps = 0;
     std::string status;
     std::uint32_t dropped = 0;  ///< frames the sender's capture lost so far
+    // Empty / 0 from a sender of a release before these fields.
+    std::string role;
+    std::string board;
+    std::string version;
+    std::uint64_t uptimeMs = 0;  ///< since the sender's telemetry started
+    std::string lastError;
+};
+
+/// What a device says about itself in every heartbeat (set once).
+struct DeviceIdentity {
+    std::string role;   ///< "kiosk", "handheld", ... (state.role)
+    std::string board;  ///< the board file's name, or empty
+    std::string version;
 };
 
 struct PoseSample {
@@ -47,13 +60,18 @@ struct MarkersSample {
 
 class TelemetryPublisher {
 public:
-    TelemetryPublisher(const TransportConfig& config, std::string device);
+    TelemetryPublisher(const TransportConfig& config, std::string device,
+                       DeviceIdentity identity = {});
     ~TelemetryPublisher();
     TelemetryPublisher(const TelemetryPublisher&) = delete;
     TelemetryPublisher& operator=(const TelemetryPublisher&) = delete;
 
+    /// Also carries the identity, the uptime and the last error.
     void heartbeat(std::uint32_t frame, float fps, std::uint32_t dropped,
                    const std::string& status);
+    /// The last failure, sent with every heartbeat from now on (allocates:
+    /// call it when something fails, not per frame).
+    void lastError(std::string message);
     void pose(const std::array<float, 3>& positionM, const std::array<float, 4>& orientation);
     void markers(std::span<const std::int32_t> ids);
 
