@@ -43,7 +43,7 @@ ssize_t readStream(void* cls, uint64_t /*pos*/, char* buf, size_t max) {
         s->offset = 0;
     }
     const std::size_t n = std::min(max, s->buffered.size() - s->offset);
-    std::memcpy(buf, s->buffered.data() + s->offset, n);
+    std::copy_n(s->buffered.data() + s->offset, n, buf);
     s->offset += n;
     return static_cast<ssize_t>(n);
 }

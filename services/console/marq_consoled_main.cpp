@@ -61,7 +61,7 @@ std::string readPassword() {
         }
         return text;
     };
-    const std::string first = line("password: ");
+    std::string first = line("password: ");
     if (terminal && line("again: ") != first) throw Error("the passwords differ");
     return first;
 }

@@ -136,7 +136,12 @@ std::string VenueModel::json(Clock::time_point now, bool stateReachable) const {
                            {"fps", h.fps},
                            {"dropped", h.dropped},
                            {"status", h.status},
-                           {"markers", d.markers}});
+                           {"markers", d.markers},
+                           {"role", h.role},
+                           {"board", h.board},
+                           {"version", h.version},
+                           {"uptimeS", h.uptimeMs / 1000},
+                           {"lastError", h.lastError}});
     }
     json audit = json::array();
     for (auto it = audit_.rbegin(); it != audit_.rend() && audit.size() < kAuditShown; ++it) {

@@ -80,7 +80,8 @@ int exhibits(const net::TransportConfig& transport, const std::string& dir) {
 }
 
 int device(const net::TransportConfig& transport, const std::string& name) {
-    net::TelemetryPublisher telemetry(transport, name);
+    net::TelemetryPublisher telemetry(transport, name, {"kiosk", "raspberry-pi-4", "0.1.0-test"});
+    telemetry.lastError("the visible-marker update refused: NoMatch");
     say({{"ready", true}});
     std::uint32_t frame = 0;
     const std::int32_t markers[] = {3, 17};

@@ -4,7 +4,7 @@
 // comes from the server as text (textContent), never as markup.
 "use strict";
 
-const state = { csrf: "", role: "", user: "", modes: [], events: null, venue: null };
+const state = { csrf: "", role: "", user: "", modes: [], events: null, venue: null, drawn: {} };
 
 const $ = (id) => document.getElementById(id);
 
@@ -47,7 +47,7 @@ function showLogin(message) {
 
 function showConsole(session) {
   Object.assign(state, { csrf: session.csrf, role: session.role, user: session.user,
-                         modes: session.modes || [] });
+                         modes: session.modes || [], drawn: {} });
   $("login").hidden = true;
   $("tabs").hidden = false;
   $("who").hidden = false;
@@ -80,11 +80,21 @@ function selectTab(name) {
   history.replaceState(null, "", "#" + name);
 }
 
+// Redraws a part only when its data changed: snapshots come twice a second
+// (heartbeat ages), and replacing a button under a finger or the mouse
+// between press and release would lose the click.
+function redraw(part, data, draw) {
+  const key = JSON.stringify([data, state.role, state.modes]);
+  if (state.drawn[part] === key) return;
+  state.drawn[part] = key;
+  draw();
+}
+
 function render(venue) {
   state.venue = venue;
   $("link").hidden = venue.stateReachable;
-  renderExhibits(venue.exhibits);
-  renderAudit(venue.audit);
+  redraw("exhibits", venue.exhibits, () => renderExhibits(venue.exhibits));
+  redraw("audit", venue.audit, () => renderAudit(venue.audit));
   renderDevices(venue.devices, venue.staleAfterMs);
 }
 
@@ -141,20 +151,33 @@ function age(ms) {
   return s < 120 ? `${s} s ago` : `${Math.round(s / 60)} min ago`;
 }
 
+function uptime(s) {
+  if (s < 120) return `${s} s`;
+  if (s < 7200) return `${Math.floor(s / 60)} min`;
+  return `${Math.floor(s / 3600)} h ${Math.floor((s % 3600) / 60)} min`;
+}
+
 function renderDevices(devices, staleAfterMs) {
   $("stale-after").textContent = String(staleAfterMs / 1000);
   const body = $("devices").tBodies[0];
   body.replaceChildren();
   if (devices.length === 0) {
-    body.append(el("tr", {}, el("td", { colspan: "7" }, "No device has sent a heartbeat yet.")));
+    body.append(el("tr", {}, el("td", { colspan: "11" }, "No device has sent a heartbeat yet.")));
   }
   for (const d of devices) {
-    const heartbeat = el("td", { "data-field": "heartbeat" }, age(d.ageMs));
-    if (d.stale) heartbeat.prepend(el("span", { class: "badge stale" }, "STALE"), " ");
+    // data-label: the column's name, shown beside each value when a narrow
+    // screen stacks a row into a card (console.css).
+    const cell = (label, value, field) =>
+      el("td", field ? { "data-label": label, "data-field": field } : { "data-label": label }, value);
+    const heard = el("span", {}, age(d.ageMs));
+    if (d.stale) heard.prepend(el("span", { class: "badge stale" }, "STALE"), " ");
+    const heartbeat = cell("Heartbeat", heard, "heartbeat");
     body.append(el("tr", { class: d.stale ? "stale" : "", "data-device": d.device },
-      el("th", { scope: "row" }, d.device), heartbeat,
-      el("td", {}, d.fps.toFixed(1)), el("td", {}, d.frame), el("td", {}, d.dropped),
-      el("td", {}, d.markers.length ? d.markers.join(", ") : "none"), el("td", {}, d.status || "")));
+      el("th", { scope: "row", "data-label": "Device" }, d.device), heartbeat,
+      cell("Role", d.role || "—"), cell("Board", d.board || "—"), cell("Version", d.version || "—"),
+      cell("Up", uptime(d.uptimeS), "uptime"), cell("Camera fps", d.fps.toFixed(1)),
+      cell("Dropped", d.dropped), cell("Markers", d.markers.length ? d.markers.join(", ") : "none"),
+      cell("Status", d.status || ""), cell("Last error", d.lastError || "none", "lastError")));
   }
 }
 

@@ -51,13 +51,16 @@ function run(program, args, input) {
   return r.stdout;
 }
 
+// A lease of 10 s: on the loaded 2-core CI machine a 1 s lease expired
+// under DDS Security and the rediscovery outlasted the test; nothing here
+// needs a lost peer noticed quickly.
 function ddsYaml(device) {
   const v = (name) => path.join(work, "venue", name);
   return `dds:
   domain: ${domain}
   peers: [127.0.0.1]
   interfaces: [lo]
-  lease_ms: 1000
+  lease_ms: 10000
   max_participants: 12
   security:
     identity_ca: ${v("identity_ca.pem")}
@@ -257,6 +260,8 @@ test("a device's heartbeat appears, then turns stale when it stops", async () =>
   assert.equal(await row.getAttribute("class"), "");
   assert.match(await row.innerText(), /29\.5/);
   assert.match(await row.innerText(), /3, 17/);
+  assert.match(await row.innerText(), /kiosk\s+raspberry-pi-4\s+0\.1\.0-test/);
+  assert.match(await row.locator('[data-field="lastError"]').innerText(), /NoMatch/);
   await p.screenshot({ path: path.join(shots, "devices-tablet.png"), fullPage: true });
   device.send("stop");
   const stopped = Date.now();
