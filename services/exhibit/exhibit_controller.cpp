@@ -190,6 +190,26 @@ std::vector<OutputCommand> ExhibitController::pendingOutputs() {
     return out;
 }
 
+void ExhibitController::recordOutputs(const std::vector<OutputCommand>& driven) {
+    std::vector<net::Operation> ops;
+    for (const auto& o : driven) {
+        const std::string level = o.active ? "active" : "inactive";
+        const std::string hotspot = hotspotXPath(o.exhibit);
+        if (attribute(hotspot + "/@output"))
+            ops.push_back(op(net::OpKind::UpdateAttribute, hotspot + "/@output", {}, level));
+        else
+            ops.push_back(op(net::OpKind::AddAttribute, hotspot, "output", level));
+    }
+    if (ops.empty()) return;
+    const net::BatchResult r = state_.change(ops);
+    if (!r.ok()) {
+        MARQ_LOG(Warning) << "game state: recording the output levels failed at operation "
+                          << r.failedIndex << ": "
+                          << (r.results.empty() ? std::string(net::statusName(r.status))
+                                                : r.results.back().message);
+    }
+}
+
 std::string ExhibitController::summary() {
     std::string s;
     for (const auto& e : exhibits_) {

@@ -12,7 +12,7 @@
 //       <Exhibit id="morse" name="Morse station" mode="normal" modeBy="..."/>
 //     </Exhibits>
 //     <Hotspots>
-//       <Hotspot id="morse" state="free" stateBy="..."/>
+//       <Hotspot id="morse" state="free" stateBy="..." output="inactive"/>
 //     </Hotspots>
 //   </Game>
 //
@@ -85,6 +85,11 @@ public:
     /// The outputs whose level differs from what was last handed out (all
     /// of them on the first call), from the current state.
     std::vector<OutputCommand> pendingOutputs();
+    /// Records levels just driven in the state, on the exhibit's hotspot
+    /// (`output="active"` or `"inactive"`), so the staff console shows what
+    /// the output does, not only what the mode implies. A failure is
+    /// logged, not thrown: the output has moved whatever the record says.
+    void recordOutputs(const std::vector<OutputCommand>& driven);
 
     bool inGame(const std::string& exhibitId);
     /// "" when the exhibit is not in the game.

@@ -185,11 +185,13 @@ int main(int argc, char** argv) {
         controller.start(switches);
 
         auto applyOutputs = [&] {
-            for (const auto& o : controller.pendingOutputs()) {
+            const auto outputs = controller.pendingOutputs();
+            for (const auto& o : outputs) {
                 lines.set(*lines.find(o.line), o.active);
                 MARQ_LOG(Notice) << "output " << o.line << " (" << o.exhibit << ") -> "
                                  << (o.active ? "active" : "inactive") << ": " << o.cause;
             }
+            controller.recordOutputs(outputs);
             publish(publishPath, stateXml());
         };
         applyOutputs();

@@ -101,6 +101,31 @@ TEST(ExhibitController, ModeCommandsDriveTheOutputs) {
     EXPECT_EQ(outs[0].cause, "exhibit off (switch exhibit1_switch)");
 }
 
+TEST(ExhibitController, TheDrivenLevelsAreKeptOnTheHotspots) {
+    LocalGameState state(freshDir("recorded"));
+    ExhibitController c(twoExhibits(), state);
+    c.start({{"morse", true}, {"enigma", true}});
+    c.recordOutputs(c.pendingOutputs());
+    const auto output = [&](const std::string& id) {
+        marq::net::Operation get;
+        get.kind = marq::net::OpKind::GetAttribute;
+        get.xpath = hotspotXPath(id) + "/@output";
+        const auto r = state.query(get);
+        return r.ok() && !r.values.empty() ? r.values.front() : "<none>";
+    };
+    EXPECT_EQ(output("morse"), "inactive");
+    EXPECT_EQ(output("enigma"), "inactive");
+    ASSERT_TRUE(c.command("enigma", "free", "game").ok());
+    c.recordOutputs(c.pendingOutputs());
+    EXPECT_EQ(output("enigma"), "active");
+    EXPECT_EQ(output("morse"), "inactive");
+    // Switched off, the hotspot stays and says the output dropped.
+    c.switchChanged("enigma", false, "switch exhibit2_switch");
+    c.recordOutputs(c.pendingOutputs());
+    EXPECT_EQ(output("enigma"), "inactive");
+    EXPECT_NE(state.xml().find("<Hotspot id=\"enigma\" state=\"closed\""), std::string::npos);
+}
+
 TEST(ExhibitController, RestartsFromTheLastKnownState) {
     const auto dir = freshDir("restart");
     {
