@@ -53,6 +53,7 @@ bool VenueModel::setState(const std::vector<std::string>& xmlParts) {
                 ExhibitView& e = entry(h.attribute("id").value());
                 e.hotspot = h.attribute("state").value();
                 e.hotspotBy = h.attribute("stateBy").value();
+                e.output = h.attribute("output").value();
             }
         } else if (name == "Exhibits") {
             for (const auto x : root.children("Exhibit")) {
@@ -120,6 +121,7 @@ std::string VenueModel::json(Clock::time_point now, bool stateReachable) const {
                             {"name", e.name},
                             {"inGame", e.inGame},
                             {"mode", e.mode},
+                            {"output", e.output},
                             {"modeBy", e.modeBy},
                             {"hotspot", e.hotspot},
                             {"hotspotBy", e.hotspotBy}});

@@ -29,6 +29,9 @@ struct ExhibitView {
     bool inGame = false;
     std::string mode;
     std::string modeBy;
+    /// The mode output as marq-exhibitd last drove it: "active",
+    /// "inactive", or "" (no output, or a controller of an older release).
+    std::string output;
     std::string hotspot;  ///< the hotspot's state ("free", "closed", ...)
     std::string hotspotBy;
 };

@@ -61,11 +61,13 @@ int exhibits(const net::TransportConfig& transport, const std::string& dir) {
     const std::map<std::string, bool> switches{{"morse", true}, {"enigma", true}, {"vault", false}};
     controller.start(switches);
     auto handOut = [&] {
-        for (const auto& o : controller.pendingOutputs())
+        const auto outputs = controller.pendingOutputs();
+        for (const auto& o : outputs)
             say({{"exhibit", o.exhibit},
                  {"line", o.line},
                  {"active", o.active},
                  {"cause", o.cause}});
+        controller.recordOutputs(outputs);  // as marq-exhibitd does after driving the lines
     };
     handOut();
     say({{"ready", true}});

@@ -113,6 +113,8 @@ function renderExhibits(exhibits) {
     row("Switch", el("span", { class: "badge " + (x.inGame ? "on" : "off"), "data-field": "switch" },
                      x.inGame ? "on (in the game)" : "off (out of the game)"));
     row("Mode", el("span", { "data-field": "mode" }, x.inGame ? x.mode : "—"));
+    row("Output", el("span", { class: "badge " + (x.output === "active" ? "on" : "off"), "data-field": "output" },
+                     x.output || "—"));
     row("Changed by", el("span", { "data-field": "modeBy" }, x.inGame ? (x.modeBy || "—") : "—"));
     row("Hotspot", el("span", { "data-field": "hotspot" }, x.hotspot || "—"));
     row("Switched by", el("span", { "data-field": "hotspotBy" }, x.hotspotBy || "—"));

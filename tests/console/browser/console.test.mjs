@@ -235,6 +235,8 @@ test("staff log in and set an exhibit's mode; the controller's output follows", 
   assert.equal(output.active, true);
   assert.equal(output.line, "exhibit2_mode");
   assert.match(output.cause, /^mode free \(staff anna \(console\)\)$/);
+  // ... and the level it drove is on the page.
+  await field(p, "enigma", "output").filter({ hasText: /^active$/ }).waitFor();
   await p.locator("#audit li", { hasText: "anna: set enigma to free" }).waitFor();
   console.log(`console_browser: click to page ${shown} ms`);
   assert.ok(shown < 2000, `the page showed the change after ${shown} ms`);
