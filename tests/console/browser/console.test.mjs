@@ -241,8 +241,11 @@ test("staff log in and set an exhibit's mode; the controller's output follows", 
   console.log(`console_browser: click to page ${shown} ms`);
   assert.ok(shown < 2000, `the page showed the change after ${shown} ms`);
 
-  // By keyboard: focus the button and press Enter; back to normal.
-  await card(p, "enigma").locator('button[data-mode="normal"]').focus();
+  // By keyboard: from the pressed "free", Shift+Tab to "normal", Enter.
+  await card(p, "enigma").locator('button[data-mode="free"]').focus();
+  await p.keyboard.press("Shift+Tab");
+  assert.equal(await p.evaluate(() => document.activeElement.dataset.mode), "normal");
+  await card(p, "enigma").screenshot({ path: path.join(shots, "exhibit-keyboard-focus.png") });
   await p.keyboard.press("Enter");
   await field(p, "enigma", "mode").filter({ hasText: /^normal$/ }).waitFor();
   const back = JSON.parse(await exhibits.waitFor(
