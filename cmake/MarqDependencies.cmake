@@ -102,6 +102,29 @@ marq_pkg_option(MARQ_WITH_GLTF MARQ_TINYGLTF tinygltf "scene: glTF (tinygltf)" l
 marq_pkg_option(MARQ_WITH_FREETYPE MARQ_FREETYPE freetype2 "widgets: text (FreeType)"
   libfreetype-dev "Anti-aliased text for UI files and the profiling overlay (firmware/gfx/widgets)")
 
+# BlueZ's headers (libbluetooth-dev; bluez5 in Yocto): the link room's
+# Bluetooth transports (firmware/link/bluetooth), one option each, so a build
+# can carry LE L2CAP only, RFCOMM only, both, or neither (the AF_UNIX
+# transport of the host tests is always there).
+pkg_check_modules(MARQ_BLUEZ IMPORTED_TARGET bluez)
+foreach(_marq_bt IN ITEMS L2CAP RFCOMM)
+  if(MARQ_BLUEZ_FOUND)
+    option(MARQ_WITH_${_marq_bt} "Link transport over Bluetooth ${_marq_bt} (firmware/link)" ON)
+  else()
+    option(MARQ_WITH_${_marq_bt} "Link transport over Bluetooth ${_marq_bt} (firmware/link)" OFF)
+  endif()
+  if(MARQ_WITH_${_marq_bt} AND NOT MARQ_BLUEZ_FOUND)
+    message(FATAL_ERROR "MARQ_WITH_${_marq_bt}=ON but bluez was not found (libbluetooth-dev)")
+  endif()
+  if(MARQ_WITH_${_marq_bt})
+    _marq_note("link: ${_marq_bt}" ON "bluez ${MARQ_BLUEZ_VERSION} found")
+  elseif(MARQ_BLUEZ_FOUND)
+    _marq_note("link: ${_marq_bt}" OFF "disabled by MARQ_WITH_${_marq_bt}=OFF")
+  else()
+    _marq_note("link: ${_marq_bt}" OFF "bluez not found")
+  endif()
+endforeach()
+
 # Cyclone DDS: the shared-state transport (firmware/net/dds, marq-stated).
 # CONFIG package (Debian cyclonedds-dev); idlc comes from the host
 # (cyclonedds-tools) even when cross-compiling.
@@ -155,6 +178,9 @@ if(_marq_apriltag_version STREQUAL "")
   endif()
 endif()
 _marq_library(apriltag "${_marq_apriltag_version}")
+if(MARQ_WITH_L2CAP OR MARQ_WITH_RFCOMM)
+  _marq_library(bluez "${MARQ_BLUEZ_VERSION}")
+endif()
 if(MARQ_WITH_DDS)
   _marq_library(cyclonedds "${CycloneDDS_VERSION}")
 endif()
