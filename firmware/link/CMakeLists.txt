@@ -5,7 +5,7 @@
 # tests), LE L2CAP CoC and RFCOMM (BlueZ headers, one option each). Below
 # net: it carries bytes, and knows nothing of the state.
 set(marq_link_sources frame.cpp handshake.cpp link_endpoint.cpp seqpacket_link.cpp
-    unix_seqpacket.cpp stream_link.cpp)
+    unix_seqpacket.cpp stream_link.cpp link_address.cpp handheld_link.cpp gateway_sessions.cpp)
 set(marq_link_deps "")
 if(MARQ_WITH_L2CAP)
   list(APPEND marq_link_sources bluetooth/l2cap.cpp)
