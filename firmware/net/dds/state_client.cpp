@@ -1,22 +1,22 @@
 #include "marq/net/state_client.h"
 
-#include <unistd.h>
-
 #include <algorithm>
+#include <map>
 #include <random>
 #include <set>
 #include <utility>
+#include <vector>
 
 #include "device_identity.h"
 #include "marq/base/error.h"
 #include "marq/base/log.h"
-#include "marq/net/wire.h"
+#include "marq/net/state_carrier.h"
 #include "state_protocol.h"
 
-// The DDS adapter of the request session: StateConnection is the
-// RequestOutbox of the sessions on one participant and turns the IDL
-// samples into plain messages (request_messages.h) both ways; StateClient
-// blocks on its RequestSession. No rule of the request protocol lives here.
+// The DDS carrier of the request sessions (state_carrier.h): the
+// RequestOutbox of the sessions on one participant, turning the IDL samples
+// into plain messages (request_messages.h) both ways. No rule of the
+// request protocol lives here.
 
 namespace marq::net {
 namespace {
@@ -69,14 +69,13 @@ ReplyMessage replyOf(const marq_state_Reply& reply) {
     return m;
 }
 
-}  // namespace
-
-struct StateConnection::Impl final : RequestOutbox {
-    explicit Impl(const TransportConfig& c)
+class DdsCarrier final : public StateCarrier {
+public:
+    explicit DdsCarrier(const TransportConfig& c)
         : config(c),
-          id(randomHex(16)),
+          connectionId(randomHex(16)),
           device(localDevice(config)),
-          replyPartition(protocol::replyPartition(device, id)),
+          replyPartition(protocol::replyPartition(device, connectionId)),
           participant(dds::Domain::acquire(config.domain, cycloneConfigXml(config)),
                       dds::Qos().lease(config.lease)),
           requestTopic(dds::createTopic(participant, marq_state_RequestBatch_desc,
@@ -111,16 +110,33 @@ struct StateConnection::Impl final : RequestOutbox {
         if (holds == 0 || outbox.size() >= protocol::kMaxBatchRequests) flush();
     }
 
+    void poll() override;
+    void waitForInput(std::chrono::milliseconds timeout) override { waitset.wait(timeout); }
+    void attach(RequestSession& session) override;
+    void detach(const RequestSession& session) override;
+    bool waitForNotices(const std::string& group, std::chrono::milliseconds timeout) override;
+    std::string sessionOwner() const override {
+        return config.security.enabled ? device : std::string();
+    }
+    std::string unreachableReason() const override {
+        return "no server reachable on DDS domain " + std::to_string(config.domain);
+    }
+    const std::string& id() const override { return connectionId; }
+    void hold() override { ++holds; }
+    void release() override {
+        if (--holds == 0) flush();
+    }
+    void flush() override;
+
+private:
     void ensureNoticeReader(const std::string& group);
-    void flush();
     std::set<dds_instance_handle_t> matchedServers() const;
-    void poll();
     void pollHeld();
     void takeReplies();
     void takeNotices();
 
     TransportConfig config;
-    std::string id;
+    std::string connectionId;
     /// The device this connection writes as (device_identity.h): with
     /// security on, its certificate's subject, which owns its sessions.
     std::string device;
@@ -145,7 +161,7 @@ struct StateConnection::Impl final : RequestOutbox {
     int holds = 0;
 };
 
-void StateConnection::Impl::ensureNoticeReader(const std::string& group) {
+void DdsCarrier::ensureNoticeReader(const std::string& group) {
     if (noticeReaders.count(group) != 0) return;
     NoticeReader nr;
     nr.subscriber = dds::createSubscriber(participant,
@@ -157,7 +173,7 @@ void StateConnection::Impl::ensureNoticeReader(const std::string& group) {
 }
 
 /// Writes everything queued as one sample, in order.
-void StateConnection::Impl::flush() {
+void DdsCarrier::flush() {
     if (outbox.empty()) return;
     std::vector<marq_state_Request> raw(outbox.size());
     for (std::size_t i = 0; i < outbox.size(); ++i) {
@@ -175,7 +191,7 @@ void StateConnection::Impl::flush() {
         r.body = protocol::octetsOf(o.body);
     }
     marq_state_RequestBatch sample{};
-    sample.connection = protocol::cstr(id);
+    sample.connection = protocol::cstr(connectionId);
     sample.reply_to = protocol::cstr(replyPartition);
     sample.requests._length = sample.requests._maximum = static_cast<uint32_t>(raw.size());
     sample.requests._buffer = raw.data();
@@ -199,7 +215,7 @@ void StateConnection::Impl::flush() {
 
 /// Which server instances are matched: a new one means a restart (or a
 /// second server), and session state (watches) must be registered again.
-std::set<dds_instance_handle_t> StateConnection::Impl::matchedServers() const {
+std::set<dds_instance_handle_t> DdsCarrier::matchedServers() const {
     dds_instance_handle_t handles[16];
     const dds_return_t n = dds_get_matched_subscriptions(requests.get(), handles, 16);
     std::set<dds_instance_handle_t> out;
@@ -207,7 +223,7 @@ std::set<dds_instance_handle_t> StateConnection::Impl::matchedServers() const {
     return out;
 }
 
-void StateConnection::Impl::poll() {
+void DdsCarrier::poll() {
     flush();
     // Whatever is sent again below goes out as one sample.
     ++holds;
@@ -220,7 +236,7 @@ void StateConnection::Impl::poll() {
     if (--holds == 0) flush();
 }
 
-void StateConnection::Impl::pollHeld() {
+void DdsCarrier::pollHeld() {
     const std::uint32_t total = requests.totalMatches();
     if (total != lastTotalMatches) {
         lastTotalMatches = total;
@@ -245,7 +261,7 @@ void StateConnection::Impl::pollHeld() {
     }
 }
 
-void StateConnection::Impl::takeReplies() {
+void DdsCarrier::takeReplies() {
     // Drain everything: a backlog left behind would delay the reply a
     // blocking call waits for.
     while (replies.take(
@@ -261,7 +277,7 @@ void StateConnection::Impl::takeReplies() {
     }
 }
 
-void StateConnection::Impl::takeNotices() {
+void DdsCarrier::takeNotices() {
     for (auto& entry : noticeReaders) {
         const std::string& group = entry.first;  // captured below: not a structured binding
         while (entry.second.reader.take([&](const marq_state_Notice& notice,
@@ -275,290 +291,30 @@ void StateConnection::Impl::takeNotices() {
     }
 }
 
-// ---- StateConnection ------------------------------------------------------
-
-StateConnection::StateConnection(const TransportConfig& config)
-    : impl_(std::make_unique<Impl>(config)) {}
-StateConnection::~StateConnection() = default;
-bool StateConnection::serverReachable() const { return impl_->reachable(); }
-void StateConnection::poll() { impl_->poll(); }
-void StateConnection::wait(std::chrono::milliseconds timeout) {
-    impl_->waitset.wait(timeout);
-    impl_->poll();
-}
-bool StateConnection::waitForServer(std::chrono::milliseconds timeout) {
-    const auto deadline = Clock::now() + timeout;
-    while (!serverReachable()) {
-        if (Clock::now() >= deadline) return false;
-        ::usleep(5000);
-    }
-    poll();
-    return true;
-}
-const std::string& StateConnection::id() const { return impl_->id; }
-void StateConnection::flush() { impl_->flush(); }
-
-StateConnection::Batch StateConnection::batch() { return Batch(impl_.get()); }
-StateConnection::Batch::Batch(Impl* connection) : connection_(connection) { ++connection_->holds; }
-StateConnection::Batch::~Batch() {
-    if (connection_ != nullptr && --connection_->holds == 0) connection_->flush();
-}
-
-RequestOutbox& StateConnection::outbox() { return *impl_; }
-
-void StateConnection::attach(RequestSession& session) {
-    if (impl_->sessions.count(session.name()) != 0)
+void DdsCarrier::attach(RequestSession& session) {
+    if (sessions.count(session.name()) != 0)
         throw Error("state client: session '" + session.name() +
                     "' is already open on this connection");
-    impl_->ensureNoticeReader(session.group());
-    impl_->sessions[session.name()] = &session;
+    ensureNoticeReader(session.group());
+    sessions[session.name()] = &session;
 }
 
-void StateConnection::detach(const RequestSession& session) {
-    const auto it = impl_->sessions.find(session.name());
-    if (it != impl_->sessions.end() && it->second == &session) impl_->sessions.erase(it);
+void DdsCarrier::detach(const RequestSession& session) {
+    const auto it = sessions.find(session.name());
+    if (it != sessions.end() && it->second == &session) sessions.erase(it);
 }
 
-bool StateConnection::waitForNoticeWriter(const std::string& group,
-                                          std::chrono::milliseconds timeout) {
-    const auto& reader = impl_->noticeReaders.at(group).reader;
+bool DdsCarrier::waitForNotices(const std::string& group, std::chrono::milliseconds timeout) {
+    const auto& reader = noticeReaders.at(group).reader;
     const auto deadline = Clock::now() + timeout;
     while (reader.matchedWriters() == 0 && Clock::now() < deadline)
-        impl_->waitset.wait(std::chrono::milliseconds(2));
+        waitset.wait(std::chrono::milliseconds(2));
     return reader.matchedWriters() != 0;
 }
 
-int StateConnection::domain() const { return impl_->config.domain; }
-std::string StateConnection::sessionOwner() const {
-    return impl_->config.security.enabled ? impl_->device : std::string();
-}
-
-// ---- StateRequest ---------------------------------------------------------
-
-namespace {
-Operation makeOp(OpKind kind, std::string_view xpath, bool onlyFirst) {
-    Operation op;
-    op.kind = kind;
-    op.xpath = xpath;
-    op.onlyFirst = onlyFirst;
-    return op;
-}
 }  // namespace
 
-StateRequest& StateRequest::add(Operation op) {
-    ops_.push_back(std::move(op));
-    return *this;
-}
-StateRequest& StateRequest::getElement(std::string_view xpath, bool onlyFirst) {
-    return add(makeOp(OpKind::GetElement, xpath, onlyFirst));
-}
-StateRequest& StateRequest::getElementExists(std::string_view xpath) {
-    return add(makeOp(OpKind::GetElementExists, xpath, false));
-}
-StateRequest& StateRequest::addElement(std::string_view xpath, std::string_view xml,
-                                       bool onlyFirst) {
-    Operation op = makeOp(OpKind::AddElement, xpath, onlyFirst);
-    op.value = xml;
-    return add(std::move(op));
-}
-StateRequest& StateRequest::addElements(std::string_view xpath, std::string_view xml,
-                                        bool onlyFirst) {
-    Operation op = makeOp(OpKind::AddElements, xpath, onlyFirst);
-    op.value = xml;
-    return add(std::move(op));
-}
-StateRequest& StateRequest::removeElement(std::string_view xpath, bool onlyFirst) {
-    return add(makeOp(OpKind::RemoveElement, xpath, onlyFirst));
-}
-StateRequest& StateRequest::getAttribute(std::string_view xpath, bool onlyFirst) {
-    return add(makeOp(OpKind::GetAttribute, xpath, onlyFirst));
-}
-StateRequest& StateRequest::addAttribute(std::string_view xpath, std::string_view name,
-                                         std::string_view value, bool onlyFirst) {
-    Operation op = makeOp(OpKind::AddAttribute, xpath, onlyFirst);
-    op.name = name;
-    op.value = value;
-    return add(std::move(op));
-}
-StateRequest& StateRequest::updateAttribute(std::string_view xpath, std::string_view value,
-                                            std::vector<std::string> expected, bool onlyFirst) {
-    Operation op = makeOp(OpKind::UpdateAttribute, xpath, onlyFirst);
-    op.value = value;
-    op.expected = std::move(expected);
-    return add(std::move(op));
-}
-StateRequest& StateRequest::removeAttribute(std::string_view xpath, bool onlyFirst) {
-    return add(makeOp(OpKind::RemoveAttribute, xpath, onlyFirst));
-}
-StateRequest& StateRequest::invokeScript(std::string_view name) {
-    Operation op;
-    op.kind = OpKind::InvokeScript;
-    op.name = name;
-    return add(std::move(op));
-}
-
-// ---- StateClient::Impl ----------------------------------------------------
-
-namespace {
-SessionOptions sessionOptionsOf(const ClientOptions& o, const std::string& owner) {
-    return SessionOptions{o.session, o.group, o.offlineDirectory, o.retry, owner};
-}
-}  // namespace
-
-struct StateClient::Impl {
-    Impl(std::shared_ptr<StateConnection> c, ClientOptions o)
-        : connection(std::move(c)),
-          options(std::move(o)),
-          session(connection->outbox(), sessionOptionsOf(options, connection->sessionOwner())) {
-        connection->attach(session);
-    }
-    ~Impl() { connection->detach(session); }
-    Impl(const Impl&) = delete;
-    Impl& operator=(const Impl&) = delete;
-
-    BatchResult waitFor(Ticket ticket, bool forgetOnTimeout);
-
-    std::shared_ptr<StateConnection> connection;
-    ClientOptions options;
-    RequestSession session;
-};
-
-BatchResult StateClient::Impl::waitFor(Ticket ticket, bool forgetOnTimeout) {
-    const auto deadline = Clock::now() + options.timeout;
-    auto& conn = *connection;
-    for (;;) {
-        conn.poll();
-        if (std::optional<BatchResult> r = session.takeResult(ticket)) return std::move(*r);
-        if (!session.isPending(ticket))
-            throw Error("state client: request " + std::to_string(ticket) + " is not known");
-        const auto now = Clock::now();
-        if (now >= deadline) {
-            const bool keep = session.abandon(ticket, !forgetOnTimeout);
-            throw Error(
-                "state client: no reply from the state server within " +
-                std::to_string(options.timeout.count()) + " ms (" +
-                (conn.serverReachable()
-                     ? "server matched but silent"
-                     : "no server reachable on DDS domain " + std::to_string(conn.domain())) +
-                (keep ? "); the request stays queued and is sent when the server is back" : ")"));
-        }
-        conn.wait(std::min(std::chrono::duration_cast<std::chrono::milliseconds>(deadline - now),
-                           std::chrono::milliseconds(50)));
-    }
-}
-
-// ---- StateClient ----------------------------------------------------------
-
-StateClient::StateClient(std::shared_ptr<StateConnection> connection, ClientOptions options)
-    : impl_(std::make_unique<Impl>(std::move(connection), std::move(options))) {}
-StateClient::~StateClient() = default;
-
-StateClient::Ticket StateClient::send(const StateRequest& request) {
-    if (request.empty()) throw Error("state client: an empty request has nothing to send");
-    const bool modifying = std::any_of(
-        request.operations().begin(), request.operations().end(), [](const Operation& op) {
-            return isModifying(op.kind) || op.kind == OpKind::InvokeScript;
-        });
-    return impl_->session.submitBatch(encodeBatch(request.operations()), modifying);
-}
-
-std::optional<BatchResult> StateClient::receive(Ticket ticket) {
-    return impl_->session.takeResult(ticket);
-}
-
-BatchResult StateClient::wait(Ticket ticket) { return impl_->waitFor(ticket, false); }
-
-std::vector<Completion> StateClient::takeCompletions() { return impl_->session.takeCompletions(); }
-
-Result StateClient::apply(Operation op) {
-    StateRequest request;
-    request.add(std::move(op));
-    BatchResult b = apply(request);
-    if (b.results.empty()) return Result::failure(b.status, "the server returned no result");
-    return std::move(b.results.back());
-}
-
-Result StateClient::getElement(std::string_view xpath, bool onlyFirst) {
-    return apply(makeOp(OpKind::GetElement, xpath, onlyFirst));
-}
-Result StateClient::getElementExists(std::string_view xpath) {
-    return apply(makeOp(OpKind::GetElementExists, xpath, false));
-}
-Result StateClient::addElement(std::string_view xpath, std::string_view xml, bool onlyFirst) {
-    return apply(StateRequest().addElement(xpath, xml, onlyFirst).operations().front());
-}
-Result StateClient::addElements(std::string_view xpath, std::string_view xml, bool onlyFirst) {
-    return apply(StateRequest().addElements(xpath, xml, onlyFirst).operations().front());
-}
-Result StateClient::removeElement(std::string_view xpath, bool onlyFirst) {
-    return apply(makeOp(OpKind::RemoveElement, xpath, onlyFirst));
-}
-Result StateClient::getAttribute(std::string_view xpath, bool onlyFirst) {
-    return apply(makeOp(OpKind::GetAttribute, xpath, onlyFirst));
-}
-Result StateClient::addAttribute(std::string_view xpath, std::string_view name,
-                                 std::string_view value, bool onlyFirst) {
-    return apply(StateRequest().addAttribute(xpath, name, value, onlyFirst).operations().front());
-}
-Result StateClient::updateAttribute(std::string_view xpath, std::string_view value,
-                                    std::vector<std::string> expected, bool onlyFirst) {
-    return apply(StateRequest()
-                     .updateAttribute(xpath, value, std::move(expected), onlyFirst)
-                     .operations()
-                     .front());
-}
-Result StateClient::removeAttribute(std::string_view xpath, bool onlyFirst) {
-    return apply(makeOp(OpKind::RemoveAttribute, xpath, onlyFirst));
-}
-Result StateClient::invokeScript(std::string_view name) {
-    return apply(StateRequest().invokeScript(name).operations().front());
-}
-
-Result StateClient::registerScript(std::string_view xml) {
-    BatchResult b = impl_->waitFor(impl_->session.submitScript(xml), true);
-    return b.results.empty() ? Result::failure(b.status, "no result") : std::move(b.results.back());
-}
-
-void StateClient::ping() { impl_->waitFor(impl_->session.submitPing(), true); }
-
-std::uint64_t StateClient::watch(std::string_view xpath, WatchMode mode, WatchCallback callback) {
-    std::uint64_t local = 0;
-    const Ticket ticket = impl_->session.submitWatch(xpath, mode, std::move(callback), local);
-    BatchResult b;
-    try {
-        b = impl_->waitFor(ticket, true);
-    } catch (const Error&) {
-        impl_->session.dropWatch(local);
-        throw;
-    }
-    if (!b.ok()) {
-        impl_->session.dropWatch(local);
-        throw Error(
-            "state client: watch " + std::string(xpath) + ": " +
-            (b.results.empty() ? std::string(statusName(b.status)) : b.results.back().message));
-    }
-    // Wait until the group's notice writer is matched: a change made before
-    // that would reach us only as the latest state, not as a change.
-    if (mode == WatchMode::Async &&
-        !impl_->connection->waitForNoticeWriter(impl_->options.group, impl_->options.timeout)) {
-        MARQ_LOG(Warning) << "state client: no notice writer for group " << impl_->options.group
-                          << " matched yet; early changes may arrive coalesced";
-    }
-    return local;
-}
-
-void StateClient::unwatch(std::uint64_t watch) {
-    if (const std::optional<Ticket> ticket = impl_->session.submitUnwatch(watch))
-        impl_->waitFor(*ticket, true);
-}
-
-std::optional<std::vector<std::string>> StateClient::replica(std::string_view xpath) const {
-    return impl_->session.replica(xpath);
-}
-
-std::size_t StateClient::pending() const { return impl_->session.pendingCount(); }
-const std::string& StateClient::session() const { return impl_->session.name(); }
-const std::string& StateClient::group() const { return impl_->options.group; }
-StateConnection& StateClient::connection() { return *impl_->connection; }
+StateConnection::StateConnection(const TransportConfig& config)
+    : StateConnection(std::make_unique<DdsCarrier>(config)) {}
 
 }  // namespace marq::net

@@ -21,9 +21,9 @@
 /// Structure: the request protocol (ids, `after`, the answered-below floor,
 /// resends in id order, the offline journal, the replica) is the
 /// transport-free RequestSession (request_session.h). A StateClient owns one
-/// and blocks on it; the StateConnection is its RequestOutbox over DDS and
-/// turns the IDL samples it takes into the session's plain messages
-/// (request_messages.h).
+/// and blocks on it; the StateConnection's carrier (state_carrier.h) is its
+/// RequestOutbox: over DDS it turns the IDL samples it takes into the
+/// session's plain messages (request_messages.h).
 ///
 /// Thread safety: none. One thread owns a connection and its clients; the
 /// callbacks run inside poll()/wait calls on that thread.
@@ -42,17 +42,21 @@
 #include "marq/net/batch.h"
 #include "marq/net/operation.h"
 #include "marq/net/request_session.h"
+#include "marq/net/state_carrier.h"
 #include "marq/net/state_transport.h"
 
 namespace marq::net {
 
 class StateClient;
 
-/// One DDS participant with the request writer and the reply and notice
-/// readers shared by the clients on it.
+/// The carrier shared by the clients on it: one DDS participant with the
+/// request writer and the reply and notice readers, or another carrier.
 class StateConnection {
 public:
+    /// Over DDS (builds with MARQ_WITH_DDS only).
     explicit StateConnection(const TransportConfig& config);
+    /// Over another carrier, which the connection owns from now on.
+    explicit StateConnection(std::unique_ptr<StateCarrier> carrier);
     ~StateConnection();
     StateConnection(const StateConnection&) = delete;
     StateConnection& operator=(const StateConnection&) = delete;
@@ -69,10 +73,6 @@ public:
 
     const std::string& id() const;
 
-private:
-    struct Impl;
-
-public:
     /// Holds back the requests of every client of this connection while it
     /// lives, and writes them as one DDS sample when the last Batch ends: a
     /// frame's requests of many sessions cost one write, and the server
@@ -87,8 +87,8 @@ public:
 
     private:
         friend class StateConnection;
-        explicit Batch(StateConnection::Impl* connection);
-        StateConnection::Impl* connection_;
+        explicit Batch(StateCarrier* carrier);
+        StateCarrier* carrier_;
     };
     [[nodiscard]] Batch batch();
     /// Writes what a Batch holds now.
@@ -105,12 +105,13 @@ private:
     /// Waits until `group`'s notice writer is matched, at most `timeout`;
     /// false if it is not.
     bool waitForNoticeWriter(const std::string& group, std::chrono::milliseconds timeout);
-    int domain() const;
+    /// Why no server is reachable, for a blocking call's error.
+    std::string unreachableReason() const;
     /// The device owning this connection's sessions when DDS Security proves
     /// it (its certificate's subject); empty with security off.
     std::string sessionOwner() const;
 
-    std::unique_ptr<Impl> impl_;
+    std::unique_ptr<StateCarrier> carrier_;
 };
 
 /// A multi-operation request (thesis figure 5.7): built, then sent as one
