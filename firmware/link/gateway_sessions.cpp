@@ -1,6 +1,7 @@
 #include "marq/link/gateway_sessions.h"
 
 #include <algorithm>
+#include <utility>
 
 #include "marq/base/log.h"
 
@@ -24,8 +25,8 @@ GatewaySessions::GatewaySessions(LinkListener& listener, RelaySink& sink,
     : listener_(listener),
       sink_(sink),
       neighbours_(neighbours),
-      options_(options),
-      frame_(std::max(options.maxFrameBytes, kMinFrameBytes + kMaxHandheldName)) {}
+      options_(std::move(options)),
+      frame_(std::max(options_.maxFrameBytes, kMinFrameBytes + kMaxHandheldName)) {}
 
 GatewaySessions::~GatewaySessions() = default;
 
@@ -39,14 +40,20 @@ void GatewaySessions::acceptAll() {
     while (std::unique_ptr<LinkTransport> t = listener_.accept())
         pending_.push_back(Pending{std::move(t),
                                    std::chrono::steady_clock::now() + options_.handshakeTimeout,
-                                   std::nullopt});
+                                   std::nullopt,
+                                   0,
+                                   {}});
 }
 
-bool GatewaySessions::heldElsewhere(const Hello& hello) const {
+bool GatewaySessions::heldElsewhere(const Hello& hello, std::uint32_t& at) const {
     if (neighbours_ == nullptr) return false;
-    for (const SessionRecord& r : neighbours_->sessionsOf(hello.handheld))
-        if (r.gateway != options_.name && r.epoch == hello.epoch && r.linked) return true;
-    return false;
+    bool held = false;
+    for (const SessionRecord& r : neighbours_->sessionsOf(hello.handheld)) {
+        if (r.gateway == options_.name || r.epoch != hello.epoch || !r.linked) continue;
+        held = true;
+        at = std::max(at, r.upDelivered);
+    }
+    return held;
 }
 
 void GatewaySessions::handshakes() {
@@ -64,6 +71,7 @@ void GatewaySessions::handshakes() {
                 if (h && std::holds_alternative<Hello>(*h)) {
                     p.hello = std::get<Hello>(*h);
                     p.deadline = now + options_.handoverWait;
+                    p.stillSince = now;
                 } else {
                     refuse(*p.transport, "expected a Hello");
                     done = true;
@@ -71,13 +79,17 @@ void GatewaySessions::handshakes() {
             }
         }
         if (p.hello) {
-            const bool held = heldElsewhere(*p.hello);
-            if (!held || now > p.deadline) {
+            std::uint32_t at = 0;
+            const bool held = heldElsewhere(*p.hello, at);
+            if (at != p.heldAt) {
+                p.heldAt = at;
+                p.stillSince = now;
+            }
+            if (!held || now - p.stillSince >= options_.handoverSettle || now > p.deadline) {
                 if (held) {
-                    MARQ_LOG(Warning)
-                        << "gateway: " << p.hello->handheld
-                        << " is still linked at a neighbour after " << options_.handoverWait.count()
-                        << " ms; resuming from its last record";
+                    MARQ_LOG(Info) << "gateway: " << p.hello->handheld
+                                   << " is still linked at a neighbour, whose record stands at "
+                                   << at << "; resuming from there";
                 }
                 welcome(*p.hello, p.transport);
                 done = true;
@@ -134,10 +146,6 @@ bool GatewaySessions::welcome(const Hello& hello, std::unique_ptr<LinkTransport>
     auto endpoint = std::make_unique<LinkEndpoint>(eo);
     const std::uint32_t downNext = hello.downDelivered + 1;
     endpoint->resumeAt(downNext, upDelivered);
-    if (!endpoint->attach(*transport, hello.downDelivered)) {
-        refuse(*transport, "the session's position does not fit");
-        return false;
-    }
     Session& s = sessions_[hello.handheld];
     s.epoch = hello.epoch;
     s.upDelivered = upDelivered;
@@ -148,11 +156,14 @@ bool GatewaySessions::welcome(const Hello& hello, std::unique_ptr<LinkTransport>
                    << (resumed ? ", resumed at uplink " : ", new at uplink ") << upDelivered;
     // Published before the handheld hears the Welcome (RelaySink's
     // contract), so no neighbour takes the session as free from now on.
+    // What the sink sends now waits in the ring: the Welcome goes first,
+    // then the endpoint is attached and writes it.
     sink_.onLinkUp(hello.handheld, resumed);
     const std::size_t n =
         encodeHandshake(Welcome{upDelivered, downNext, hello.window, resumed}, frame_);
     // A failed send: the link is gone, which the next pump finds.
     s.transport->send(std::span<const std::byte>(frame_.data(), n));
+    s.endpoint->attach(*s.transport, hello.downDelivered);
     return true;
 }
 
@@ -160,6 +171,8 @@ void GatewaySessions::pumpSessions() {
     for (auto& [name, s] : sessions_) {
         if (!s.transport) continue;
         Uplink uplink(sink_, name);
+        // attach() cannot fail for a fresh endpoint placed at the Hello's
+        // position; pump() of an unattached one reports Closed below.
         if (s.endpoint->pump(uplink) != IoStatus::Closed) continue;
         s.upDelivered = s.endpoint->delivered();
         s.downNext = s.endpoint->nextSeq();

@@ -16,11 +16,14 @@
 /// Handover: a handheld that left a neighbour may have left frames in that
 /// neighbour's socket, which the neighbour still relays before it sees the
 /// link close. So a Hello whose session a neighbour still reports linked
-/// waits (up to `handoverWait`) for that neighbour's record to say it let
-/// go, and resumes after the last frame the neighbour relayed: nothing is
-/// relayed twice. A neighbour that never lets go (killed) is passed over
-/// after the wait; then a frame it relayed but did not publish may be
-/// relayed again, and the server's ledger (request ids) applies it once.
+/// waits for that neighbour's record to say it let go, or to stay still for
+/// `handoverSettle` (a neighbour whose radio link is lost learns it only at
+/// the supervision timeout, seconds later, but relays what is queued within
+/// a round; a killed one never moves again), at most `handoverWait`; then
+/// it resumes after the last frame the neighbour relayed: nothing is
+/// relayed twice. A neighbour stalled longer than the settle time with
+/// frames queued may relay one again; the server's ledger (request ids)
+/// applies it once.
 ///
 /// Every link gets a fresh gateway endpoint numbered from the handheld's
 /// downDelivered + 1: downlink frames another link left unacknowledged are
@@ -97,10 +100,12 @@ struct GatewayOptions {
     std::uint16_t maxWindow = 256;
     /// A link that sends no Hello within this is closed.
     std::chrono::milliseconds handshakeTimeout{1000};
-    /// How long a Hello waits for a neighbour still holding the session to
-    /// let it go. A live neighbour publishes its release within one of its
-    /// rounds (a few ms on loopback, one DDS write on the wire); 150 ms
-    /// keeps a roam away from a killed one inside the 250 ms resume bar.
+    /// How long a neighbour's record of the session must stay still before
+    /// a Hello goes ahead without its release: a live neighbour relays what
+    /// its socket holds within one round (well under a millisecond on
+    /// loopback; 28 ms at p95 on a loaded 2-core machine, docs/benchmarks.md).
+    std::chrono::milliseconds handoverSettle{50};
+    /// The longest a Hello waits for a neighbour still holding the session.
     std::chrono::milliseconds handoverWait{150};
 };
 
@@ -130,6 +135,9 @@ private:
         std::unique_ptr<LinkTransport> transport;
         std::chrono::steady_clock::time_point deadline;
         std::optional<Hello> hello;  ///< received, waiting for a neighbour's release
+        /// The neighbours' relayed position, and since when it stands still.
+        std::uint32_t heldAt = 0;
+        std::chrono::steady_clock::time_point stillSince;
     };
     /// A session known here. While its link is down only the position is
     /// kept (a few bytes; the endpoint's ~94 KiB are freed).
@@ -143,8 +151,9 @@ private:
 
     void acceptAll();
     void handshakes();
-    /// A neighbour other than this gateway reports `hello`'s session linked.
-    bool heldElsewhere(const Hello& hello) const;
+    /// A neighbour other than this gateway reports `hello`'s session
+    /// linked; `at` receives the furthest such neighbour's relayed frame.
+    bool heldElsewhere(const Hello& hello, std::uint32_t& at) const;
     /// Answers `hello` on `transport`: true when it now carries the session.
     bool welcome(const Hello& hello, std::unique_ptr<LinkTransport>& transport);
     void refuse(LinkTransport& transport, const std::string& why);
