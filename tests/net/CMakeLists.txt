@@ -1,8 +1,8 @@
 # Tests of firmware/net (the shared game state).
 marq_add_test(test_net
   SOURCES test_state_document.cpp test_wire.cpp test_batch.cpp test_script.cpp test_watch.cpp
-          test_persistence.cpp test_crash.cpp test_request_session.cpp
-  LIBS marq::net)
+          test_persistence.cpp test_crash.cpp test_request_session.cpp test_link_state.cpp
+  LIBS marq::net Threads::Threads)
 
 if(MARQ_WITH_DDS)
   # A later release's Heartbeat (fields appended, idl/heartbeat_next.idl)

@@ -1,0 +1,63 @@
+#pragma once
+/// \file
+/// The request protocol's messages as they travel on a handheld's link to a
+/// Bluetooth relay gateway (docs/gateway.md, "On the link"): one link
+/// message (marq/link/link_endpoint.h) each, tagged by its first byte.
+///
+///     uplink    'Q' request    RequestMessage (request_messages.h)
+///               'I' interest   group:str: notices of this group, please
+///     downlink  'P' reply      ReplyMessage
+///               'N' notice     NoticeMessage
+///               'S' status     reachable:u8 instance:u64: the gateway's view of
+///                              the state server (a new instance is a restart)
+///
+///     str = length:u16 bytes (u32 for bodies), integers little-endian
+///
+/// The handheld's carrier (link_carrier.h) and marq-gatewayd both use these.
+/// Decoding trusts nothing: lengths are checked against what is left, and
+/// the whole message must be one of these (marq::Error naming the offset).
+/// Encoding appends to a caller's buffer, which may be reused.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <variant>
+
+#include "marq/net/request_messages.h"
+
+namespace marq::net {
+
+struct LinkInterest {
+    std::string group;
+};
+
+struct LinkStatus {
+    bool serverReachable = false;
+    /// Changes when the gateway sees another server instance (a restart).
+    std::uint64_t serverInstance = 0;
+};
+
+/// A request as decoded: owns what RequestMessage views.
+struct LinkRequest {
+    std::string session, group, text, body;
+    std::uint64_t id = 0, answeredBelow = 0, after = 0, watch = 0;
+    RequestKind kind = RequestKind::Batch;
+    std::uint8_t mode = 0;
+    /// The view the server core takes; valid while this lives.
+    RequestMessage view() const;
+};
+
+using LinkMessage =
+    std::variant<LinkRequest, LinkInterest, ReplyMessage, NoticeMessage, LinkStatus>;
+
+void encodeLinkRequest(const RequestMessage& request, std::string& out);
+void encodeLinkInterest(std::string_view group, std::string& out);
+void encodeLinkReply(const ReplyMessage& reply, std::string& out);
+void encodeLinkNotice(const NoticeMessage& notice, std::string& out);
+void encodeLinkStatus(const LinkStatus& status, std::string& out);
+
+/// Throws marq::Error for anything that is not one whole message.
+LinkMessage decodeLinkMessage(std::span<const std::byte> bytes);
+
+}  // namespace marq::net
