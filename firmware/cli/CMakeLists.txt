@@ -16,6 +16,9 @@ target_link_libraries(marq PRIVATE marq::net)
 # `marq chart`: the SCXML interpreter (firmware/chart).
 target_sources(marq PRIVATE src/command_chart.cpp)
 target_link_libraries(marq PRIVATE marq::chart)
+# `marq bench gateway`: the link protocol of Bluetooth relay gateways (firmware/link).
+target_sources(marq PRIVATE src/bench_gateway.cpp)
+target_link_libraries(marq PRIVATE marq::link Threads::Threads)
 # build/firmware/app/marq, beside marqd, as scripts, hil/ and the docs name it.
 set_target_properties(marq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/firmware/app)
 

@@ -19,6 +19,7 @@ constexpr BenchSubject kSubjects[] = {
     {"gfx", "ms per frame of the compositor backends (thesis table 6.3 ladder)", benchGfx},
     {"track", "marq tracker vs libapriltag: recall, false positives, corner RMSE, ms", benchTrack},
     {"pose", "pose stage: undistortion table, board pose, One Euro jitter, RGB luma", benchPose},
+    {"gateway", "handheld-gateway links: round trips, throughput, roams, resume", benchGateway},
 };
 
 }  // namespace
