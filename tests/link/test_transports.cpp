@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <array>
+#include <cctype>
 #include <filesystem>
 #include <vector>
 
@@ -139,7 +140,11 @@ TEST(LinkBluetooth, BackendsRefuseBadArgumentsAndNameWhatFailed) {
             GTEST_SKIP()
                 << "this host has a Bluetooth controller; the radio is tested on the board";
         } catch (const marq::Error& e) {
-            EXPECT_NE(std::string(e.what()).find("L2CAP"), std::string::npos) << e.what();
+            // "socket(AF_BLUETOOTH, SOCK_SEQPACKET, L2CAP)" without the
+            // module, "bind l2cap:00:00:00:00:00:00/129" without an adapter.
+            std::string what = e.what();
+            for (char& c : what) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+            EXPECT_NE(what.find("l2cap"), std::string::npos) << e.what();
         }
     }
     if (!rfcommAvailable()) {
