@@ -159,18 +159,21 @@ TEST(ConsoleHttp, TlsServesTheVenueCertificateThatTheVenueCaVouchesFor) {
     EXPECT_TRUE(server.tls());
     const std::string url = "https://127.0.0.1:" + std::to_string(server.port()) + "/tls";
     const auto trusted = marq::testing::runProgram(
-        {"/usr/bin/curl", "-sS", "--cacert", (p.directory / "identity_ca.pem").string(), url});
+        {"/usr/bin/curl", "-sS", "--cacert", (p.directory / "identity_ca.pem").string(), url}, {},
+        marq::testing::Runs::OnThisMachine);
     EXPECT_EQ(trusted.exitCode, 0) << trusted.err;
     EXPECT_NE(trusted.out.find("GET /tls"), std::string::npos) << trusted.out;
     // By its host name too (subjectAltName), mapped to loopback.
     const auto byName = marq::testing::runProgram(
         {"/usr/bin/curl", "-sS", "--cacert", (p.directory / "identity_ca.pem").string(),
          "--resolve", "console.venue.test:" + std::to_string(server.port()) + ":127.0.0.1",
-         "https://console.venue.test:" + std::to_string(server.port()) + "/tls"});
+         "https://console.venue.test:" + std::to_string(server.port()) + "/tls"},
+        {}, marq::testing::Runs::OnThisMachine);
     EXPECT_EQ(byName.exitCode, 0) << byName.err;
     // A client that does not trust the venue CA refuses the connection.
     const auto untrusted = marq::testing::runProgram(
-        {"/usr/bin/curl", "-sS", "--capath", "/nonexistent", "--cacert", "/dev/null", url});
+        {"/usr/bin/curl", "-sS", "--capath", "/nonexistent", "--cacert", "/dev/null", url}, {},
+        marq::testing::Runs::OnThisMachine);
     EXPECT_NE(untrusted.exitCode, 0);
     // Plain HTTP to the TLS port gets no page.
     const std::string plain =

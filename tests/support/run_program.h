@@ -25,10 +25,15 @@ inline std::string slurp(const std::string& path) {
     return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+/// Programs under test are the build's, which a cross build runs through
+/// qemu-user; a tool of the machine (curl, openssl) runs as it is.
+enum class Runs { UnderTest, OnThisMachine };
+
 /// Starts `args` with extra environment variables; stdout/stderr go to files
 /// under TempDir. Returns the pid; finish with waitProgram().
 inline pid_t startProgram(const std::vector<std::string>& args,
-                          const std::map<std::string, std::string>& env, const std::string& tag) {
+                          const std::map<std::string, std::string>& env, const std::string& tag,
+                          Runs runs = Runs::UnderTest) {
     const std::string dir = ::testing::TempDir();
     const std::string outPath = dir + "/" + tag + ".out", errPath = dir + "/" + tag + ".err";
     const pid_t pid = fork();
@@ -44,7 +49,7 @@ inline pid_t startProgram(const std::vector<std::string>& args,
         std::vector<char*> argv;
         // Cross builds run the programs under test through qemu-user.
         static std::string emulator = MARQ_EMULATOR;
-        if (!emulator.empty()) argv.push_back(emulator.data());
+        if (!emulator.empty() && runs == Runs::UnderTest) argv.push_back(emulator.data());
         for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
         argv.push_back(nullptr);
         execv(argv[0], argv.data());
@@ -66,9 +71,10 @@ inline ProgramResult waitProgram(pid_t pid, const std::string& tag) {
 }
 
 inline ProgramResult runProgram(const std::vector<std::string>& args,
-                                const std::map<std::string, std::string>& env = {}) {
+                                const std::map<std::string, std::string>& env = {},
+                                Runs runs = Runs::UnderTest) {
     const std::string tag = "run" + std::to_string(::getpid());
-    return waitProgram(startProgram(args, env, tag), tag);
+    return waitProgram(startProgram(args, env, tag, runs), tag);
 }
 
 }  // namespace marq::testing
