@@ -195,10 +195,15 @@ void ExhibitController::recordOutputs(const std::vector<OutputCommand>& driven) 
     for (const auto& o : driven) {
         const std::string level = o.active ? "active" : "inactive";
         const std::string hotspot = hotspotXPath(o.exhibit);
-        if (attribute(hotspot + "/@output"))
-            ops.push_back(op(net::OpKind::UpdateAttribute, hotspot + "/@output", {}, level));
-        else
+        // A level the state already has is not written again: a restart
+        // drives what was recorded, and rewriting it would journal (and
+        // notify) a change that is none.
+        if (const auto recorded = attribute(hotspot + "/@output")) {
+            if (*recorded != level)
+                ops.push_back(op(net::OpKind::UpdateAttribute, hotspot + "/@output", {}, level));
+        } else {
             ops.push_back(op(net::OpKind::AddAttribute, hotspot, "output", level));
+        }
     }
     if (ops.empty()) return;
     const net::BatchResult r = state_.change(ops);
