@@ -67,6 +67,21 @@ std::vector<std::string> readValues(Reader& r) {
 
 }  // namespace
 
+LinkRequest LinkRequest::of(const RequestMessage& m) {
+    LinkRequest r;
+    r.session = m.session;
+    r.group = m.group;
+    r.text = m.text;
+    r.body = m.body;
+    r.id = m.id;
+    r.answeredBelow = m.answeredBelow;
+    r.after = m.after;
+    r.watch = m.watch;
+    r.kind = m.kind;
+    r.mode = m.mode;
+    return r;
+}
+
 RequestMessage LinkRequest::view() const {
     RequestMessage m;
     m.session = session;

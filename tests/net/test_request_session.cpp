@@ -22,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "marq/net/link_messages.h"
 #include "marq/net/request_session.h"
 #include "marq/net/state_service.h"
 #include "marq/net/wire.h"
@@ -35,39 +36,7 @@ using std::chrono::milliseconds;
 
 /// A request as the fake network holds it (the session's views are valid
 /// during send() only).
-struct SentRequest {
-    std::string session, group, text, body;
-    std::uint64_t id = 0, answeredBelow = 0, after = 0, watch = 0;
-    RequestKind kind = RequestKind::Batch;
-    std::uint8_t mode = 0;
-
-    static SentRequest of(const RequestMessage& m) {
-        return SentRequest{std::string(m.session),
-                           std::string(m.group),
-                           std::string(m.text),
-                           std::string(m.body),
-                           m.id,
-                           m.answeredBelow,
-                           m.after,
-                           m.watch,
-                           m.kind,
-                           m.mode};
-    }
-    RequestMessage view() const {
-        RequestMessage m;
-        m.session = session;
-        m.id = id;
-        m.answeredBelow = answeredBelow;
-        m.after = after;
-        m.group = group;
-        m.kind = kind;
-        m.mode = mode;
-        m.watch = watch;
-        m.text = text;
-        m.body = body;
-        return m;
-    }
-};
+using SentRequest = LinkRequest;
 
 std::string itemBatch(int item) {
     const Operation op{OpKind::AddElement,

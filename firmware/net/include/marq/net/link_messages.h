@@ -44,6 +44,9 @@ struct LinkRequest {
     std::uint64_t id = 0, answeredBelow = 0, after = 0, watch = 0;
     RequestKind kind = RequestKind::Batch;
     std::uint8_t mode = 0;
+    /// An owning copy of a view (which is valid only during the call that
+    /// gives it).
+    static LinkRequest of(const RequestMessage& m);
     /// The view the server core takes; valid while this lives.
     RequestMessage view() const;
 };
