@@ -3,9 +3,9 @@
 #include <time.h>
 
 #include <algorithm>
-#include <chrono>
 
 #include "device_identity.h"
+#include "marq/base/clock.h"
 #include "state_protocol.h"
 
 namespace marq::net {
@@ -42,7 +42,7 @@ struct TelemetryPublisher::Impl {
     Impl(const TransportConfig& config, std::string name, DeviceIdentity who)
         : device(std::move(name)),
           identity(std::move(who)),
-          started(std::chrono::steady_clock::now()),
+          startedNs(monotonicNs()),
           topics(config),
           publisher(dds::createPublisher(
               topics.participant,
@@ -53,7 +53,7 @@ struct TelemetryPublisher::Impl {
 
     std::string device;
     DeviceIdentity identity;
-    std::chrono::steady_clock::time_point started;
+    std::int64_t startedNs;
     std::string lastError;
     TelemetryTopics topics;
     /// The device's own partition (device_identity.h): with security on, the
@@ -83,9 +83,7 @@ void TelemetryPublisher::heartbeat(std::uint32_t frame, float fps, std::uint32_t
     s.role = protocol::cstr(impl_->identity.role);
     s.board = protocol::cstr(impl_->identity.board);
     s.version = protocol::cstr(impl_->identity.version);
-    s.uptime_ms = static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::milliseconds>(
-                                                 std::chrono::steady_clock::now() - impl_->started)
-                                                 .count());
+    s.uptime_ms = static_cast<std::uint64_t>((monotonicNs() - impl_->startedNs) / 1'000'000);
     s.last_error = protocol::cstr(impl_->lastError);
     impl_->heartbeats.write(s);
 }
