@@ -149,6 +149,7 @@ void EvdevUiInput::take(std::vector<gfx::ui::UiInput>& out) {
         }
         for (const hal::RawInputEvent& e : raw_) d.mapper.feed(e, out);
     }
+    if (!gone && missing_ == 0) return;  // every wanted device is open
     const std::int64_t now = monotonicNs();
     if (gone) {
         dropGone();
