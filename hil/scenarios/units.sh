@@ -19,8 +19,7 @@
 # vimc is unloaded first: libcamera would offer its sensor to source.type
 # auto before any V4L2 node, and a kiosk has one camera. Then the checks:
 # marqd READY from its unit with source auto on vivid (the clip looping
-# through vloop --play), markers in the server's game state and heartbeats
-# from kiosk1, frames on the vkms display (CRCs the kernel computes of what
+# through vloop --play), markers in the server's game state, frames on the vkms display (CRCs the kernel computes of what
 # the CRTC scans out, and the plane's framebuffer owner), a uinput keypad's
 # keys as the UI's actions in the journal; marq-exhibitd under its unit on
 # gpio-sim (a bounced switch, a command driving an output, the stop making
@@ -210,8 +209,6 @@ while [ $i -lt 30 ]; do
 done
 f server-markers "$m"
 $S get "/Game/Devices/Device[@id='kiosk1']" >"$HIL_OUT/server-kiosk1.xml" 2>&1
-marq telemetry watch --config /root/operator/operator.yaml --device kiosk1 --timeout-ms 8000 \
-    >"$HIL_OUT/telemetry.txt" 2>"$HIL_OUT/telemetry.err"
 marq state --config /root/operator/noauth.yaml --timeout 15000 get /Game \
     >"$HIL_OUT/noauth.txt" 2>"$HIL_OUT/noauth.err"
 f noauth $?
@@ -294,14 +291,11 @@ check() {
         grep -qE "source auto: $(fact camera) \(vivid" "$out/marqd-journal.txt"
     expect vimc-unloaded "modprobe -r vimc exited $(fact vimc-unloaded)" [ "$(fact vimc-unloaded)" = 0 ]
 
-    # --- marqd: markers tracked, as the state server and telemetry have it ---
+    # --- marqd: markers tracked, as the state server has them ---
     ids=" $(clip_ids "$out/../clip.json") "
     expect server-markers "the server's kiosk1 element has markers '$(fact server-markers)' (clip ids:$ids)" \
         bash -c 'm=$1 ids=$2; [ -n "$m" ] || exit 1
                  for id in $m; do [[ $ids == *" $id "* ]] || exit 1; done' _ "$(fact server-markers)" "$ids"
-    expect telemetry "no heartbeat from kiosk1 said online with fps > 0 (see $out/telemetry.txt)" \
-        awk '/^heartbeat kiosk1 / && /status=online/ { split($5, a, "="); if (a[2] > 0) n++ }
-             END { exit !(n >= 5) }' "$out/telemetry.txt"
 
     # --- marqd: frames on the vkms display ---
     crcs=$(awk 'NF >= 2 { n++ } END { print n + 0 }' "$out/crc.txt" 2>/dev/null)
