@@ -14,8 +14,7 @@
 #    the demo drop-in the image carries is removed, so marqd runs from the
 #    package's unit alone;
 #  - /etc/marq/marq-exhibitd.yaml names the emulated board's file (the
-#    shipped one names the Raspberry Pi 4's, with a status lamp this board
-#    lacks), and the unit is enabled.
+#    shipped one names the Raspberry Pi 4's), and the unit is enabled.
 # vimc is unloaded first: libcamera would offer its sensor to source.type
 # auto before any V4L2 node, and a kiosk has one camera. Then the checks:
 # marqd READY from its unit with source auto on vivid (the clip looping
@@ -216,8 +215,7 @@ f noauth $?
 # --- marq-exhibitd on the gpio-sim bank ------------------------------------
 udevadm settle --timeout=30
 f chip-group "$(stat -c %G "/dev/$chip")"
-sed -i -e 's|^board: .*|board: /usr/share/marq/boards/emulated-qemu.yaml|' -e '/^status_lamp:/d' \
-    /etc/marq/marq-exhibitd.yaml
+sed -i -e 's|^board: .*|board: /usr/share/marq/boards/emulated-qemu.yaml|' /etc/marq/marq-exhibitd.yaml
 shipped marq-exhibitd /etc/marq/marq-exhibitd.yaml >"$HIL_OUT/marq-exhibitd.yaml.shipped"
 cp /etc/marq/marq-exhibitd.yaml "$HIL_OUT/marq-exhibitd.yaml.installed"
 systemctl enable --now marq-exhibitd.service >>"$HIL_OUT/apt.log" 2>&1
