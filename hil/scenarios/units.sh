@@ -18,15 +18,19 @@
 # vimc is unloaded first: libcamera would offer its sensor to source.type
 # auto before any V4L2 node, and a kiosk has one camera. Then the checks:
 # marqd READY from its unit with source auto on vivid (the clip looping
-# through vloop --play), markers in the server's game state, frames on the vkms display (CRCs the kernel computes of what
+# through vloop --play), markers in the server's game state and heartbeats
+# from kiosk1, frames on the vkms display (CRCs the kernel computes of what
 # the CRTC scans out, and the plane's framebuffer owner), a uinput keypad's
 # keys as the UI's actions in the journal; marq-exhibitd under its unit on
 # gpio-sim (a bounced switch, a command driving an output, the stop making
 # it safe); marq-stated serving with security (a provisioned client reads
 # kiosk1's element, an unauthenticated one gets nothing); and each unit's
 # `systemd-analyze security` exposure no worse than units-exposure.txt.
+# Last, marqd starts again with no keypad: it runs, says it waits, and
+# takes a keypad that comes later, goes and comes again, both times with
+# its keys, without a restart.
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
-description="marqd, marq-exhibitd and marq-stated from their shipped units: camera auto, vkms CRCs, uinput keys, gpio-sim, DDS Security, exposure baseline"
+description="marqd, marq-exhibitd and marq-stated from their shipped units: camera auto, vkms CRCs, uinput keys (also plugged in late and replugged), gpio-sim, DDS Security, exposure baseline"
 board=full
 timeout=1200
 width=640 height=480 frames=30
@@ -208,6 +212,11 @@ while [ $i -lt 30 ]; do
 done
 f server-markers "$m"
 $S get "/Game/Devices/Device[@id='kiosk1']" >"$HIL_OUT/server-kiosk1.xml" 2>&1
+# Discovery and the DDS Security handshakes of a new participant take several
+# seconds on the emulated board under load (the first run gave up after 8 s):
+# wait for five heartbeats, up to 40 s.
+marq telemetry watch --config /root/operator/operator.yaml --device kiosk1 --count 5 \
+    --timeout-ms 40000 >"$HIL_OUT/telemetry.txt" 2>"$HIL_OUT/telemetry.err"
 marq state --config /root/operator/noauth.yaml --timeout 15000 get /Game \
     >"$HIL_OUT/noauth.txt" 2>"$HIL_OUT/noauth.err"
 f noauth $?
@@ -243,6 +252,31 @@ done
 f marqd-after "$(running marqd.service) pid-was=$marqd_pid pid=$(prop marqd.service MainPID)"
 systemctl stop marqd.service
 f marqd-stop "$(prop marqd.service ActiveState) result=$(prop marqd.service Result) status=$(prop marqd.service ExecMainStatus)"
+
+# --- A keypad that comes later and is replugged -----------------------------
+# marqd starts with no keypad (the first probe's devices are gone): it runs
+# and waits for it. Then a keypad comes, plays, goes and comes again: both
+# times its keys reach the UI, with no restart.
+restarts_before=$(prop marqd.service NRestarts)
+systemctl start marqd.service
+wait_running marqd.service 180
+late_pid=$(prop marqd.service MainPID)
+late_journal() { journalctl -b -u marqd.service --no-pager -o cat _PID="$late_pid"; }
+for _ in $(seq 60); do late_journal | grep -q "no input device named 'marq-hil-keys' yet" && break; sleep 1; done
+for round in 1 2; do
+    /share/uinputprobe 120 5 >"$HIL_OUT/uinput-late-$round.txt" 2>&1 &
+    late_keypad=$!
+    for _ in $(seq 60); do
+        [ "$(late_journal | grep -c '(marq-hil-keys) connected')" -ge "$round" ] && break
+        sleep 1
+    done
+    kill -USR1 "$late_keypad"
+    wait "$late_keypad"; f late-keypad-exit-$round $?
+done
+sleep 3
+f marqd-late "$(running marqd.service) restarts-before=$restarts_before pid-was=$late_pid pid=$(prop marqd.service MainPID)"
+systemctl stop marqd.service
+late_journal >"$HIL_OUT/marqd-late-journal.txt" 2>&1
 kill "$player" 2>/dev/null; wait "$player" 2>/dev/null
 f elapsed-s "$t_start $(uptime_s)"
 journalctl -b -u marqd.service --no-pager -o cat _PID="$marqd_pid" >"$HIL_OUT/marqd-journal.txt" 2>&1
@@ -289,11 +323,14 @@ check() {
         grep -qE "source auto: $(fact camera) \(vivid" "$out/marqd-journal.txt"
     expect vimc-unloaded "modprobe -r vimc exited $(fact vimc-unloaded)" [ "$(fact vimc-unloaded)" = 0 ]
 
-    # --- marqd: markers tracked, as the state server has them ---
+    # --- marqd: markers tracked, as the state server and telemetry have it ---
     ids=" $(clip_ids "$out/../clip.json") "
     expect server-markers "the server's kiosk1 element has markers '$(fact server-markers)' (clip ids:$ids)" \
         bash -c 'm=$1 ids=$2; [ -n "$m" ] || exit 1
                  for id in $m; do [[ $ids == *" $id "* ]] || exit 1; done' _ "$(fact server-markers)" "$ids"
+    expect telemetry "no five heartbeats from kiosk1 said online with fps > 0 (see $out/telemetry.txt)" \
+        awk '/^heartbeat kiosk1 / && /status=online/ { split($5, a, "="); if (a[2] > 0) n++ }
+             END { exit !(n >= 5) }' "$out/telemetry.txt"
 
     # --- marqd: frames on the vkms display ---
     crcs=$(awk 'NF >= 2 { n++ } END { print n + 0 }' "$out/crc.txt" 2>/dev/null)
@@ -316,6 +353,22 @@ check() {
              exit !($2 == "active/running" && $4 == "restarts=0" && a[2] == b[2]) }' "$out/facts.txt"
     expect marqd-clean-stop "stop: $(fact marqd-stop)" \
         [ "$(fact marqd-stop)" = "inactive result=success status=0" ]
+
+    # --- marqd: a keypad that comes later and is replugged ---
+    local late="$out/marqd-late-journal.txt" sequence
+    sequence='ui: button "back" action back|ui: button "ok" action ok|ui: button "seven" action seven|ui: button "back" action back|ui: button "ok" action ok|'
+    expect late-start "marqd did not start without its keypad and say it waits (see $late)" \
+        grep -q "no input device named 'marq-hil-keys' yet" "$late"
+    expect late-keypads "the late keypads exited $(fact late-keypad-exit-1) and $(fact late-keypad-exit-2)" \
+        [ "$(fact late-keypad-exit-1) $(fact late-keypad-exit-2)" = "0 0" ]
+    expect late-connected "marqd did not take the keypad twice, with one unplug between (see $late)" \
+        bash -c '[ "$(grep -c "(marq-hil-keys) connected" "$1")" = 2 ] &&
+                 [ "$(grep -c "event[0-9]*: input device gone" "$1")" -ge 1 ]' _ "$late"
+    actions=$(grep -o 'ui: .*' "$late" 2>/dev/null | tr '\n' '|')
+    expect late-keys "the late keypads' UI events were '$actions'" [ "$actions" = "$sequence$sequence" ]
+    expect late-stays "marqd through both keypads: $(fact marqd-late)" \
+        awk '$1 == "marqd-late" { split($4, r, "="); split($5, rb, "="); split($6, a, "="); split($7, b, "=");
+             exit !($2 == "active/running" && r[2] == rb[2] && a[2] == b[2]) }' "$out/facts.txt"
 
     # --- marq-exhibitd ---
     expect chip-group "the gpio-sim chip's group is '$(fact chip-group)', not gpio" [ "$(fact chip-group)" = gpio ]
