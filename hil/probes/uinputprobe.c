@@ -1,11 +1,14 @@
 /* uinputprobe: synthetic keys and multitouch (protocol B) through uinput for
  * the HIL board.
  *
- * usage: uinputprobe
+ * usage: uinputprobe [WAIT_S [HOLD_S]]
  *   Creates two input devices, "marq-hil-keys" (the handheld's keys) and
  *   "marq-hil-touch" (a 4096x4096 multitouch screen, 5 slots), prints
- *   "ready", waits for SIGUSR1 (at most 30 s), plays the fixed sequence
- *   below, prints "done" and removes the devices a second later.
+ *   "ready", waits for SIGUSR1 (at most WAIT_S seconds, default 30), plays
+ *   the fixed sequence below, prints "done" and removes the devices HOLD_S
+ *   seconds later (default 1). A reader that takes its events once a frame
+ *   needs the devices to outlive its slowest frame: evdev drops what is
+ *   unread when the device goes.
  *
  *   keys:  F1, F2 (press, release); DOWN (press, autorepeat, release);
  *          KEY_7; KEY_A (not in the key map)
@@ -120,11 +123,29 @@ static void on_usr1(int sig)
 	go = 1;
 }
 
-int main(void)
+/* A whole number of seconds from 1 to 3600, or the default when absent. */
+static int seconds_arg(int argc, char **argv, int index, int fallback)
+{
+	char *end;
+	long v;
+
+	if (argc <= index)
+		return fallback;
+	v = strtol(argv[index], &end, 10);
+	if (*end != '\0' || v < 1 || v > 3600) {
+		fprintf(stderr, "uinputprobe: '%s' is not a number of seconds (1..3600)\n",
+			argv[index]);
+		exit(2);
+	}
+	return (int)v;
+}
+
+int main(int argc, char **argv)
 {
 	static const int keys[] = { KEY_F1, KEY_F2, KEY_UP, KEY_DOWN, KEY_LEFT, KEY_RIGHT,
 				    KEY_ENTER, KEY_HOME, KEY_0, KEY_1, KEY_2, KEY_3, KEY_4,
 				    KEY_5, KEY_6, KEY_7, KEY_8, KEY_9, KEY_A };
+	const int wait_s = seconds_arg(argc, argv, 1, 30), hold_s = seconds_arg(argc, argv, 2, 1);
 	int kfd = open_uinput(), tfd = open_uinput();
 	size_t i;
 
@@ -161,10 +182,10 @@ int main(void)
 	signal(SIGUSR1, on_usr1);
 	printf("ready\n");
 	fflush(stdout);
-	for (i = 0; i < 300 && !go; i++)
+	for (i = 0; i < (size_t)wait_s * 10 && !go; i++)
 		ms_sleep(100);
 	if (!go) {
-		fprintf(stderr, "uinputprobe: no SIGUSR1 within 30 s\n");
+		fprintf(stderr, "uinputprobe: no SIGUSR1 within %d s\n", wait_s);
 		return 1;
 	}
 
@@ -205,7 +226,7 @@ int main(void)
 
 	printf("done\n");
 	fflush(stdout);
-	ms_sleep(1000);
+	ms_sleep(hold_s * 1000);
 	ioctl(tfd, UI_DEV_DESTROY);
 	ioctl(kfd, UI_DEV_DESTROY);
 	close(tfd);
