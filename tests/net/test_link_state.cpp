@@ -243,7 +243,9 @@ TEST(LinkMessages, EveryMessageRoundTripsAndGarbageIsRefused) {
     q.kind = RequestKind::AddWatch;
     q.mode = 1;
     q.text = "/Game/Items";
-    q.body = std::string("\0\1\2", 3);
+    // RequestMessage views its strings: the body must outlive it.
+    const std::string body("\0\1\2", 3);
+    q.body = body;
     std::string bytes;
     encodeLinkRequest(q, bytes);
     const LinkMessage m = decodeLinkMessage(std::as_bytes(std::span(bytes.data(), bytes.size())));
