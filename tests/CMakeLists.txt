@@ -23,10 +23,30 @@ else()
   set(MARQ_UNIT_LABEL unit)
 endif()
 
-# marq_add_test(NAME SOURCES ... LIBS ... [FIXTURES ...])
+# Whether this tree builds and runs the unit-test programs. scripts/test turns
+# it off in build/: there the unit suite runs in build-sanitize/ under ASan +
+# UBSan and in build-aarch64/ with the packages' gcc; a third build and run
+# here would cost a fresh clone about 7 minutes of its 90 (101 sources at 6
+# CPU-seconds each with gcc -O2 -g, the links, and the run; docs/testing.md,
+# "The CI step and its budget"). Off, a program is still defined (so the
+# calls that add to it keep working) but left out of `all` and registers no
+# test, except the programs marked GLES: their GLES tests run nowhere else
+# (the sanitizer tree has no EGL backend, and under qemu-user they skip).
+option(MARQ_UNIT_TESTS "Build the unit-test programs and register their tests" ON)
+
+# marq_add_test(NAME [GLES] SOURCES ... LIBS ... [FIXTURES ...]); GLES: the
+# program holds tests of the EGL/GLES backend (see MARQ_UNIT_TESTS).
 function(marq_add_test name)
-  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS;FIXTURES" ${ARGN})
-  add_executable(${name} ${ARG_SOURCES})
+  cmake_parse_arguments(ARG "GLES" "" "SOURCES;LIBS;FIXTURES" ${ARGN})
+  set(registered ${MARQ_UNIT_TESTS})
+  if(ARG_GLES AND MARQ_WITH_EGL)
+    set(registered ON)
+  endif()
+  if(NOT registered)
+    add_executable(${name} EXCLUDE_FROM_ALL ${ARG_SOURCES})
+  else()
+    add_executable(${name} ${ARG_SOURCES})
+  endif()
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_FUNCTION_LIST_DIR})
   target_compile_definitions(${name} PRIVATE
@@ -40,7 +60,9 @@ function(marq_add_test name)
   if(ARG_FIXTURES)
     list(APPEND props FIXTURES_REQUIRED "${ARG_FIXTURES}")
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
+  if(registered)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
+  endif()
 endfunction()
 
 # Videos rendered by `marq synth` once per test run (nothing large is committed).

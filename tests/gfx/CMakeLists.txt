@@ -1,4 +1,4 @@
-marq_add_test(test_gfx SOURCES test_compositor.cpp test_sinks.cpp test_raster3d.cpp test_golden.cpp test_kms.cpp
+marq_add_test(test_gfx GLES SOURCES test_compositor.cpp test_sinks.cpp test_raster3d.cpp test_golden.cpp test_kms.cpp
               test_video_colour.cpp LIBS marq::gfx marq_test_alloc_counter)
 # dma-buf import or upload of the video (headless EGL on the host).
 if(MARQ_WITH_EGL)
@@ -20,11 +20,11 @@ if(MARQ_WITH_KMS AND MARQ_WITH_EGL)
 endif()
 # The scene graph, scene files and glTF content (docs/scene.md), and the XML
 # attribute reader scene and UI files share.
-marq_add_test(test_scene SOURCES test_scene.cpp test_scene_golden.cpp test_xml_reader.cpp
+marq_add_test(test_scene GLES SOURCES test_scene.cpp test_scene_golden.cpp test_xml_reader.cpp
               LIBS marq::gfx marq_test_alloc_counter)
 target_include_directories(test_scene PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
 # Vertex animation (glTF morph targets) and the GL mesh/texture cache.
-marq_add_test(test_morph SOURCES test_morph.cpp test_morph_golden.cpp test_mesh_cache.cpp LIBS marq::gfx marq_test_alloc_counter)
+marq_add_test(test_morph GLES SOURCES test_morph.cpp test_morph_golden.cpp test_mesh_cache.cpp LIBS marq::gfx marq_test_alloc_counter)
 target_include_directories(test_morph PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
 # glTF sparse accessors (Blender's morph targets) against their dense equivalent.
 marq_add_test(test_gltf_sparse SOURCES test_gltf_sparse.cpp LIBS marq::gfx)
@@ -39,7 +39,7 @@ endif()
 marq_add_test(test_scene_replay SOURCES test_scene_replay.cpp LIBS marq::app FIXTURES synth_videos)
 # The widget layer: FreeType text, UI files, layouts, compositing (docs/widgets.md).
 if(MARQ_WITH_FREETYPE)
-  marq_add_test(test_widgets SOURCES test_widgets.cpp test_text.cpp test_widgets_golden.cpp
+  marq_add_test(test_widgets GLES SOURCES test_widgets.cpp test_text.cpp test_widgets_golden.cpp
                 LIBS marq::gfx marq_test_alloc_counter PkgConfig::MARQ_FREETYPE)
   target_include_directories(test_widgets PRIVATE ${PROJECT_SOURCE_DIR}/firmware/gfx)
 endif()
