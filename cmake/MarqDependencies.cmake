@@ -74,6 +74,11 @@ macro(marq_pkg_option option prefix module label package help)
   endif()
 endmacro()
 
+# libjpeg-turbo: JPEG stills for `marq track` (firmware/capture,
+# replay/still_jpeg.cpp); Debian's libjpeg-dev, Yocto's libjpeg-turbo.
+marq_pkg_option(MARQ_WITH_JPEG MARQ_LIBJPEG libjpeg "stills: JPEG (libjpeg-turbo)" libjpeg-dev
+  "JPEG stills in marq track through libjpeg-turbo (firmware/capture)")
+
 # libsystemd: sd_notify/watchdog for marqd and journal logging.
 marq_pkg_option(MARQ_WITH_SYSTEMD LIBSYSTEMD libsystemd "systemd notify" libsystemd-dev
   "sd_notify readiness and watchdog in marqd")
@@ -207,6 +212,9 @@ endif()
 if(MARQ_WITH_CONSOLE)
   _marq_library(libmicrohttpd "${MARQ_CONSOLE_libmicrohttpd_VERSION}")
   _marq_library(libsodium "${MARQ_CONSOLE_libsodium_VERSION}")
+endif()
+if(MARQ_WITH_JPEG)
+  _marq_library(libjpeg-turbo "${MARQ_LIBJPEG_VERSION}")
 endif()
 _marq_library(libpng "${PNG_VERSION_STRING}")
 if(MARQ_WITH_SYSTEMD)

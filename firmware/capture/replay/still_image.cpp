@@ -8,13 +8,11 @@
 
 #include "marq/base/error.h"
 #include "replay/posix_file.h"
+#include "replay/still_file.h"
 
 namespace marq::capture {
-namespace {
 
-constexpr int kMaxDimension = 16384;  // as Y4mSource accepts
-
-std::vector<std::uint8_t> readWholeFile(const std::filesystem::path& file) {
+std::vector<std::uint8_t> detail::readWholeFile(const std::filesystem::path& file) {
     auto [fd, size] = detail::openRegularFile(file);
     std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
     std::size_t done = 0;
@@ -30,6 +28,11 @@ std::vector<std::uint8_t> readWholeFile(const std::filesystem::path& file) {
     bytes.resize(done);
     return bytes;
 }
+
+namespace {
+
+using detail::kMaxStillDimension;
+using detail::readWholeFile;
 
 // Whitespace as netpbm defines it for headers.
 bool isPnmSpace(std::uint8_t c) {
@@ -137,15 +140,51 @@ private:
     std::size_t numberAt_ = 0;
 };
 
+std::string lowerCase(std::string text) {
+    for (char& c : text)
+        if (c >= 'A' && c <= 'Z') c = static_cast<char>(c - 'A' + 'a');
+    return text;
+}
+
 }  // namespace
+
+std::optional<StillFormat> StillImage::formatOf(const std::filesystem::path& file) {
+    const std::string extension = lowerCase(file.extension().string());
+    if (extension == ".pgm") return StillFormat::Pgm;
+    if (extension == ".png") return StillFormat::Png;
+    if (extension == ".jpg" || extension == ".jpeg") return StillFormat::Jpeg;
+    return std::nullopt;
+}
+
+StillImage StillImage::load(const std::filesystem::path& file) {
+    const std::optional<StillFormat> format = formatOf(file);
+    if (!format) {
+        throw Error::inFile(file, "not a still image (expected .pgm, .png, .jpg or .jpeg)");
+    }
+    switch (*format) {
+        case StillFormat::Pgm: return loadPgm(file);
+        case StillFormat::Png: return loadPng(file);
+        case StillFormat::Jpeg: return loadJpeg(file);
+    }
+    throw Error::inFile(file, "unknown still format");  // unreachable: the switch covers all
+}
+
+StillImage::StillImage(int width, int height, std::vector<std::uint8_t> pixels)
+    : width_(width), height_(height), pixels_(std::move(pixels)) {
+    if (width <= 0 || height <= 0 ||
+        pixels_.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) {
+        throw Error("StillImage: " + std::to_string(pixels_.size()) + " pixels for " +
+                    std::to_string(width) + "x" + std::to_string(height));
+    }
+}
 
 StillImage StillImage::loadPgm(const std::filesystem::path& file) {
     std::vector<std::uint8_t> bytes = readWholeFile(file);
     PgmHeaderParser parser(file, bytes);
     parser.expectMagic();
-    const int width = parser.number("width", kMaxDimension);
+    const int width = parser.number("width", kMaxStillDimension);
     if (width == 0) throw Error::atByte(file, parser.numberAt(), "width must be positive");
-    const int height = parser.number("height", kMaxDimension);
+    const int height = parser.number("height", kMaxStillDimension);
     if (height == 0) throw Error::atByte(file, parser.numberAt(), "height must be positive");
     const int maxval = parser.number("maxval", 65535);
     const std::size_t maxvalAt = parser.numberAt();

@@ -42,7 +42,7 @@ DEPENDS = "libeigen yaml-cpp nlohmann-json libpng pugixml apriltag duktape"
 # One option per optional backend; each maps to MARQ_WITH_<NAME> in
 # cmake/MarqDependencies.cmake. All are on for a device; DISTRO_FEATURES
 # decide the ones that need systemd or OpenGL.
-PACKAGECONFIG ??= "libcamera kms gpiod dds gltf freetype console l2cap rfcomm \
+PACKAGECONFIG ??= "libcamera kms gpiod dds gltf freetype console l2cap rfcomm jpeg \
     ${@bb.utils.filter('DISTRO_FEATURES', 'systemd', d)} \
     ${@bb.utils.contains('DISTRO_FEATURES', 'opengl', 'egl', '', d)}"
 PACKAGECONFIG[libcamera] = "-DMARQ_WITH_LIBCAMERA=ON,-DMARQ_WITH_LIBCAMERA=OFF,libcamera"
@@ -59,6 +59,7 @@ PACKAGECONFIG[console] = "-DMARQ_WITH_CONSOLE=ON,-DMARQ_WITH_CONSOLE=OFF,libmicr
 # libbluetooth, from oe-core's bluez5.
 PACKAGECONFIG[l2cap] = "-DMARQ_WITH_L2CAP=ON,-DMARQ_WITH_L2CAP=OFF,bluez5"
 PACKAGECONFIG[rfcomm] = "-DMARQ_WITH_RFCOMM=ON,-DMARQ_WITH_RFCOMM=OFF,bluez5"
+PACKAGECONFIG[jpeg] = "-DMARQ_WITH_JPEG=ON,-DMARQ_WITH_JPEG=OFF,libjpeg-turbo"
 
 # The install directories of cmake/MarqInstallDirs.cmake, from Yocto's own
 # variables (systemd.pc is not in every sysroot, and merged /usr differs).
