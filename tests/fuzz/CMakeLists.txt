@@ -2,7 +2,7 @@
 # "Fuzzing"). Each is a CTest test (label `fuzz`) that runs for
 # MARQ_FUZZ_SECONDS from its committed seeds (corpus/NAME/) and keeps what it
 # finds in the build tree (fuzz/NAME/corpus, crashes in fuzz/NAME/crashes).
-# 19 targets x 10 s, two at a time: about 1.6 minutes of CI, within the
+# 21 targets x 10 s, two at a time: about 1.8 minutes of CI, within the
 # 12 minutes the fuzz budget, the sanitizer build and run and the soak share
 # (docs/testing.md, "The CI step and its budget").
 set(MARQ_FUZZ_SECONDS 10 CACHE STRING "Seconds each fuzz target runs under CTest")
@@ -27,6 +27,10 @@ endfunction()
 marq_add_fuzzer(y4m LIBS marq::capture)
 marq_add_fuzzer(raw_index LIBS marq::capture)
 marq_add_fuzzer(pgm LIBS marq::capture)
+marq_add_fuzzer(png LIBS marq::capture)
+if(MARQ_WITH_JPEG)
+  marq_add_fuzzer(jpeg LIBS marq::capture)
+endif()
 marq_add_fuzzer(pipeline_yaml LIBS marq::app)
 marq_add_fuzzer(board_yaml LIBS marq::hal)
 marq_add_fuzzer(exhibit_yaml LIBS marq_exhibit)

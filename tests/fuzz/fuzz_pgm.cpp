@@ -1,5 +1,4 @@
-// Still images (capture/still_image.cpp): binary PGM, the only still format
-// marq reads (`marq track`).
+// Still images (capture/replay/still_image.cpp): binary PGM for `marq track`.
 #include "fuzz_input.h"
 #include "marq/base/error.h"
 #include "marq/capture/still_image.h"
