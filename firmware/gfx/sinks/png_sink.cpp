@@ -68,7 +68,44 @@ const char* writePng(std::FILE* file, const FramebufferView& picture, std::uint8
     return nullptr;
 }
 
+// Writes `picture` to tmpPath, then renames it to path. `row` holds
+// 3 * picture.width bytes.
+void writePngFile(const char* path, const char* tmpPath, const FramebufferView& picture,
+                  std::uint8_t* row) {
+    std::FILE* file = std::fopen(tmpPath, "wb");
+    if (file == nullptr) {
+        const int openErrno = errno;
+        throw Error::fromErrno(std::string("cannot create ") + tmpPath, openErrno);
+    }
+    PngErrorContext context{};
+    const char* failure = writePng(file, picture, row, &context);
+    bool flushed = std::fflush(file) == 0 && std::ferror(file) == 0;
+    int flushErrno = errno;
+    if (std::fclose(file) != 0 && flushed) {
+        flushed = false;
+        flushErrno = errno;
+    }
+    if (failure != nullptr || !flushed) {
+        std::remove(tmpPath);
+        if (failure != nullptr) {
+            throw Error(std::string(tmpPath) + ": PNG write failed: " + failure);
+        }
+        throw Error::fromErrno(std::string("cannot write ") + tmpPath, flushErrno);
+    }
+    if (std::rename(tmpPath, path) != 0) {
+        const int renameErrno = errno;
+        std::remove(tmpPath);
+        throw Error::fromErrno(std::string("cannot rename to ") + path, renameErrno);
+    }
+}
+
 }  // namespace
+
+void writePng(const std::filesystem::path& file, const FramebufferView& picture) {
+    std::vector<std::uint8_t> row(static_cast<std::size_t>(picture.width) * 3);
+    const std::string tmpPath = file.string() + ".tmp";
+    writePngFile(file.c_str(), tmpPath.c_str(), picture, row.data());
+}
 
 PngSink::PngSink(const std::filesystem::path& directory, int width, int height)
     : directory_(directory),
@@ -94,31 +131,7 @@ void PngSink::write(const FramebufferView& picture) {
     formatPaths();
     // Written under a temporary name and renamed, so that a reader watching
     // the directory never sees a half-written frame.
-    std::FILE* file = std::fopen(tmpPath_.data(), "wb");
-    if (file == nullptr) {
-        const int openErrno = errno;
-        throw Error::fromErrno(std::string("cannot create ") + tmpPath_.data(), openErrno);
-    }
-    PngErrorContext context{};
-    const char* failure = writePng(file, picture, row_.data(), &context);
-    bool flushed = std::fflush(file) == 0 && std::ferror(file) == 0;
-    int flushErrno = errno;
-    if (std::fclose(file) != 0 && flushed) {
-        flushed = false;
-        flushErrno = errno;
-    }
-    if (failure != nullptr || !flushed) {
-        std::remove(tmpPath_.data());
-        if (failure != nullptr) {
-            throw Error(std::string(tmpPath_.data()) + ": PNG write failed: " + failure);
-        }
-        throw Error::fromErrno(std::string("cannot write ") + tmpPath_.data(), flushErrno);
-    }
-    if (std::rename(tmpPath_.data(), path_.data()) != 0) {
-        const int renameErrno = errno;
-        std::remove(tmpPath_.data());
-        throw Error::fromErrno(std::string("cannot rename to ") + path_.data(), renameErrno);
-    }
+    writePngFile(path_.data(), tmpPath_.data(), picture, row_.data());
     ++frames_;
 }
 
