@@ -161,7 +161,7 @@ TEST(CommandLines, BadValuesAndMissingArgumentsAreUsageErrors) {
         {{kMarq, "synth", "--out", "x.y4m", "--frames", "many"},
          "option '--frames' expects an integer, got 'many'"},
         {{kMarq, "track", "--size", "big", "x.pgm"}, "option '--size' expects a number"},
-        {{kMarq, "track"}, "missing IMAGE.pgm|VIDEO.y4m|VIDEO.raw"},
+        {{kMarq, "track"}, "missing IMAGE.pgm|IMAGE.png|IMAGE.jpg|VIDEO.y4m|VIDEO.raw"},
         {{kMarq, "record", "in.y4m"}, "--out FILE.raw|FILE.y4m is required"},
         {{kMarq, "record", "in.y4m", "--out", "x.mp4"}, "--out must end in .raw or .y4m"},
         {{kMarq, "state", "get"}, "usage: marq state get XPATH"},

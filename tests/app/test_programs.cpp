@@ -3,9 +3,12 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <png.h>
 #include <sys/socket.h>
 #include <sys/un.h>
 
+#include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -193,6 +196,146 @@ TEST(MarqTrack, PgmImageGivesTheSameDetectionsAsTheVideoFrame) {
     EXPECT_GE(a["markers"].size(), 2u);
 }
 
+// The first frame of small.y4m as an 8-bit grey PNG (libpng's simplified
+// writer), and its pixels.
+std::vector<std::uint8_t> writeFirstFrameAsPng(const std::filesystem::path& png, int& width,
+                                               int& height) {
+    marq::capture::Y4mSource video(generated("small.y4m"));
+    marq::capture::FrameRef frame;
+    EXPECT_TRUE(nextFrame(video, frame));
+    width = frame->width;
+    height = frame->height;
+    std::vector<std::uint8_t> grey(static_cast<std::size_t>(width) * height);
+    for (int y = 0; y < height; ++y)
+        std::copy_n(frame->luma().data + y * frame->luma().stride, width, grey.begin() + y * width);
+    png_image image{};
+    image.version = PNG_IMAGE_VERSION;
+    image.width = static_cast<png_uint_32>(width);
+    image.height = static_cast<png_uint_32>(height);
+    image.format = PNG_FORMAT_GRAY;
+    EXPECT_TRUE(png_image_write_to_file(&image, png.c_str(), 0, grey.data(), 0, nullptr))
+        << image.message;
+    return grey;
+}
+
+// An RGB PNG read back through libpng's simplified reader.
+struct RgbPicture {
+    int width = 0, height = 0;
+    std::vector<std::uint8_t> rgb;
+    std::array<int, 3> at(int x, int y) const {
+        const std::size_t i = (static_cast<std::size_t>(y) * width + x) * 3;
+        return {rgb[i], rgb[i + 1], rgb[i + 2]};
+    }
+};
+RgbPicture readRgbPng(const std::filesystem::path& file) {
+    png_image image{};
+    image.version = PNG_IMAGE_VERSION;
+    RgbPicture picture;
+    if (!png_image_begin_read_from_file(&image, file.c_str())) {
+        ADD_FAILURE() << file << ": " << image.message;
+        return picture;
+    }
+    image.format = PNG_FORMAT_RGB;
+    picture.width = static_cast<int>(image.width);
+    picture.height = static_cast<int>(image.height);
+    picture.rgb.resize(PNG_IMAGE_SIZE(image));
+    EXPECT_TRUE(png_image_finish_read(&image, nullptr, picture.rgb.data(), 0, nullptr))
+        << image.message;
+    return picture;
+}
+
+TEST(MarqTrack, PngImageGivesTheSameDetectionsAsTheVideoFrame) {
+    const auto dir = scratchDir("png");
+    int width = 0, height = 0;
+    writeFirstFrameAsPng(dir / "frame0.png", width, height);
+    const auto fromImage = runProgram({kMarq, "track", "--json", (dir / "frame0.png").string()});
+    const auto fromVideo = runProgram({kMarq, "track", "--json", generated("small.y4m").string()});
+    ASSERT_EQ(fromImage.exitCode, 0) << fromImage.err;
+    const auto a = jsonLines(fromImage.out).at(0);
+    EXPECT_EQ(a["width"], width);
+    EXPECT_EQ(a["markers"], jsonLines(fromVideo.out).at(0)["markers"]);
+    EXPECT_GE(a["markers"].size(), 2u);
+}
+
+TEST(MarqTrack, AnnotateDrawsTheDetectionsOnTheImage) {
+    const auto dir = scratchDir("annotate");
+    int width = 0, height = 0;
+    const std::vector<std::uint8_t> grey = writeFirstFrameAsPng(dir / "in.png", width, height);
+    const auto out = dir / "annotated.png";
+    const auto result = runProgram(
+        {kMarq, "track", "--json", "--annotate", out.string(), (dir / "in.png").string()});
+    ASSERT_EQ(result.exitCode, 0) << result.err;
+    ASSERT_TRUE(std::filesystem::exists(out));
+    EXPECT_FALSE(std::filesystem::exists(out.string() + ".tmp"));
+    const RgbPicture picture = readRgbPng(out);
+    ASSERT_EQ(picture.width, width);
+    ASSERT_EQ(picture.height, height);
+
+    const auto markers = jsonLines(result.out).at(0)["markers"];
+    ASSERT_GE(markers.size(), 2u);
+    const std::array<int, 3> outline = {0x00, 0xFF, 0x00};  // gfx::palette::kOutline
+    const std::array<int, 3> corner0 = {0xFF, 0x00, 0xFF};  // gfx::palette::kFirstCorner
+    for (const auto& marker : markers) {
+        std::array<std::array<double, 2>, 4> c{};
+        for (int i = 0; i < 4; ++i) c[i] = {marker["corners"][i][0], marker["corners"][i][1]};
+        // A third and two thirds along each edge: away from the corner dots
+        // and from the id label in the middle. The 2 px line is drawn on
+        // whole pixels, so it passes within a pixel of the exact edge.
+        auto outlineNear = [&](int x, int y) {
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    if (picture.at(x + dx, y + dy) == outline) return true;
+            return false;
+        };
+        for (int i = 0; i < 4; ++i) {
+            for (const double t : {1.0 / 3.0, 2.0 / 3.0}) {
+                const auto& a = c[i];
+                const auto& b = c[(i + 1) % 4];
+                const int x = static_cast<int>(std::lround(a[0] + t * (b[0] - a[0])));
+                const int y = static_cast<int>(std::lround(a[1] + t * (b[1] - a[1])));
+                EXPECT_TRUE(outlineNear(x, y)) << "edge " << i << " at (" << x << ", " << y << ")";
+            }
+        }
+        const int x0 = static_cast<int>(std::lround(c[0][0]));
+        const int y0 = static_cast<int>(std::lround(c[0][1]));
+        EXPECT_EQ(picture.at(x0, y0), corner0) << "corner 0 of id " << marker["id"];
+    }
+    // Elsewhere the picture is the input, grey.
+    int unchanged = 0;
+    for (int y = 0; y < height; ++y) {
+        for (int x = 0; x < width; ++x) {
+            const int v = grey[static_cast<std::size_t>(y) * width + x];
+            unchanged += picture.at(x, y) == std::array<int, 3>{v, v, v};
+        }
+    }
+    EXPECT_GT(unchanged, width * height * 9 / 10);
+}
+
+TEST(MarqTrack, AnnotateNeedsOneImage) {
+    const auto result =
+        runProgram({kMarq, "track", "--annotate", "out.png", generated("small.y4m").string()});
+    EXPECT_EQ(result.exitCode, 2);
+    EXPECT_THAT(result.err, HasSubstr("--annotate needs exactly one image input"));
+}
+
+TEST(BadInput, BadStillImagesNameTheFile) {
+    const auto dir = scratchDir("bad_stills");
+    const auto png = dir / "broken.png";
+    // The signature and the start of IHDR's length and type, nothing more.
+    const char truncated[] = "\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR";
+    std::ofstream(png, std::ios::binary).write(truncated, sizeof truncated - 1);
+    auto result = runProgram({kMarq, "track", png.string()});
+    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_EQ(result.signal, 0);
+    EXPECT_THAT(result.err, HasSubstr(png.string() + ": byte "));
+    EXPECT_THAT(result.err, HasSubstr("bad PNG: truncated"));
+    const auto jpeg = dir / "broken.jpg";
+    std::ofstream(jpeg, std::ios::binary) << "not a jpeg";
+    result = runProgram({kMarq, "track", jpeg.string()});
+    EXPECT_EQ(result.exitCode, 1);
+    EXPECT_THAT(result.err, HasSubstr(jpeg.string() + ": byte 0: "));
+}
+
 TEST(BadInput, TruncatedVideoNamesTheFrameAndByte) {
     const auto dir = scratchDir("truncated");
     const auto truncated = dir / "truncated.y4m";
@@ -243,7 +386,7 @@ TEST(BadInput, UnknownOptionsAndCommands) {
     result = runProgram({kMarq, "dance"});
     EXPECT_EQ(result.exitCode, 2);
     EXPECT_THAT(result.err, HasSubstr("unknown command 'dance'"));
-    result = runProgram({kMarq, "track", "--json", "picture.png"});
+    result = runProgram({kMarq, "track", "--json", "picture.gif"});
     EXPECT_EQ(result.exitCode, 1);
     EXPECT_THAT(result.err, HasSubstr("unsupported input"));
     result = runProgram({kMarq, "synth", "--out", "x.y4m", "--frames", "many"});

@@ -15,6 +15,9 @@
 #include "marq/capture/raw_recording.h"
 #include "marq/capture/still_image.h"
 #include "marq/capture/y4m_source.h"
+#include "marq/gfx/frame_sink.h"
+#include "marq/gfx/framebuffer.h"
+#include "marq/gfx/marker_content.h"
 #include "marq/track/tracker.h"
 
 namespace marq::app {
@@ -22,8 +25,12 @@ namespace {
 
 class TrackCommand {
 public:
-    TrackCommand(track::TrackerConfig config, std::optional<CameraModel> calibration, bool json)
-        : config_(std::move(config)), calibration_(calibration), json_(json) {}
+    TrackCommand(track::TrackerConfig config, std::optional<CameraModel> calibration, bool json,
+                 std::optional<std::filesystem::path> annotateTo)
+        : config_(std::move(config)),
+          calibration_(calibration),
+          json_(json),
+          annotateTo_(std::move(annotateTo)) {}
 
     void run(const std::string& input) {
         const std::filesystem::path path(input);
@@ -36,17 +43,34 @@ public:
             }
             capture::FrameRef frame;
             while (nextFrame(*source, frame)) report(input, *frame);
-        } else if (path.extension() == ".pgm") {
-            const capture::StillImage image = capture::StillImage::loadPgm(path);
-            report(input, image.frame());
+        } else if (capture::StillImage::formatOf(path)) {
+            const capture::StillImage image = capture::StillImage::load(path);
+            const std::span<const track::Detection> found = report(input, image.frame());
+            if (annotateTo_) writeAnnotated(*annotateTo_, image.frame(), found);
         } else {
-            throw Error(
-                input +
-                ": unsupported input (expected a .pgm image, a .y4m video or a .raw recording)");
+            throw Error(input +
+                        ": unsupported input (expected a .pgm, .png or .jpg image, a .y4m video "
+                        "or a .raw recording)");
         }
     }
 
 private:
+    /// The frame as grey RGB with the tracker's overlay (outline, corner
+    /// dots with corner 0 in its own colour, id label) as one PNG.
+    static void writeAnnotated(const std::filesystem::path& out, const capture::Frame& frame,
+                               std::span<const track::Detection> found) {
+        gfx::MemoryFramebuffer picture(frame.width, frame.height);
+        const gfx::FramebufferView view = picture.view();
+        const capture::Plane& luma = frame.luma();
+        for (int y = 0; y < frame.height; ++y) {
+            const std::uint8_t* row = luma.data + static_cast<std::ptrdiff_t>(y) * luma.stride;
+            for (int x = 0; x < frame.width; ++x) view.at(x, y) = gfx::rgb(row[x], row[x], row[x]);
+        }
+        gfx::FramebufferCanvas canvas(view);
+        gfx::drawMarkerOverlay(canvas, found);
+        gfx::writePng(out, view);
+    }
+
     track::Tracker& trackerFor(int width, int height) {
         if (!tracker_ || width != width_ || height != height_) {
             track::TrackerConfig config = config_;
@@ -58,7 +82,9 @@ private:
         return *tracker_;
     }
 
-    void report(const std::string& input, const capture::Frame& frame) {
+    /// Detects and prints; returns the detections (valid until the next call).
+    std::span<const track::Detection> report(const std::string& input,
+                                             const capture::Frame& frame) {
         track::Tracker& tracker = trackerFor(frame.width, frame.height);
         const std::int64_t start = monotonicNs();
         // Packed RGB recordings pay their table pass inside the timing, as live.
@@ -69,7 +95,7 @@ private:
                                                   frame.width, frame.height, ms, found);
             if (!config_.boards.empty()) line = withBoards(line, tracker.boardPoses());
             std::puts(line.c_str());
-            return;
+            return found;
         }
         std::printf("%s frame %llu: %zu markers (%.2f ms)\n", input.c_str(),
                     static_cast<unsigned long long>(frame.sequence), found.size(), ms);
@@ -92,6 +118,7 @@ private:
                         name.c_str(), b.markersUsed, b.boardToCamera.t.x(), b.boardToCamera.t.y(),
                         b.boardToCamera.t.z(), b.reprojectionErrorPx);
         }
+        return found;
     }
 
     /// The JSON line with "boards":[{"name","markers","R","t","err"}] added
@@ -123,6 +150,7 @@ private:
     track::TrackerConfig config_;
     std::optional<CameraModel> calibration_;
     bool json_;
+    std::optional<std::filesystem::path> annotateTo_;
     std::unique_ptr<track::Tracker> tracker_;
     FrameLuma luma_;
     int width_ = 0, height_ = 0;
@@ -140,7 +168,8 @@ int commandTrack(int argc, char** argv) {
         "coordinates; R/t (marker in camera frame, metres) need --calib and --size.\n"
         "With --board, the line also has \"boards\":[{\"name\",\"markers\",\"R\",\"t\",\"err\"}]\n"
         "(board in camera frame; R/t/err when the board is seen).");
-    args.positional("IMAGE.pgm|VIDEO.y4m|VIDEO.raw", "inputs, processed in order", true, true);
+    args.positional("IMAGE.pgm|IMAGE.png|IMAGE.jpg|VIDEO.y4m|VIDEO.raw",
+                    "inputs, processed in order", true, true);
     args.flag("json", "print JSON lines instead of text").shortName('j');
     args.option("calib", "FILE", "camera calibration (OpenCV or ROS YAML)");
     args.numberOption("size", "METRES", "marker edge (black square) for poses");
@@ -157,6 +186,9 @@ int commandTrack(int argc, char** argv) {
     args.numberOption("board-unit", "METRES",
                       "metres per ARToolKit board-file unit (default 0.001; YAML files are in mm)");
     args.flag("filter", "One Euro smoothing of the poses (defaults of docs/config.md)");
+    args.option("annotate", "OUT.png",
+                "write the image with the detections drawn (outline, corner 0 in magenta, id); "
+                "needs one image input");
     if (!args.parse(argc, argv)) return kExitOk;
 
     track::TrackerConfig config;
@@ -177,9 +209,16 @@ int commandTrack(int argc, char** argv) {
     if (const auto calib = args.value("calib")) calibration = loadCalibration(*calib);
     if (!config.boards.empty() && !calibration) throw args.usageError("--board needs --calib");
     if (calibration) config.camera = *calibration;
+    std::optional<std::filesystem::path> annotateTo;
+    if (const auto annotate = args.value("annotate")) {
+        const auto& inputs = args.positionals();
+        if (inputs.size() != 1 || !capture::StillImage::formatOf(inputs.front()))
+            throw args.usageError("--annotate needs exactly one image input (.pgm, .png or .jpg)");
+        annotateTo = *annotate;
+    }
     track::createTracker(config);  // validate options before the first input
 
-    TrackCommand command(config, calibration, args.has("json"));
+    TrackCommand command(config, calibration, args.has("json"), annotateTo);
     for (const std::string& input : args.positionals()) command.run(input);
     std::fflush(stdout);
     return 0;
