@@ -110,6 +110,39 @@ TEST(MarqTracker, ReadsEveryClassicAprilTagFamilyInAllFourRotations) {
     tag16h5_destroy(f16h5);
 }
 
+TEST(MarqTracker, ReadsEveryCopyOfAMarkerThatAppearsTwice) {
+    // One id printed twice, as on the faces of a cube: two markers, each
+    // found once. Only readings on top of each other are one marker.
+    std::array<marq::Vec2, 4> corners;
+    apriltag_family_t* table = tag36h11_create();
+    const Picture one = drawMarker(table, 7, 8, 0, corners);
+    tag36h11_destroy(table);
+    Picture two;
+    two.width = 2 * one.width;
+    two.height = one.height;
+    two.luma.resize(static_cast<std::size_t>(two.width) * two.height);
+    for (int y = 0; y < one.height; ++y) {
+        const auto row = one.luma.begin() + static_cast<std::ptrdiff_t>(y) * one.width;
+        auto out = two.luma.begin() + static_cast<std::ptrdiff_t>(y) * two.width;
+        std::copy(row, row + one.width, out);
+        std::copy(row, row + one.width, out + one.width);
+    }
+    marq::track::TrackerConfig config;
+    config.backend = "marq";
+    config.families = {MarkerFamily::Tag36h11};
+    auto tracker = marq::track::createTracker(config);
+    const auto found = tracker->detect(two.view());
+    ASSERT_EQ(found.size(), 2u);
+    std::vector<double> xs;
+    for (const auto& d : found) {
+        EXPECT_EQ(d.id, 7);
+        xs.push_back(d.corners[0].x());
+    }
+    std::sort(xs.begin(), xs.end());
+    EXPECT_NEAR(xs[0], corners[0].x(), 0.25);
+    EXPECT_NEAR(xs[1], corners[0].x() + one.width, 0.25);
+}
+
 TEST(MarqTracker, CorrectsUpToTheConfiguredBitErrors) {
     apriltag_family_t* table = tag36h11_create();
     std::array<marq::Vec2, 4> corners;

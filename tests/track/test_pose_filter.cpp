@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include "marq/base/error.h"
@@ -222,6 +223,35 @@ TEST(PoseFilter, MarkerThatReturnsStartsAfresh) {
     frame = {detectionAt(6, Vec3(0.5, 0, 0.5))};
     filter.apply(frame, {}, step);
     EXPECT_EQ(frame[0].markerToCamera.t, Vec3(0.5, 0, 0.5));
+}
+
+TEST(PoseFilter, MarkersSharingAnIdKeepTracksOfTheirOwn) {
+    // One pattern on two faces of a cube, 20 cm apart, both moving 1 cm a
+    // frame in x. Each pose continues its own track: smoothed, it stays
+    // within a few cm of its raw value instead of being reset to the other
+    // marker's, or dragged 20 cm towards it.
+    marq::track::OneEuroConfig config;
+    config.enabled = true;
+    marq::track::PoseFilter filter(config);
+    std::vector<marq::track::Detection> frame;
+    std::int64_t time = 0;
+    const std::int64_t step = 33'333'333;
+    for (int f = 0; f < 12; ++f) {
+        const double x = 0.01 * f;
+        // The order within a frame alternates, as a detector's may.
+        frame = {detectionAt(0, Vec3(x, 0, 0.5)), detectionAt(0, Vec3(x + 0.2, 0, 0.5))};
+        if (f % 2 == 1) std::swap(frame[0], frame[1]);
+        filter.apply(frame, {}, time += step);
+    }
+    const double last = 0.11;
+    const auto& [left, right] = frame[0].markerToCamera.t.x() < frame[1].markerToCamera.t.x()
+                                    ? std::pair{frame[0], frame[1]}
+                                    : std::pair{frame[1], frame[0]};
+    EXPECT_NEAR(left.markerToCamera.t.x(), last, 0.03);
+    EXPECT_NEAR(right.markerToCamera.t.x(), last + 0.2, 0.03);
+    // Smoothed, not passed through: a track reset each frame would give the
+    // raw value exactly.
+    EXPECT_NE(left.markerToCamera.t.x(), last);
 }
 
 TEST(PoseFilter, AllocatesNothingPerFrame) {

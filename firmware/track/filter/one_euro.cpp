@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <string>
 
@@ -53,11 +54,17 @@ void PoseFilter::apply(std::span<Detection> detections, std::span<BoardPose> boa
 }
 
 void PoseFilter::smooth(int kind, int id, Pose& pose, double dtS) {
+    // Several markers may share an id (one pattern on every face of a
+    // cube): each pose continues the nearest track of its id that no other
+    // pose of this call has taken.
     Track* track = nullptr;
+    double nearest = std::numeric_limits<double>::infinity();
     for (Track& candidate : tracks_) {
-        if (candidate.kind == kind && candidate.id == id) {
+        if (candidate.kind != kind || candidate.id != id || candidate.lastCall == call_) continue;
+        const double distance = (candidate.t - pose.t).squaredNorm();
+        if (distance < nearest) {
+            nearest = distance;
             track = &candidate;
-            break;
         }
     }
     const Eigen::Quaterniond rotation(pose.R);

@@ -361,11 +361,45 @@ bool readTemplate(const LumaView& view, const std::array<PointQ8, 4>& corners,
     return true;
 }
 
+namespace {
+
+/// The corners' mean, Q8.
+fixed::PointQ8 quadCentre(const std::array<fixed::PointQ8, 4>& corners) {
+    fixed::PointQ8 sum;
+    for (const fixed::PointQ8& corner : corners) {
+        sum.x += corner.x;
+        sum.y += corner.y;
+    }
+    return {sum.x / 4, sum.y / 4};
+}
+
+bool insideBounds(const fixed::PointQ8& point, const std::array<fixed::PointQ8, 4>& corners) {
+    std::int32_t minX = corners[0].x, maxX = corners[0].x;
+    std::int32_t minY = corners[0].y, maxY = corners[0].y;
+    for (const fixed::PointQ8& corner : corners) {
+        minX = std::min(minX, corner.x);
+        maxX = std::max(maxX, corner.x);
+        minY = std::min(minY, corner.y);
+        maxY = std::max(maxY, corner.y);
+    }
+    return point.x >= minX && point.x <= maxX && point.y >= minY && point.y <= maxY;
+}
+
+/// Two readings of one marker lie on top of each other: the centre of one is
+/// inside the other's bounds. Separate markers with one id (the six faces of
+/// a cube printed with one pattern, a board's repeated tiles) never are.
+bool sameMarker(const QuadDetection& a, const QuadDetection& b) {
+    return insideBounds(quadCentre(b.corners), a.corners) ||
+           insideBounds(quadCentre(a.corners), b.corners);
+}
+
+}  // namespace
+
 void removeDuplicates(std::vector<QuadDetection>& detections) {
     for (std::size_t i = 0; i < detections.size(); ++i) {
         for (std::size_t j = i + 1; j < detections.size();) {
             if (detections[i].table == detections[j].table &&
-                detections[i].id == detections[j].id) {
+                detections[i].id == detections[j].id && sameMarker(detections[i], detections[j])) {
                 if (detections[j].decisionMargin > detections[i].decisionMargin)
                     detections[i] = detections[j];
                 detections.erase(detections.begin() + static_cast<std::ptrdiff_t>(j));

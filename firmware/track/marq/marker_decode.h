@@ -70,7 +70,9 @@ bool readTemplate(const LumaView& view, const std::array<fixed::PointQ8, 4>& cor
                   int& readings, DecodedQuad& decoded);
 
 /// The same marker can be reached twice (e.g. through its outer edge and a
-/// cut in it); keeps the more confident reading, in the order found.
+/// cut in it); keeps the more confident of two readings with one id that lie
+/// on top of each other, in the order found. Readings of one id elsewhere in
+/// the frame are other markers and stay.
 void removeDuplicates(std::vector<QuadDetection>& detections);
 
 }  // namespace marq::track
