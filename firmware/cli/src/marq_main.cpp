@@ -21,7 +21,7 @@ struct Command {
 constexpr Command kCommands[] = {
     {"replay", "run the device pipeline on recorded video (default: the built-in demo)",
      marq::app::commandReplay},
-    {"track", "detect markers in PGM images or Y4M videos, print JSON lines",
+    {"track", "detect markers in images (PGM, PNG, JPEG) or videos, print JSON lines",
      marq::app::commandTrack},
     {"synth", "render a Y4M video of a marker board with ground truth", marq::app::commandSynth},
     {"record", "record frames from a video or a camera, bit-exact (raw) or as Y4M",
