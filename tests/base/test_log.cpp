@@ -63,8 +63,12 @@ std::string marqStderr(const fs::path& stderrFile, const std::string& journalStr
     std::string program = MARQ_BINARY;
     std::string command = "no-such-command";
     std::vector<char*> argv = {program.data(), command.data(), nullptr};
+    // A cross build's marq runs through qemu-user: a machine need not have
+    // binfmt_misc set up for arm64 (a fresh Debian 12 has not).
+    std::string emulator = MARQ_EMULATOR;
+    if (!emulator.empty()) argv.insert(argv.begin(), emulator.data());
     pid_t pid = 0;
-    int spawned = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), envp.data());
+    int spawned = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), envp.data());
     posix_spawn_file_actions_destroy(&actions);
     EXPECT_EQ(spawned, 0) << program;
     int status = 0;
