@@ -28,10 +28,15 @@ if(MARQ_WITH_DDS)
   # The 1,000-client load with DDS Security off and on, side by side: no
   # update lost or failed, no notice missed (marq bench state, docs/benchmarks.md).
   # 5 Hz instead of the benchmark's 30 keeps it inside CI's time on a
-  # shared 2-core machine; about 40 s for both modes.
-  add_test(NAME DdsBench.ThousandClientsLoseNothingWithSecurityOffAndOn
-    COMMAND marq bench state --clients 1000 --seconds 3 --rate 5 --security off,on
-            --require-no-loss)
-  set_tests_properties(DdsBench.ThousandClientsLoseNothingWithSecurityOffAndOn PROPERTIES
-    LABELS "net;dds" TIMEOUT 400 RUN_SERIAL TRUE)
+  # shared 2-core machine; about 40 s for both modes. Not in the cross
+  # tree: Cyclone DDS does not run under qemu-user (the DDS unit tests
+  # skip there for that reason), and the bench starts marq-stated itself,
+  # so it cannot be routed through the emulator.
+  if(NOT CMAKE_CROSSCOMPILING)
+    add_test(NAME DdsBench.ThousandClientsLoseNothingWithSecurityOffAndOn
+      COMMAND marq bench state --clients 1000 --seconds 3 --rate 5 --security off,on
+              --require-no-loss)
+    set_tests_properties(DdsBench.ThousandClientsLoseNothingWithSecurityOffAndOn PROPERTIES
+      LABELS "net;dds" TIMEOUT 400 RUN_SERIAL TRUE)
+  endif()
 endif()
