@@ -66,10 +66,13 @@ function(marq_add_test name)
 endfunction()
 
 # Videos rendered by `marq synth` once per test run (nothing large is committed).
-# A cross build may render them with the host's marq (MARQ_HOST_MARQ): the
-# output is the same and emulating the renderer would take minutes.
-set(MARQ_HOST_MARQ "" CACHE FILEPATH "A host build of marq for rendering test videos in cross builds")
-if(CMAKE_CROSSCOMPILING AND MARQ_HOST_MARQ AND EXISTS "${MARQ_HOST_MARQ}")
+# A cross or sanitizer build may render them with the host's marq
+# (MARQ_HOST_MARQ): the output is the same, and emulating the renderer takes
+# minutes, as does running it under ASan (the demo video: 357 s against
+# 29 s in a cold run). The renderer's own tests (tests/synth, SynthCli.*)
+# still run in every tree.
+set(MARQ_HOST_MARQ "" CACHE FILEPATH "A host build of marq for rendering test videos")
+if(MARQ_HOST_MARQ AND EXISTS "${MARQ_HOST_MARQ}")
   set(MARQ_TEST_RENDERER "${MARQ_HOST_MARQ}")
 elseif(CMAKE_CROSSCOMPILING)
   set(MARQ_TEST_RENDERER "${CMAKE_CROSSCOMPILING_EMULATOR};$<TARGET_FILE:marq>")
