@@ -34,11 +34,27 @@ endif()
 # (the sanitizer tree has no EGL backend, and under qemu-user they skip).
 option(MARQ_UNIT_TESTS "Build the unit-test programs and register their tests" ON)
 
+# Which rooms' unit-test programs (tests/ROOM/) a tree with MARQ_UNIT_TESTS
+# builds: `all`, or a list. The aarch64 tree takes the pixel path only
+# (CMakePresets.json): base, capture, track and gfx hold the fixed-point
+# tracker, the format conversions and the raster, whose results can differ
+# between architectures (unsigned char, FMA contraction, shifts); the other
+# rooms' logic is the same on both and runs under ASan on this machine and
+# as shipped programs on the emulated board. Their cross build and run under
+# qemu-user cost a fresh clone about 6 of its 90 minutes (docs/testing.md).
+set(MARQ_UNIT_TEST_ROOMS "all" CACHE STRING
+    "Rooms (tests/ROOM) whose unit-test programs are built: all, or a list")
+
 # marq_add_test(NAME [GLES] SOURCES ... LIBS ... [FIXTURES ...]); GLES: the
 # program holds tests of the EGL/GLES backend (see MARQ_UNIT_TESTS).
 function(marq_add_test name)
   cmake_parse_arguments(ARG "GLES" "" "SOURCES;LIBS;FIXTURES" ${ARGN})
   set(registered ${MARQ_UNIT_TESTS})
+  file(RELATIVE_PATH room "${PROJECT_SOURCE_DIR}/tests" "${CMAKE_CURRENT_SOURCE_DIR}")
+  string(REGEX REPLACE "/.*" "" room "${room}")
+  if(NOT MARQ_UNIT_TEST_ROOMS STREQUAL "all" AND NOT room IN_LIST MARQ_UNIT_TEST_ROOMS)
+    set(registered OFF)
+  endif()
   if(ARG_GLES AND MARQ_WITH_EGL)
     set(registered ON)
   endif()
