@@ -1,5 +1,5 @@
 marq_add_test(chart_test
-  SOURCES test_loader.cpp test_runtime.cpp test_isolation.cpp
+  SOURCES test_loader.cpp test_runtime.cpp test_isolation.cpp test_vocabulary.cpp
   LIBS marq::chart)
 target_compile_definitions(chart_test PRIVATE MARQ_CHART_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 

@@ -21,6 +21,7 @@
 #include <unordered_map>
 
 #include "marq/chart/data_model.h"
+#include "marq/chart/vocabulary.h"
 
 namespace marq::chart {
 namespace {
@@ -217,7 +218,12 @@ public:
     EcmaInstance(const EcmaInstance&) = delete;
     EcmaInstance& operator=(const EcmaInstance&) = delete;
 
-    const DataModelHost& host() const { return host_; }
+    DataModelHost& host() const { return host_; }
+    /// The expression being evaluated (for a vocabulary call's location).
+    const SourceLocation& evaluating() const {
+        static const SourceLocation kNowhere;
+        return evaluating_ ? *evaluating_ : kNowhere;
+    }
 
     void setSystemVariables(const std::string& sessionId, const std::string& name,
                             const Json& ioProcessors) override {
@@ -302,6 +308,7 @@ public:
 
     void execute(const Expr& script) override {
         StackGuard guard(ctx_);
+        evaluating_ = &script.where;
         engine_.enter(this, global_);
         engine_.pushCode(EcmaEngine::Kind::Script, script);
         if (duk_pcall(ctx_, 0) != 0) throwScriptError(ctx_, script.where);
@@ -369,6 +376,32 @@ public:
         define("_event");
     }
 
+    Json variables() override {
+        StackGuard guard(ctx_);
+        Json values = Json::object();
+        duk_push_heapptr(ctx_, global_);
+        duk_enum(ctx_, -1, DUK_ENUM_OWN_PROPERTIES_ONLY);
+        while (duk_next(ctx_, -1, 1)) {
+            const duk_idx_t top = duk_get_top(ctx_);
+            const std::string name = duk_get_string(ctx_, -2);
+            if (!isSystemLocation(name) && !duk_is_undefined(ctx_, -1) &&
+                !duk_is_function(ctx_, -1))
+                values[name] = toJson({});
+            duk_set_top(ctx_, top - 2);  // toJson leaves its result; then key and value
+        }
+        return values;
+    }
+
+    void restoreVariables(const Json& variables) override {
+        if (!variables.is_object()) return;
+        for (const auto& [name, value] : variables.items()) {
+            if (isSystemLocation(name)) continue;
+            StackGuard guard(ctx_);
+            pushJson(value);
+            define(name);
+        }
+    }
+
 private:
     /// Defines the stack top as own property `name` of the instance's global.
     void define(const std::string& name) {
@@ -382,6 +415,7 @@ private:
     }
 
     void pushValue(const Expr& expr) {
+        evaluating_ = &expr.where;
         engine_.enter(this, global_);
         engine_.pushCode(EcmaEngine::Kind::Expression, expr);
         if (duk_pcall(ctx_, 0) != 0) throwScriptError(ctx_, expr.where);
@@ -454,6 +488,7 @@ private:
     duk_context* ctx_;
     std::string key_;
     void* global_ = nullptr;
+    const SourceLocation* evaluating_ = nullptr;
 };
 
 duk_ret_t inPredicate(duk_context* ctx) {
@@ -463,6 +498,54 @@ duk_ret_t inPredicate(duk_context* ctx) {
     const char* id = duk_safe_to_string(ctx, 0);
     const EcmaInstance* instance = engine->current();
     duk_push_boolean(ctx, instance && instance->host().inState(id));
+    return 1;
+}
+
+/// A vocabulary word's function (the word's index is the function's magic).
+/// Duktape unwinds with longjmp, so the C++ work is done in callWord, which
+/// leaves its error on the stack rather than throwing through Duktape.
+duk_ret_t callWord(duk_context* ctx, const EcmaEngine& engine, EcmaInstance& instance) {
+    const Word& word = vocabulary()[static_cast<std::size_t>(duk_get_current_magic(ctx))];
+    try {
+        Json positional = Json::array();
+        const duk_idx_t n = duk_get_top(ctx);
+        for (duk_idx_t i = 0; i < n; ++i) {
+            if (duk_is_undefined(ctx, i) || duk_is_function(ctx, i)) {
+                positional.push_back(nullptr);
+                continue;
+            }
+            duk_push_heapptr(ctx, engine.stringify());
+            duk_dup(ctx, i);
+            if (duk_pcall(ctx, 1) != 0)  // a cyclic value, say: its error is the call's
+                throw ExecutionError(instance.evaluating().text() + ": " + word.name +
+                                     ": argument " + std::to_string(i + 1) + ": " +
+                                     duk_safe_to_string(ctx, -1));
+            const char* text = duk_get_string(ctx, -1);
+            positional.push_back(Json::parse(text ? text : "null", nullptr, false));
+            duk_pop(ctx);
+        }
+        const Json result = instance.host().call(word, positional, instance.evaluating());
+        if (result.is_boolean()) {
+            duk_push_boolean(ctx, result.get<bool>());
+        } else {
+            const std::string text = result.dump();
+            duk_push_lstring(ctx, text.data(), text.size());
+            duk_json_decode(ctx, -1);
+        }
+        return 1;
+    } catch (const std::exception& e) {
+        duk_push_error_object(ctx, DUK_ERR_ERROR, "%s", e.what());
+        return -1;
+    }
+}
+
+duk_ret_t vocabularyFunction(duk_context* ctx) {
+    duk_memory_functions functions;
+    duk_get_memory_functions(ctx, &functions);
+    auto* engine = static_cast<EcmaEngine*>(static_cast<HeapCounter*>(functions.udata)->owner);
+    EcmaInstance* instance = engine->current();
+    if (!instance) return DUK_RET_ERROR;
+    if (callWord(ctx, *engine, *instance) < 0) return duk_throw(ctx);
     return 1;
 }
 
@@ -541,6 +624,12 @@ EcmaEngine::EcmaEngine() {
     duk_push_global_object(ctx_);
     duk_push_c_function(ctx_, inPredicate, 1);
     duk_put_prop_string(ctx_, -2, "In");
+    const auto& words = vocabulary();
+    for (std::size_t i = 0; i < words.size(); ++i) {
+        duk_push_c_function(ctx_, vocabularyFunction, DUK_VARARGS);
+        duk_set_magic(ctx_, -1, static_cast<duk_int_t>(i));
+        duk_put_prop_string(ctx_, -2, words[i].name.c_str());
+    }
     duk_get_prop_string(ctx_, -1, "JSON");
     duk_get_prop_string(ctx_, -1, "stringify");
     stringify_ = duk_get_heapptr(ctx_, -1);

@@ -6,10 +6,13 @@
 #include <fstream>
 #include <map>
 #include <pugixml.hpp>
+#include <regex>
 #include <set>
 #include <sstream>
 
+#include "marq/base/spelling.h"
 #include "marq/chart/chart.h"
+#include "marq/chart/vocabulary.h"
 #include "model.h"
 
 namespace marq::chart {
@@ -232,10 +235,41 @@ private:
                             "', not both");
     }
 
-    Expr exprOf(const pugi::xml_node& node, const char* attribute) const {
+    Expr exprOf(const pugi::xml_node& node, const char* attribute) {
         const pugi::xml_attribute a = node.attribute(attribute);
         if (!a) return {};
+        checkVocabulary(node, a.value(), std::string_view(attribute) == "cond");
         return {a.value(), where(node)};
+    }
+
+    /// Every call to a CLIENT_ or DB_ name must be a word of the vocabulary
+    /// (vocabulary.h), and a cond may only call guards.
+    void checkVocabulary(const pugi::xml_node& node, const std::string& code, bool isCond) {
+        static const std::regex kCall(
+            R"((?:^|[^A-Za-z0-9_$.])((?:CLIENT|DB)_[A-Za-z0-9_$]*)\s*\()");
+        for (auto it = std::sregex_iterator(code.begin(), code.end(), kCall);
+             it != std::sregex_iterator(); ++it) {
+            const std::string name = (*it)[1].str();
+            const Word* word = findWord(name);
+            if (!word) {
+                error(node, std::string("unknown ") + (isCond ? "guard" : "command or guard") +
+                                " '" + name + "'" +
+                                suggestion(name, isCond ? Words::Guards : Words::All));
+            } else if (isCond && word->isCommand()) {
+                error(node, "'" + name +
+                                "' is a command, not a guard: commands go in executable content");
+            }
+        }
+    }
+
+    enum class Words : std::uint8_t { All, Guards, Commands };
+    static std::string suggestion(const std::string& name, Words among) {
+        std::vector<std::string> names;
+        for (const Word& w : vocabulary())
+            if (among == Words::All || (among == Words::Commands) == w.isCommand())
+                names.push_back(w.name);
+        const auto close = closestSpelling(name, names);
+        return close ? " (did you mean '" + *close + "'?)" : "";
     }
 
     static std::string textOf(const pugi::xml_node& node) {
@@ -609,6 +643,7 @@ private:
             } else {
                 a.expr = {textOf(node), where(node)};
             }
+            checkVocabulary(node, a.expr.text, false);
         } else if (name == "cancel") {
             a.kind = Action::Kind::Cancel;
             exclusive(node, "sendid", "sendidexpr");
@@ -688,6 +723,13 @@ private:
         }
         if (a.content.present && (!a.params.empty() || !a.namelist.empty()))
             error(node, "<send> has <content> or 'namelist'/<param>, not both");
+        if (a.type == kDeviceProcessor && !a.event.empty()) {
+            const Word* word = findWord(a.event);
+            if (!word || !word->isCommand())
+                error(node, "the device I/O processor takes commands; '" + a.event +
+                                "' is not one" +
+                                (word ? "" : suggestion(a.event, Words::Commands)));
+        }
         if (!a.content.present && a.params.empty() && a.namelist.empty() &&
             !node.attribute("event") && !node.attribute("eventexpr"))
             error(node, "<send> needs 'event', 'eventexpr' or <content>");
@@ -759,6 +801,12 @@ std::shared_ptr<const Model> parseModel(std::string_view xml, const std::string&
 const std::string& Chart::name() const { return model_->name; }
 const std::string& Chart::file() const { return model_->file; }
 const std::string& Chart::dataModel() const { return model_->dataModel; }
+
+std::optional<SourceLocation> Chart::firstInvoke() const {
+    for (const auto& s : model_->states)
+        if (!s.invokes.empty()) return s.invokes.front().where;
+    return std::nullopt;
+}
 
 std::vector<std::string> Chart::stateIds() const {
     std::vector<std::string> ids;

@@ -41,6 +41,8 @@ public:
         noExpressions(array);
     }
     void setEvent(const Event&) override {}
+    Json variables() override { return Json::object(); }
+    void restoreVariables(const Json&) override {}
 
 private:
     DataModelHost& host_;

@@ -12,7 +12,9 @@
 #include <regex>
 #include <set>
 #include <unordered_map>
+#include <utility>
 
+#include "marq/chart/vocabulary.h"
 #include "model.h"
 
 namespace marq::chart {
@@ -104,6 +106,35 @@ struct Timer {
     Event event;
 };
 
+const char* const kEventTypes[] = {"platform", "internal", "external"};
+
+Json eventJson(const Event& e) {
+    Json j{{"name", e.name}, {"type", kEventTypes[static_cast<int>(e.type)]}};
+    const std::pair<const char*, const std::string*> fields[] = {{"sendid", &e.sendid},
+                                                                 {"origin", &e.origin},
+                                                                 {"origintype", &e.origintype},
+                                                                 {"invokeid", &e.invokeid}};
+    for (const auto& [field, value] : fields)
+        if (!value->empty()) j[field] = *value;
+    if (!e.data.is_null()) j["data"] = e.data;
+    return j;
+}
+
+Event eventOf(const Json& j) {
+    Event e;
+    e.name = j.value("name", "");
+    const std::string type = j.value("type", "external");
+    e.type = type == "platform"   ? Event::Type::Platform
+             : type == "internal" ? Event::Type::Internal
+                                  : Event::Type::External;
+    e.sendid = j.value("sendid", "");
+    e.origin = j.value("origin", "");
+    e.origintype = j.value("origintype", "");
+    e.invokeid = j.value("invokeid", "");
+    if (j.contains("data")) e.data = j["data"];
+    return e;
+}
+
 }  // namespace
 
 class Session;
@@ -121,6 +152,7 @@ struct Runtime::Impl {
     std::uint64_t sessionSerial = 0;
     std::vector<LogEntry> log;
     std::vector<std::string> errors;
+    Vocabulary* vocabulary = nullptr;
 
     DataModelEngine& engineFor(const std::string& name) {
         if (name == "ecmascript") {
@@ -224,7 +256,7 @@ public:
         if (phase_ != Phase::Running) return;
         if (!event.invokeid.empty() && cancelledInvokes_.count(event.invokeid))
             return;  // sent by an invocation before it was cancelled
-        dm_->setEvent(event);
+        setEvent(event);
         for (std::size_t i = 0; i < invokes_.size(); ++i) {
             const ActiveInvoke inv = invokes_[i];
             if (inv.id == event.invokeid) executeBlock(inv.invoke->finalize);
@@ -235,6 +267,98 @@ public:
         settle();
     }
 
+    /// A vocabulary word called from the data model (vocabulary.h).
+    Json call(const Word& word, const Json& positional, const SourceLocation& where) override {
+        const Json args = namedArguments(word, positional, where);
+        if (word.isEventGuard()) return eventGuard(word, args);
+        if (restoring_) return word.isCommand() ? Json() : Json(false);
+        if (!rt_.vocabulary)
+            throw ExecutionError(where.text() + ": " + word.name +
+                                 " needs a game state (marq-gamed, or marq chart run)");
+        const Call c{name_, word, args, where};
+        if (!word.isCommand()) return rt_.vocabulary->guard(c);
+        rt_.vocabulary->command(c);
+        return Json();
+    }
+
+    /// The session's whole state (Runtime::snapshot).
+    Json snapshot() {
+        if (!invokes_.empty())
+            throw Error("session " + name_ + ": a running <invoke> cannot be saved");
+        if (phase_ == Phase::NotStarted) return Json{{"phase", "new"}};
+        Json j{{"phase", phase_ == Phase::Done ? "done" : "running"},
+               {"active", configuration()},
+               {"serial", serial_}};
+        Json history = Json::object();
+        for (const auto& [h, states] : history_) {
+            Json ids = Json::array();
+            for (int s : states) ids.push_back(m_.states[s].id);
+            history[m_.states[h].id] = std::move(ids);
+        }
+        j["history"] = std::move(history);
+        j["data"] = dm_->variables();
+        Json external = Json::array();
+        for (const Event& e : external_) external.push_back(eventJson(e));
+        j["external"] = std::move(external);
+        Json timers = Json::array();
+        for (const Timer& t : rt_.timers)
+            if (t.owner == id_)
+                timers.push_back(Json{{"due", t.due},
+                                      {"sendid", t.sendid},
+                                      {"target", t.target},
+                                      {"event", eventJson(t.event)}});
+        j["timers"] = std::move(timers);
+        return j;
+    }
+
+    /// Takes up a snapshot() instead of starting.
+    void restore(const Json& j) {
+        const std::string phase = j.value("phase", "");
+        if (phase == "new") return;
+        if (phase != "running" && phase != "done")
+            throw Error("session " + name_ + ": the snapshot has no phase");
+        const std::size_t n = m_.states.size();
+        active_.assign(n, 0);
+        toInvoke_.assign(n, 0);
+        dataReady_.assign(n, 1);
+        dm_ = rt_.engineFor(m_.dataModel).create(*this);
+        const std::string location = "#_scxml_" + id_;
+        dm_->setSystemVariables(
+            id_, name_,
+            Json{{"scxml", {{"location", location}}}, {kScxmlProcessor, {{"location", location}}}});
+        for (const auto& s : m_.states)
+            for (const auto& d : s.data) dm_->declare(d.id);
+        // The top-level <script> defines the chart's functions again; its
+        // commands were carried out when the session first started.
+        restoring_ = true;
+        executeBlock(m_.script);
+        restoring_ = false;
+        internal_.clear();
+        dm_->restoreVariables(j.value("data", Json::object()));
+        std::vector<std::string> active;
+        for (const Json& id : j.value("active", Json::array())) {
+            const int s = stateIndex(id.get<std::string>());
+            active_[s] = 1;
+            active.push_back(id.get<std::string>());
+        }
+        const Json history = j.value("history", Json::object());
+        for (const auto& [h, ids] : history.items()) {
+            std::vector<int>& states = history_[stateIndex(h)];
+            for (const Json& id : ids) states.push_back(stateIndex(id.get<std::string>()));
+        }
+        for (const Json& e : j.value("external", Json::array())) external_.push_back(eventOf(e));
+        serial_ = j.value("serial", std::uint64_t{0});
+        for (const Json& t : j.value("timers", Json::array()))
+            rt_.schedule({t.value("due", std::int64_t{0}), 0, id_, t.value("sendid", ""),
+                          t.value("target", ""), eventOf(t.value("event", Json::object()))});
+        phase_ = Phase::Running;
+        if (phase == "done") {
+            finalConfiguration_ = std::move(active);
+            active_.assign(n, 0);
+            phase_ = Phase::Done;
+        }
+    }
+
     /// Stops at once (a cancelled invocation): no onexit, no done event.
     void halt() {
         finalConfiguration_ = configuration();
@@ -242,6 +366,51 @@ public:
     }
 
 private:
+    int stateIndex(const std::string& id) const {
+        const auto it = m_.ids.find(id);
+        if (it == m_.ids.end())
+            throw Error("session " + name_ + ": the snapshot names state '" + id + "', which " +
+                        m_.file + " does not have");
+        return it->second;
+    }
+
+    void setEvent(const Event& event) {
+        dm_->setEvent(event);
+        currentEvent_ = event.name;
+        currentData_ = event.data;
+    }
+
+    /// CLIENT_Action('yes') and the like: the event being processed is the
+    /// guard's ("CLIENT_Action", or "CLIENT_Action.yes") with that argument,
+    /// in the event's name or its data.
+    bool eventGuard(const Word& word, const Json& args) const {
+        if (!descriptorMatches(word.name, currentEvent_)) return false;
+        if (word.params.empty() || !args.contains(word.params[0])) return true;
+        const Json& wanted = args[word.params[0]];
+        if (currentEvent_.size() > word.name.size())
+            return wanted.is_string() &&
+                   currentEvent_.substr(word.name.size() + 1) == wanted.get<std::string>();
+        return currentData_.is_object() && currentData_.contains(word.params[0]) &&
+               currentData_[word.params[0]] == wanted;
+    }
+
+    /// <send type="marq:device">: a command to the device, through the
+    /// vocabulary.
+    void deviceCommand(const Action& a, const std::string& name, const Json& data, bool delayed) {
+        const Word* word = findWord(name);
+        if (!word || !word->isCommand())
+            throw ExecutionError(a.where.text() + ": '" + name + "' is not a command");
+        if (delayed)
+            throw ExecutionError(a.where.text() +
+                                 ": a device command is not delayed (delay an event to the chart "
+                                 "and give the command in its transition)");
+        if (!rt_.vocabulary)
+            throw ExecutionError(a.where.text() + ": " + name +
+                                 " needs a game state (marq-gamed, or marq chart run)");
+        const Json args = data.is_object() ? data : Json::object();
+        rt_.vocabulary->command({name_, *word, args, a.where});
+    }
+
     struct ActiveInvoke {
         std::string id;
         int state;
@@ -273,7 +442,7 @@ private:
                     if (internal_.empty()) break;
                     const Event event = std::move(internal_.front());
                     internal_.pop_front();
-                    dm_->setEvent(event);
+                    setEvent(event);
                     enabled = selectTransitions(&event);
                 }
                 if (!enabled.empty()) microstep(enabled);
@@ -734,6 +903,12 @@ private:
                 e.data = contentValue(a.content);
             else if (!a.params.empty() || !a.namelist.empty())
                 e.data = paramsValue(a.params, a.namelist);
+            if (type == kDeviceProcessor) {
+                deviceCommand(a, e.name, e.data,
+                              !delayText.empty() && delayText != "0" && delayText != "0s" &&
+                                  delayText != "0ms");
+                return;
+            }
             if (!isScxmlProcessorType(type))
                 throw ExecutionError(a.where.text() + ": unsupported send type '" + type + "'");
             const std::int64_t delay = delayText.empty() ? 0 : parseDelay(delayText);
@@ -849,6 +1024,9 @@ private:
     std::set<std::string> cancelledInvokes_;
     std::vector<std::string> finalConfiguration_;
     std::uint64_t serial_ = 0;
+    bool restoring_ = false;
+    std::string currentEvent_;
+    Json currentData_;
 };
 
 std::string Runtime::Impl::create(std::shared_ptr<const Model> model, const std::string& name,
@@ -888,6 +1066,40 @@ Runtime::~Runtime() = default;
 std::string Runtime::start(const Chart& chart, const std::string& name) {
     return impl_->create(chart.shared(), name.empty() ? chart.name() : name, {}, {}, Json());
 }
+
+std::string Runtime::restore(const Chart& chart, const std::string& name, const Json& snapshot) {
+    const std::string id =
+        impl_->create(chart.shared(), name.empty() ? chart.name() : name, {}, {}, Json());
+    try {
+        impl_->find(id)->restore(snapshot);
+    } catch (...) {
+        impl_->terminate(id);
+        impl_->sessions.erase(id);
+        std::erase(impl_->order, id);
+        throw;
+    }
+    return id;
+}
+
+Json Runtime::snapshot(const std::string& sessionId) const {
+    Session* s = impl_->find(sessionId);
+    if (!s) throw Error("no session '" + sessionId + "'");
+    return s->snapshot();
+}
+
+bool Runtime::step(const std::string& sessionId) {
+    Session* s = impl_->find(sessionId);
+    if (!s) return false;
+    if (s->phase() == Session::Phase::NotStarted) {
+        s->start();
+        return true;
+    }
+    if (s->phase() != Session::Phase::Running || !s->hasExternal()) return false;
+    s->processExternal(s->popExternal());
+    return true;
+}
+
+void Runtime::setVocabulary(Vocabulary* vocabulary) { impl_->vocabulary = vocabulary; }
 
 void Runtime::send(const std::string& sessionId, Event event) {
     impl_->deliver(sessionId, std::move(event));
@@ -949,6 +1161,9 @@ std::vector<std::string> Runtime::configuration(const std::string& sessionId) co
 std::size_t Runtime::sessionCount() const { return impl_->sessions.size(); }
 const std::vector<LogEntry>& Runtime::log() const { return impl_->log; }
 const std::vector<std::string>& Runtime::errors() const { return impl_->errors; }
+
+std::vector<LogEntry> Runtime::takeLog() { return std::exchange(impl_->log, {}); }
+std::vector<std::string> Runtime::takeErrors() { return std::exchange(impl_->errors, {}); }
 
 std::size_t Runtime::dataModelHeapBytes() const {
     return impl_->ecmascript ? impl_->ecmascript->heapBytes() : 0;

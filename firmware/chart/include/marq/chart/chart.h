@@ -12,6 +12,7 @@
 
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -53,6 +54,9 @@ public:
     const std::string& dataModel() const;
     /// Every state id, in document order.
     std::vector<std::string> stateIds() const;
+    /// Where the chart has an <invoke>, if anywhere (the game server refuses
+    /// such charts: an invoked child is not saved with its parent).
+    std::optional<SourceLocation> firstInvoke() const;
 
     /// The loaded form (the room's own; other rooms have no use for it).
     const detail::Model& model() const { return *model_; }

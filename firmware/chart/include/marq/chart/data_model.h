@@ -69,11 +69,18 @@ public:
     using Error::Error;
 };
 
-/// What a data model asks back of its instance: the In() predicate.
+struct Word;
+
+/// What a data model asks back of its instance: the In() predicate and the
+/// vocabulary's functions (marq/chart/vocabulary.h).
 class DataModelHost {
 public:
     virtual ~DataModelHost() = default;
     virtual bool inState(std::string_view stateId) const = 0;
+    /// A call of a vocabulary word with its positional arguments (an array)
+    /// from the expression at `where`: a command's result is null, a
+    /// guard's a boolean. Throws ExecutionError when it cannot be answered.
+    virtual Json call(const Word& word, const Json& positional, const SourceLocation& where);
 };
 
 /// One chart instance's data. Every evaluating call throws ExecutionError
@@ -115,6 +122,13 @@ public:
                          const std::function<void()>& body) = 0;
     /// Sets _event for the event being processed.
     virtual void setEvent(const Event& event) = 0;
+
+    /// The chart's variables as a JSON object (for a snapshot that survives
+    /// a restart): system variables, functions and undefined values are
+    /// left out, and XML values become their markup.
+    virtual Json variables() = 0;
+    /// Sets every variable of `variables()`'s object (restoring a snapshot).
+    virtual void restoreVariables(const Json& variables) = 0;
 };
 
 /// A data model implementation with the heap it shares among instances.

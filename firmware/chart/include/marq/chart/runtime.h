@@ -22,6 +22,7 @@
 
 #include "marq/chart/chart.h"
 #include "marq/chart/data_model.h"
+#include "marq/chart/vocabulary.h"
 
 namespace marq::chart {
 
@@ -42,6 +43,26 @@ public:
     /// Creates a session of `chart`; it starts on the next run(). Returns
     /// its _sessionid. `name` is its _name (the chart's name when empty).
     std::string start(const Chart& chart, const std::string& name = {});
+    /// Creates a session of `chart` from a snapshot() instead of starting
+    /// it: its configuration, history, variables, queued events and delayed
+    /// events (due on this runtime's clock: a game server's clock is wall
+    /// time, so deadlines hold across a restart). The chart's top-level
+    /// <script> runs again to define its functions, with its commands
+    /// muted (they were carried out before). Throws marq::Error when the
+    /// snapshot names a state the chart does not have.
+    std::string restore(const Chart& chart, const std::string& name, const Json& snapshot);
+    /// Everything restore() needs, as JSON. Throws marq::Error for a
+    /// session with a running <invoke> (its child is not saved).
+    Json snapshot(const std::string& sessionId) const;
+    /// One macrostep of one session: starts it, or processes its next
+    /// external event. False when it had nothing to do. For an owner that
+    /// saves every session after each of its macrosteps (the game server);
+    /// invoked children are only run by run().
+    bool step(const std::string& sessionId);
+    /// Where commands and DB_ guards go (vocabulary.h); nullptr: they are
+    /// error.execution. Not owned; must outlive the calls.
+    void setVocabulary(Vocabulary* vocabulary);
+
     /// Queues an external event for a session (ignored once it finished).
     void send(const std::string& sessionId, Event event);
     /// Processes every session until none has anything to do now.
@@ -66,6 +87,10 @@ public:
     /// Every error.execution and error.communication raised, with its
     /// file:line and reason.
     const std::vector<std::string>& errors() const;
+    /// The log and errors since the last take (a long-running owner takes
+    /// them, so they do not grow).
+    std::vector<LogEntry> takeLog();
+    std::vector<std::string> takeErrors();
     /// Bytes held by the ECMAScript heap (0 before any ECMAScript session).
     std::size_t dataModelHeapBytes() const;
 
