@@ -15,6 +15,8 @@ add_subdirectory(state)
 add_subdirectory(exhibit)
 # marq-consoled, the staff console (only with MARQ_WITH_CONSOLE).
 add_subdirectory(console)
+# marq-gamed, the game server (only with MARQ_WITH_DDS).
+add_subdirectory(game)
 
 if(BUILD_TESTING)
   find_program(MARQ_SYSTEMD_ANALYZE systemd-analyze)

@@ -1,7 +1,8 @@
 SUMMARY = "marq: AR camera appliance firmware"
 DESCRIPTION = "Camera capture, fixed-point marker tracking and compositing \
 (marqd and the marq CLI), the shared game state server (marq-stated), \
-the exhibit controller (marq-exhibitd) and the staff console (marq-consoled)."
+the exhibit controller (marq-exhibitd), the game server (marq-gamed) and the \
+staff console (marq-consoled)."
 HOMEPAGE = "${MARQ_GIT_URI}"
 LICENSE = "Apache-2.0"
 LIC_FILES_CHKSUM = "file://LICENSE;md5=3b83ef96387f14655fc854ddc3c6bd57"
@@ -73,9 +74,10 @@ EXTRA_OECMAKE = " \
 "
 
 # Split like the Debian packages: the device daemon with the marq CLI, the
-# state server, the exhibit controller, the staff console (first, so its
-# page under ${datadir}/marq/console is not the main package's).
-PACKAGES =+ "${PN}-stated ${PN}-exhibitd ${PN}-consoled"
+# state server, the exhibit controller, the game server, the staff console
+# (first, so its page under ${datadir}/marq/console is not the main
+# package's).
+PACKAGES =+ "${PN}-stated ${PN}-exhibitd ${PN}-gamed ${PN}-consoled"
 
 FILES:${PN} += " \
     ${systemd_system_unitdir}/marqd.service \
@@ -94,6 +96,11 @@ FILES:${PN}-exhibitd = " \
     ${nonarch_libdir}/sysusers.d/marq-exhibitd.conf \
     ${nonarch_base_libdir}/udev/rules.d/60-marq-gpio.rules \
 "
+FILES:${PN}-gamed = " \
+    ${bindir}/marq-gamed \
+    ${sysconfdir}/marq/marq-gamed.yaml \
+    ${systemd_system_unitdir}/marq-gamed.service \
+"
 FILES:${PN}-consoled = " \
     ${bindir}/marq-consoled \
     ${sysconfdir}/marq/marq-consoled.yaml \
@@ -105,19 +112,22 @@ RDEPENDS:${PN}-consoled = "${PN}"
 # The daemons run as the marq user that the main package creates.
 RDEPENDS:${PN}-stated = "${PN}"
 RDEPENDS:${PN}-exhibitd = "${PN}"
+RDEPENDS:${PN}-gamed = "${PN}"
 
 # Configuration an upgrade never overwrites.
 CONFFILES:${PN} = "${sysconfdir}/marq/marqd.yaml"
 CONFFILES:${PN}-stated = "${sysconfdir}/marq/marq-stated.yaml"
 CONFFILES:${PN}-exhibitd = "${sysconfdir}/marq/marq-exhibitd.yaml"
+CONFFILES:${PN}-gamed = "${sysconfdir}/marq/marq-gamed.yaml"
 CONFFILES:${PN}-consoled = "${sysconfdir}/marq/marq-consoled.yaml"
 
-# marq-stated exists with the dds option only.
-SYSTEMD_PACKAGES = "${PN} ${PN}-exhibitd ${@bb.utils.contains('PACKAGECONFIG', 'dds', '${PN}-stated', '', d)} \
+# marq-stated and marq-gamed exist with the dds option only.
+SYSTEMD_PACKAGES = "${PN} ${PN}-exhibitd ${@bb.utils.contains('PACKAGECONFIG', 'dds', '${PN}-stated ${PN}-gamed', '', d)} \
     ${@bb.utils.contains('PACKAGECONFIG', 'console', '${PN}-consoled', '', d)}"
 SYSTEMD_SERVICE:${PN} = "marqd.service"
 SYSTEMD_SERVICE:${PN}-stated = "marq-stated.service"
 SYSTEMD_SERVICE:${PN}-exhibitd = "marq-exhibitd.service"
+SYSTEMD_SERVICE:${PN}-gamed = "marq-gamed.service"
 SYSTEMD_SERVICE:${PN}-consoled = "marq-consoled.service"
 
 # Neither release has a sysusers class: the users and groups of
