@@ -16,6 +16,9 @@ target_link_libraries(marq PRIVATE marq::net)
 # `marq chart`: the SCXML interpreter (firmware/chart).
 target_sources(marq PRIVATE src/command_chart.cpp)
 target_link_libraries(marq PRIVATE marq::chart)
+# `marq bench game`: the game server core (firmware/game) at a game's size.
+target_sources(marq PRIVATE src/bench_game.cpp)
+target_link_libraries(marq PRIVATE marq::game pugixml::pugixml)
 # `marq bench gateway`: the link protocol of Bluetooth relay gateways (firmware/link).
 target_sources(marq PRIVATE src/bench_gateway.cpp)
 target_link_libraries(marq PRIVATE marq::link Threads::Threads)

@@ -20,6 +20,7 @@ constexpr BenchSubject kSubjects[] = {
     {"track", "marq tracker vs libapriltag: recall, false positives, corner RMSE, ms", benchTrack},
     {"pose", "pose stage: undistortion table, board pose, One Euro jitter, RGB luma", benchPose},
     {"gateway", "handheld-gateway links: round trips, throughput, roams, resume", benchGateway},
+    {"game", "hotspot engine, 2,000 instances: load, dispatch, memory, snapshots", benchGame},
 };
 
 }  // namespace

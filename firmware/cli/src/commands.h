@@ -26,6 +26,7 @@ int benchGfx(int argc, char** argv);
 int benchTrack(int argc, char** argv);
 int benchPose(int argc, char** argv);
 int benchGateway(int argc, char** argv);
+int benchGame(int argc, char** argv);
 
 /// synth::ensureDemoVideo (marq/synth/demo_video.h) with marq's progress
 /// lines on stderr while it renders.
