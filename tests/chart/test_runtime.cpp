@@ -76,6 +76,39 @@ TEST(ChartRuntime, DelaysRunOnTheRuntimeClockAndCanBeCancelled) {
     EXPECT_FALSE(rt.nextDeadline());
 }
 
+TEST(ChartRuntime, ARealTimeClockTimesADelayFromItsSend) {
+    // A real-time owner moves the clock once per turn; a <send> that runs
+    // later in the turn counts its delay from when it runs, not from the
+    // turn's start.
+    const Chart chart = chartOf(R"SCXML(
+      <state id="wait">
+        <onentry><send event="late" delay="1s"/></onentry>
+        <transition event="late" target="done"/>
+      </state>
+      <final id="done"/>)SCXML");
+    std::int64_t wall = 5000;
+    Runtime rt;
+    rt.setClock([&wall] { return wall; });
+    rt.advanceTo(5000);
+    const std::string s = rt.start(chart);
+    wall = 5300;  // the turn went on for 300 ms before this session's turn came
+    rt.run();
+    ASSERT_EQ(rt.nextDeadline(), std::optional<std::int64_t>(6300));
+    rt.advanceTo(6299);
+    rt.run();
+    EXPECT_FALSE(rt.finished(s));
+    rt.advanceTo(6300);
+    rt.run();
+    EXPECT_TRUE(rt.finished(s));
+
+    Runtime earlier;  // a clock behind now() is not taken: never before now()
+    earlier.setClock([] { return std::int64_t{0}; });
+    earlier.advanceTo(5000);
+    earlier.start(chart);
+    earlier.run();
+    EXPECT_EQ(earlier.nextDeadline(), std::optional<std::int64_t>(6000));
+}
+
 TEST(ChartRuntime, ParallelRegionsFinishWithDoneState) {
     Runtime rt;
     const std::string s = rt.start(chartOf(R"SCXML(

@@ -148,6 +148,12 @@ struct Runtime::Impl {
     std::vector<std::string> order;  // creation order: the loop's round robin
     std::vector<Timer> timers;       // sorted by (due, sequence)
     std::int64_t clock = 0;
+    /// A real-time owner's clock (setClock), read when a delayed <send>
+    /// executes; empty: the clock advanceTo() moved.
+    std::function<std::int64_t()> realTime;
+
+    /// When a <send> executing now was sent: its delay counts from then.
+    std::int64_t sendTime() const { return realTime ? std::max(clock, realTime()) : clock; }
     std::uint64_t timerSequence = 0;
     std::uint64_t sessionSerial = 0;
     std::vector<LogEntry> log;
@@ -921,7 +927,7 @@ private:
             e.origin = "#_scxml_" + id_;
             e.origintype = kScxmlProcessor;
             if (delay > 0) {
-                rt_.schedule({rt_.clock + delay, 0, id_, sendid, target, std::move(e)});
+                rt_.schedule({rt_.sendTime() + delay, 0, id_, sendid, target, std::move(e)});
                 return;
             }
             if (!route(target, std::move(e)))
@@ -1100,6 +1106,8 @@ bool Runtime::step(const std::string& sessionId) {
 }
 
 void Runtime::setVocabulary(Vocabulary* vocabulary) { impl_->vocabulary = vocabulary; }
+
+void Runtime::setClock(std::function<std::int64_t()> clock) { impl_->realTime = std::move(clock); }
 
 void Runtime::send(const std::string& sessionId, Event event) {
     impl_->deliver(sessionId, std::move(event));

@@ -103,6 +103,7 @@ void GameServer::load() {
     }
     vocabulary_ = std::make_unique<StateVocabulary>(state_, config_);
     runtime_.setVocabulary(vocabulary_.get());
+    runtime_.setClock(options_.clock);
     runtime_.advanceTo(options_.clock());
     const auto add = [&](const std::string& key, const std::string& xpath, const std::string& chart,
                          const std::string& watch) {

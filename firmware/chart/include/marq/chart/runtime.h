@@ -8,13 +8,15 @@
 ///
 /// Time is the runtime's clock in milliseconds, moved by the owner:
 /// advanceTo() delivers the delayed events that are due. A real-time owner
-/// calls advanceTo(now) from a timer at nextDeadline(); `marq chart run`
-/// jumps the clock to each deadline (virtual time).
+/// calls advanceTo(now) from a timer at nextDeadline() and gives setClock()
+/// its clock, so that a delay counts from the moment its <send> runs;
+/// `marq chart run` jumps the clock to each deadline (virtual time).
 ///
 /// Thread safety: none; one thread owns a Runtime and everything in it.
 /// Allocation: starting sessions and processing events allocate.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -62,6 +64,12 @@ public:
     /// Where commands and DB_ guards go (vocabulary.h); nullptr: they are
     /// error.execution. Not owned; must outlive the calls.
     void setVocabulary(Vocabulary* vocabulary);
+    /// For a real-time owner (the game server): the clock, in ms, that a
+    /// delayed <send> is timed from when it executes (SCXML 6.2: the delay
+    /// counts from the send), rather than from the last advanceTo(), which
+    /// may be a whole turn of other sessions earlier. Never earlier than
+    /// now(). Empty (the default): now(), for virtual time.
+    void setClock(std::function<std::int64_t()> clock);
 
     /// Queues an external event for a session (ignored once it finished).
     void send(const std::string& sessionId, Event event);
