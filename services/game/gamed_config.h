@@ -15,7 +15,8 @@ struct GamedConfig {
     std::filesystem::path file;
     /// Where <Chart src> files are found.
     std::filesystem::path charts = "/etc/marq/hotspots";
-    /// The session name on the server; empty: "<hostname>-gamed".
+    /// The prefix of its session name on the server (each start is a new
+    /// session, PREFIX-PID-RANDOM); empty: "<hostname>-gamed".
     std::string session;
     /// The interest group devices write their inbox events in (the server's
     /// watches see changes of their own group only).

@@ -3,7 +3,7 @@
 # SCXML editor; docs/hotspots.md).
 charts: /etc/marq/hotspots
 state:
-  # session: museum-gamed   # default: <hostname>-gamed
+  # session: museum-gamed   # session name prefix (default <hostname>-gamed), + -PID-RANDOM
   # Devices write their answers into the instances' inboxes in this
   # interest group: the server's watches see changes of their own group.
   group: game

@@ -8,6 +8,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <random>
 #include <string>
 
 #include "gamed_config.h"
@@ -25,10 +27,24 @@ namespace {
 
 using namespace marq;
 
-std::string defaultSession() {
-    char host[256] = {};
-    if (::gethostname(host, sizeof host - 1) != 0) return "marq-gamed";
-    return std::string(host) + "-gamed";
+/// This run's session name on the state server: the configured prefix (or
+/// "<hostname>-gamed"), the process id and a random tag. A session numbers
+/// its requests from a boot epoch that only an offline directory keeps
+/// (docs/state.md, "Offline first"); marq-gamed keeps nothing on disk, so a
+/// restart under the same name would send request ids the server has
+/// already handled, and the server would answer them from its reply cache
+/// without applying them: a game read as it was, macrosteps not saved.
+std::string sessionName(const std::string& configured) {
+    std::string prefix = configured;
+    if (prefix.empty()) {
+        char host[256] = {};
+        prefix = ::gethostname(host, sizeof host - 1) == 0 ? std::string(host) + "-gamed"
+                                                           : std::string("marq-gamed");
+    }
+    std::random_device device;
+    char tag[9];
+    std::snprintf(tag, sizeof tag, "%08x", static_cast<unsigned>(device()));
+    return prefix + "-" + std::to_string(::getpid()) + "-" + tag;
 }
 
 std::string summary(const game::GameServer& server, std::uint64_t macrosteps) {
@@ -53,7 +69,7 @@ int run(const gamed::GamedConfig& config) {
     EventLoop eventLoop;
     eventLoop.stopOnSignals();
     net::ClientOptions options;
-    options.session = config.session.empty() ? defaultSession() : config.session;
+    options.session = sessionName(config.session);
     options.group = config.group;
     options.timeout = config.timeout;
     gamed::NetworkGameState state(config.transport, options);
