@@ -17,7 +17,9 @@ target_link_libraries(chart_w3c PRIVATE marq::chart)
 set(MARQ_SCXML_W3C_DIR "${MARQ_SHARED_TESTDATA}/scxml-w3c" CACHE PATH
     "The W3C SCXML conformance tests (ECMAScript), mandatory/ and optional/")
 target_compile_definitions(chart_cli_test PRIVATE
-  MARQ_CHART_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" MARQ_SCXML_W3C_DIR="${MARQ_SCXML_W3C_DIR}")
+  MARQ_CHART_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data" MARQ_SCXML_W3C_DIR="${MARQ_SCXML_W3C_DIR}"
+  MARQ_HOTSPOT_DIR="${PROJECT_SOURCE_DIR}/services/game/hotspots"
+  MARQ_GAME_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/game/data")
 if(NOT IS_DIRECTORY "${MARQ_SCXML_W3C_DIR}/mandatory")
   # Not a skip: without the suite the interpreter is untested. The failing
   # command names the file it looked for.

@@ -1,8 +1,12 @@
 // marq chart as users run it: check's exit codes and file:line errors, run's
-// text and JSON, events with data, the virtual clock.
+// text and JSON, events with data, the virtual clock; play's game on an
+// in-memory shared state.
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -15,6 +19,8 @@ using marq::testing::runProgram;
 const std::string kMarq = MARQ_BINARY;
 const std::string kData = MARQ_CHART_DATA_DIR;
 const std::string kW3c = MARQ_SCXML_W3C_DIR;
+const std::string kHotspots = MARQ_HOTSPOT_DIR;
+const std::string kGameData = MARQ_GAME_TEST_DATA;
 
 TEST(MarqChart, CheckAcceptsAQtCreatorChart) {
     const auto r = runProgram({kMarq, "chart", "check", kData + "/qt_creator.scxml"});
@@ -58,6 +64,51 @@ TEST(MarqChart, RunsAConformanceTestOnTheVirtualClockAsJson) {
     EXPECT_EQ(out["errors"], nlohmann::json::array());
     const auto text = runProgram({kMarq, "chart", "run", kW3c + "/mandatory/test187.scxml"});
     EXPECT_EQ(text.out, "log: Outcome: pass\ntest187: finished at 1000 ms: pass\n");
+}
+
+TEST(MarqChartPlay, AFullInventoryIsAskedOfTheStateAndTheDialogIsACommand) {
+    // The team holds a lens already (--state), its capacity is 1: taking the
+    // iron shows InventoryFull; with room (capacity 2) the iron is stored.
+    const std::filesystem::path state = std::filesystem::temp_directory_path() /
+                                        ("marq-chart-play-" + std::to_string(::getpid()) + ".xml");
+    std::ofstream(state) << "<Game><Play><Team id=\"team\"><Inventory><Item id=\"lens\"/>"
+                            "</Inventory><Markers/></Team></Play></Game>";
+    const std::string chart = kHotspots + "/vocabulary/DB_InventoryFull.scxml";
+    const auto full = runProgram({kMarq, "chart", "play", chart, "--state", state.string(),
+                                  "--capacity", "1", "--event", "CLIENT_Action.take", "--json"});
+    ASSERT_EQ(full.exitCode, 0) << full.err;
+    const auto out = nlohmann::json::parse(full.out);
+    EXPECT_EQ(out["final"], nlohmann::json::array({"full"}));
+    EXPECT_EQ(out["commands"],
+              nlohmann::json::parse(
+                  R"([{"name": "CLIENT_ShowDialog", "args": {"dialog": "InventoryFull"}}])"));
+    EXPECT_EQ(out["inventory"], nlohmann::json::array({"lens"}));
+    EXPECT_EQ(out["errors"], nlohmann::json::array());
+    const auto room =
+        runProgram({kMarq, "chart", "play", chart, "--state", state.string(), "--capacity", "2",
+                    "--event", "CLIENT_Action:{\"action\": \"take\"}"});
+    std::filesystem::remove(state);
+    ASSERT_EQ(room.exitCode, 0) << room.err;
+    EXPECT_EQ(room.out,
+              "inventory: lens iron\n"
+              "team/DB_InventoryFull: hotspot open, finished at 0 ms: done\n");
+}
+
+TEST(MarqChartPlay, RunsTheClockToADelayedEvent) {
+    const auto r = runProgram({kMarq, "chart", "play", kGameData + "/deadline.scxml"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.out,
+              "command: CLIENT_StartAudio {\"audio\":\"bell.ogg\"}\n"
+              "inventory: \n"
+              "team/deadline: hotspot open, waiting at 10000 ms: rang\n");
+}
+
+TEST(MarqChartPlay, RefusesAChartWithAnUnknownGuardWithFileAndLine) {
+    const auto r = runProgram({kMarq, "chart", "play", kGameData + "/broken.scxml"});
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_EQ(r.err, kGameData +
+                         "/broken.scxml:4: unknown guard 'DB_InventoryFul' (did you mean "
+                         "'DB_InventoryFull'?)\n");
 }
 
 }  // namespace
