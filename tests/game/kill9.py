@@ -19,7 +19,14 @@ saved snapshot:
     and no tick fired before its deadline (early);
   - the DB_ValueSet of each event reached the shared state.
 
+An add that got no answer (a timeout on a loaded machine) may or may not
+have landed: nothing more is posted to that instance, and it must end with
+one of the two counts, still in order. Each kill is reported as landing
+before the daemon had loaded the game (start-up, discovery, reading and
+restoring) or after (macrosteps, saving, waiting).
+
 It prints one report line per check and a summary; exit 0 when all hold.
+Network: DDS on 127.0.0.1 only, in a domain of its own.
 """
 
 import argparse
@@ -45,13 +52,14 @@ class Venue:
     def __init__(self, args, work):
         self.args = args
         self.work = work
-        dds = f"dds:\n  domain: {args.domain}\n  peers: [127.0.0.1]\n  security: off\n"
+        dds = (f"dds:\n  domain: {args.domain}\n  peers: [127.0.0.1]\n  interfaces: [lo]\n"
+               "  lease_ms: 1000\n  security: off\n")
         self.client_yaml = os.path.join(work, "client.yaml")
         write(self.client_yaml, dds)
         self.stated_yaml = os.path.join(work, "marq-stated.yaml")
         write(self.stated_yaml, dds + f"state:\n  directory: {work}/state\n")
         self.gamed_yaml = os.path.join(work, "marq-gamed.yaml")
-        write(self.gamed_yaml, f"charts: {args.charts}\nstate:\n  session: kill9-gamed\n"
+        write(self.gamed_yaml, f"charts: {os.path.abspath(args.charts)}\nstate:\n  session: kill9-gamed\n"
               "  group: game\n  timeout_ms: 5000\n  start_wait_ms: 20000\n" + dds)
         self.env = dict(os.environ, MARQ_LOG_LEVEL="notice")
         self.stated = None
@@ -98,6 +106,16 @@ class Venue:
             self.stated.wait(timeout=30)
 
 
+def reply_status(run):
+    """The status of a `marq state --json` change; None when it gave none."""
+    for line in reversed(run.stdout.splitlines()):
+        try:
+            return json.loads(line).get("status")
+        except ValueError:
+            continue
+    return None
+
+
 def game_xml(teams, hotspots):
     xml = f'<Game name="kill9"><Charts><Chart id="counter" src="{COUNTER}"/></Charts><Hotspots>'
     xml += "".join(f'<Hotspot id="h{h}" chart="counter"/>' for h in range(hotspots))
@@ -133,9 +151,21 @@ def main():
         venue.state("add", "/", game_xml(args.teams, args.hotspots))
         keys = [f"t{t}/h{h}" for t in range(args.teams) for h in range(args.hotspots)]
         posted = {k: 0 for k in keys}
+        uncertain = {}
         exits = {}
+        # Where each kill landed: before the daemon had loaded the game
+        # (start-up, DDS discovery, reading /Game, restoring), or after it
+        # (macrosteps, saving them, waiting).
+        phases = {"start": 0, "running": 0}
         for kill in range(args.kills):
+            log_start = os.path.getsize(venue.gamed_log.name)
             venue.start_gamed()
+
+            def gamed_phase():
+                venue.gamed_log.flush()
+                with open(venue.gamed_log.name, encoding="utf-8", errors="replace") as log:
+                    log.seek(log_start)
+                    return "running" if " instances (" in log.read() else "start"
             deadline = time.monotonic() + rng.uniform(0.05, 2.0)
             while time.monotonic() < deadline:
                 key = rng.choice(keys)
@@ -144,12 +174,23 @@ def main():
                 events = "".join(
                     f"<Event name=\"CLIENT_Action\" data='{{\"n\":{posted[key] + i + 1}}}'/>"
                     for i in range(count))
+                if key in uncertain:
+                    continue
                 # The inbox exists once the server made <Play>; before that
-                # the add finds no inbox and nothing was written.
+                # the add finds no inbox (NoMatch) and nothing was written.
                 run = venue.state("add", f"/Game/Play/Team[@id='{team}']/Hotspot[@id='{hotspot}']"
                                   "/Inbox", events, check=False)
-                if run.returncode == 0:
+                status = reply_status(run)
+                if status == "Ok":
                     posted[key] += count
+                elif status != "NoMatch":
+                    # No answer (a timeout): the events may or may not have
+                    # landed. Nothing more is posted to this instance, and it
+                    # must end with either count.
+                    uncertain[key] = count
+                    print(f"kill {kill + 1}: add to {key} unanswered ({run.stderr.strip()}); "
+                          f"{key} may hold {count} more events", flush=True)
+            phases[gamed_phase()] += 1
             code = venue.kill_gamed()
             exits[code] = exits.get(code, 0) + 1
             if code not in (-signal.SIGKILL,):
@@ -163,22 +204,27 @@ def main():
         snapshots = dict(zip(venue.values("/Game/Play/Team/Hotspot/@key"),
                              venue.values("/Game/Play/Team/Hotspot/@snapshot")))
         total_events = sum(posted.values())
+        taken = 0
         worst_late = 0
         for key in keys:
             data = json.loads(snapshots.get(key) or "{}").get("data", {})
             value = venue.values(f"/Game/Values/Value[@name='events-{key.replace('/', '-')}']/@value")
-            ok = (data.get("events") == posted[key] and data.get("disorder") == 0 and
-                  data.get("early") == 0 and data.get("ticks", 0) > 0 and
-                  (posted[key] == 0 or value == [str(posted[key])]))
+            allowed = {posted[key], posted[key] + uncertain.get(key, 0)}
+            events = data.get("events")
+            ok = (events in allowed and data.get("disorder") == 0 and data.get("early") == 0 and
+                  data.get("ticks", 0) > 0 and (events == 0 or value == [str(events)]))
             worst_late = max(worst_late, data.get("lateMax", 0))
+            taken += events if isinstance(events, int) else 0
             print(f"{'ok  ' if ok else 'FAIL'} {key}: {data.get('events')}/{posted[key]} events, "
                   f"disorder {data.get('disorder')}, ticks {data.get('ticks')}, early "
                   f"{data.get('early')}, latest tick {data.get('lateMax')} ms after its "
                   f"deadline, value {value}", flush=True)
             failures += not ok
         killed = exits.get(-signal.SIGKILL, 0)
-        print(f"kill9: {killed} of {args.kills} runs ended by SIGKILL (exits {exits}); "
-              f"{total_events} events over {len(keys)} instances; worst tick lateness "
+        print(f"kill9: {killed} of {args.kills} runs ended by SIGKILL (exits {exits}; "
+              f"{phases['start']} before the game was loaded, {phases['running']} after); "
+              f"{taken} events taken of {total_events} posted (+{sum(uncertain.values())} "
+              f"unanswered) over {len(keys)} instances; worst tick lateness "
               f"{worst_late} ms (the server was down); {time.monotonic() - started:.0f} s; "
               f"{'PASS' if failures == 0 else f'{failures} instances FAILED'}", flush=True)
         if killed < args.kills:
