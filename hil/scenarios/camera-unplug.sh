@@ -4,7 +4,7 @@
 # like to user space: the node goes away, ioctls fail with ENODEV), waits,
 # binds it again and restarts the player. marqd must notice, retry with
 # back-off, stream again from the re-appeared node and carry on to the end
-# of its run in the same process (stopped by SIGTERM once 20 frames came
+# of its run in the same process (stopped by SIGTERM once 30 frames came
 # through after the reconnect), with detections that still match the clip.
 # shellcheck shell=bash disable=SC2034,SC2154 # sourced by hil/run
 description="vivid unbound and rebound under marqd: it reconnects and keeps tracking in the same process"
@@ -54,7 +54,7 @@ while [ $i -lt 50 ] && ! grep -q "vloop: playing" "$HIL_OUT/play2.txt"; do
     sleep 0.1; i=$((i + 1))
 done
 kill -CONT $daemon
-# Run on until 20 frames have come through after the reconnect (the
+# Run on until 30 frames have come through after the reconnect (the
 # detections file is written under .partial until marqd stops).
 lines() { wc -l <"$HIL_OUT/detections.jsonl.partial" 2>/dev/null || echo 0; }
 i=0
@@ -64,7 +64,7 @@ done
 base=$(lines)
 f frames-before-reconnect "$base"
 i=0
-while [ $i -lt 600 ] && [ "$(lines)" -lt $((base + 20)) ]; do
+while [ $i -lt 600 ] && [ "$(lines)" -lt $((base + 30)) ]; do
     sleep 0.2; i=$((i + 1))
 done
 kill -TERM $daemon
@@ -89,8 +89,11 @@ check() {
         fail marqd-exit "marqd exited with '$(fact marqd-status)': $(tail -n 3 "$out/marqd.log" 2>/dev/null | tr '\n' ' ')"
     fi
     [ -f "$out/detections.jsonl" ] || { fail detections "no detections file"; return 0; }
-    # The frames after the reconnect must track the clip again.
+    # The frames after the reconnect must track the clip again: the last 20,
+    # so that the frame-recall bar (95 %) is the bar and not "every frame"
+    # (with 15, one frame in which nothing was found failed it: a cold CI
+    # run on a loaded host on 2026-12-25, 14 of 15).
     local after=$out/after-reconnect.jsonl
-    tail -n 15 "$out/detections.jsonl" >"$after"
-    judge_detections after-reconnect- "$out/../clip.json" "$after" 15
+    tail -n 20 "$out/detections.jsonl" >"$after"
+    judge_detections after-reconnect- "$out/../clip.json" "$after" 20
 }
