@@ -11,6 +11,7 @@
 #include "marq/base/error.h"
 #include "marq/base/log.h"
 #include "marq/game/layout.h"
+#include "state_operations.h"
 
 namespace marq::game {
 
@@ -24,27 +25,6 @@ std::int64_t wallClockMs() {
 }
 
 namespace {
-
-Operation op(OpKind kind, std::string xpath, std::string value = {}) {
-    Operation o;
-    o.kind = kind;
-    o.xpath = std::move(xpath);
-    o.value = std::move(value);
-    return o;
-}
-
-std::string escapedAttribute(const std::string& value) {
-    std::string out;
-    for (char c : value) {
-        switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += c;
-        }
-    }
-    return out;
-}
 
 /// 64-bit FNV-1a of a watch's values, as hex: what the controller last saw,
 /// small enough to save with every macrostep.
@@ -79,7 +59,7 @@ GameServer::GameServer(GameState& state, ServerOptions options)
 GameServer::~GameServer() = default;
 
 void GameServer::load() {
-    const net::Result game = state_.query(op(OpKind::GetElement, kGameXPath));
+    const net::Result game = state_.query(detail::operation(OpKind::GetElement, kGameXPath));
     if (game.status == net::Status::NoMatch || game.values.empty())
         throw Error("no game in the shared state: /Game is missing (docs/hotspots.md)");
     if (!game.ok()) throw Error("cannot read /Game: " + game.message);
@@ -127,8 +107,9 @@ std::map<std::string, GameServer::Saved> GameServer::readPlay(
     doc.load_string(gameXml.c_str());
     const pugi::xml_node game = doc.child("Game");
     const pugi::xml_node play = game.child("Play");
-    if (!play) missing.push_back(op(OpKind::AddElement, kGameXPath, "<Play/>"));
-    if (!game.child("Values")) missing.push_back(op(OpKind::AddElement, kGameXPath, "<Values/>"));
+    if (!play) missing.push_back(detail::operation(OpKind::AddElement, kGameXPath, "<Play/>"));
+    if (!game.child("Values"))
+        missing.push_back(detail::operation(OpKind::AddElement, kGameXPath, "<Values/>"));
     std::map<std::string, Saved> saved;
     const auto savedOf = [](const pugi::xml_node& node) {
         return Saved{node.attribute("step").as_ullong(0), node.attribute("snapshot").value(),
@@ -137,8 +118,9 @@ std::map<std::string, GameServer::Saved> GameServer::readPlay(
     for (const GameConfig::Team& t : config_.teams) {
         const pugi::xml_node team = play.find_child_by_attribute("Team", "id", t.id.c_str());
         if (!team)
-            missing.push_back(op(OpKind::AddElement, kPlayXPath,
-                                 "<Team id=\"" + t.id + "\"><Inventory/><Markers/></Team>"));
+            missing.push_back(
+                detail::operation(OpKind::AddElement, kPlayXPath,
+                                  "<Team id=\"" + t.id + "\"><Inventory/><Markers/></Team>"));
         for (const GameConfig::Hotspot& h : config_.hotspots) {
             const std::string key = instanceKey(t.id, h.id);
             const pugi::xml_node node = team.find_child_by_attribute("Hotspot", "id", h.id.c_str());
@@ -146,10 +128,10 @@ std::map<std::string, GameServer::Saved> GameServer::readPlay(
                 saved[key] = savedOf(node);
                 continue;
             }
-            missing.push_back(op(OpKind::AddElement, playTeamXPath(t.id),
-                                 "<Hotspot id=\"" + h.id + "\" key=\"" + key +
-                                     "\" state=\"open\" player=\"\" step=\"0\" "
-                                     "snapshot=\"\"><Inbox/><Commands/></Hotspot>"));
+            missing.push_back(detail::operation(OpKind::AddElement, playTeamXPath(t.id),
+                                                "<Hotspot id=\"" + h.id + "\" key=\"" + key +
+                                                    "\" state=\"open\" player=\"\" step=\"0\" "
+                                                    "snapshot=\"\"><Inbox/><Commands/></Hotspot>"));
         }
     }
     for (const GameConfig::Controller& c : config_.controllers) {
@@ -159,10 +141,11 @@ std::map<std::string, GameServer::Saved> GameServer::readPlay(
             saved[key] = savedOf(node);
             continue;
         }
-        missing.push_back(op(OpKind::AddElement, kPlayXPath,
-                             "<Controller id=\"" + c.id + "\" key=\"" + key +
-                                 "\" step=\"0\" snapshot=\"\" seen=\"\"><Inbox/><Commands/>"
-                                 "</Controller>"));
+        missing.push_back(
+            detail::operation(OpKind::AddElement, kPlayXPath,
+                              "<Controller id=\"" + c.id + "\" key=\"" + key +
+                                  "\" step=\"0\" snapshot=\"\" seen=\"\"><Inbox/><Commands/>"
+                                  "</Controller>"));
     }
     return saved;
 }
@@ -201,18 +184,20 @@ bool GameServer::macrostep(Instance& instance, bool consumesInbox, const std::st
     const std::string old = std::to_string(instance.step);
     const std::string next = std::to_string(instance.step + 1);
     std::vector<Operation> head;
-    Operation count = op(OpKind::UpdateAttribute, instance.xpath + "/@step", next);
+    Operation count = detail::operation(OpKind::UpdateAttribute, instance.xpath + "/@step", next);
     count.expected = {old};
     head.push_back(std::move(count));
-    head.push_back(op(OpKind::UpdateAttribute, instance.xpath + "/@snapshot",
-                      runtime_.snapshot(instance.session).dump()));
+    head.push_back(detail::operation(OpKind::UpdateAttribute, instance.xpath + "/@snapshot",
+                                     runtime_.snapshot(instance.session).dump()));
     std::vector<Operation> tail;
     if (consumesInbox) {
-        Operation take = op(OpKind::RemoveElement, instance.xpath + "/Inbox/Event");
+        Operation take = detail::operation(OpKind::RemoveElement, instance.xpath + "/Inbox/Event");
         take.onlyFirst = true;
         tail.push_back(std::move(take));
     }
-    if (seen) tail.push_back(op(OpKind::UpdateAttribute, instance.xpath + "/@seen", *seen));
+    if (seen)
+        tail.push_back(
+            detail::operation(OpKind::UpdateAttribute, instance.xpath + "/@seen", *seen));
     std::vector<Operation> commands = vocabulary_->takeOperations();
     std::vector<Operation> batch = head;
     batch.insert(batch.end(), commands.begin(), commands.end());
@@ -249,14 +234,15 @@ void GameServer::drain(Instance& instance, TurnReport& report) {
 }
 
 void GameServer::takeInbox(TurnReport& report) {
-    const net::Result keys =
-        state_.query(op(OpKind::GetAttribute, std::string(kPlayXPath) + "//Inbox[Event]/../@key"));
+    const net::Result keys = state_.query(detail::operation(
+        OpKind::GetAttribute, std::string(kPlayXPath) + "//Inbox[Event]/../@key"));
     if (keys.status == net::Status::NoMatch) return;
     if (!keys.ok()) throw Error("cannot read the inboxes: " + keys.message);
     for (const std::string& key : keys.values) {
         Instance* instance = find(key);
         if (!instance) continue;  // not in this game's configuration
-        const net::Result inbox = state_.query(op(OpKind::GetElement, instance->xpath + "/Inbox"));
+        const net::Result inbox =
+            state_.query(detail::operation(OpKind::GetElement, instance->xpath + "/Inbox"));
         if (!inbox.ok() || inbox.values.empty()) continue;
         pugi::xml_document doc;
         doc.load_string(inbox.values.front().c_str());
@@ -277,9 +263,9 @@ void GameServer::takeInbox(TurnReport& report) {
 void GameServer::takeWatches(TurnReport& report) {
     for (Instance& instance : instances_) {
         if (instance.watch.empty()) continue;
-        net::Result r = state_.query(op(OpKind::GetAttribute, instance.watch));
+        net::Result r = state_.query(detail::operation(OpKind::GetAttribute, instance.watch));
         if (r.status == net::Status::WrongNodeType)
-            r = state_.query(op(OpKind::GetElement, instance.watch));
+            r = state_.query(detail::operation(OpKind::GetElement, instance.watch));
         if (r.status == net::Status::NoMatch) r = net::Result{};
         if (!r.ok())
             throw Error(instance.key + ": its watch '" + instance.watch + "': " + r.message);
@@ -321,10 +307,10 @@ bool GameServer::finished(const std::string& key) const {
 net::BatchResult GameServer::post(const std::string& key, const chart::Event& event) {
     const Instance* instance = find(key);
     if (!instance) throw Error("no instance '" + key + "'");
-    std::string xml = "<Event name=\"" + escapedAttribute(event.name) + "\"";
-    if (!event.data.is_null()) xml += " data=\"" + escapedAttribute(event.data.dump()) + "\"";
+    std::string xml = "<Event name=\"" + detail::xmlAttribute(event.name) + "\"";
+    if (!event.data.is_null()) xml += " data=\"" + detail::xmlAttribute(event.data.dump()) + "\"";
     xml += "/>";
-    const Operation add = op(OpKind::AddElement, instance->xpath + "/Inbox", xml);
+    const Operation add = detail::operation(OpKind::AddElement, instance->xpath + "/Inbox", xml);
     return state_.change(std::span<const Operation>(&add, 1));
 }
 

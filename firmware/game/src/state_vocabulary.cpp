@@ -5,6 +5,7 @@
 #include <algorithm>
 
 #include "marq/game/layout.h"
+#include "state_operations.h"
 
 namespace marq::game {
 
@@ -14,31 +15,10 @@ using net::OpKind;
 
 namespace {
 
-Operation op(OpKind kind, std::string xpath, std::string value = {}) {
-    Operation o;
-    o.kind = kind;
-    o.xpath = std::move(xpath);
-    o.value = std::move(value);
-    return o;
-}
-
 /// A JSON argument as the state holds it: strings as they are, the rest as
 /// JSON text.
 std::string text(const chart::Json& value) {
     return value.is_string() ? value.get<std::string>() : value.dump();
-}
-
-std::string escapedAttribute(const std::string& value) {
-    std::string out;
-    for (char c : value) {
-        switch (c) {
-            case '&': out += "&amp;"; break;
-            case '<': out += "&lt;"; break;
-            case '"': out += "&quot;"; break;
-            default: out += c;
-        }
-    }
-    return out;
 }
 
 }  // namespace
@@ -94,7 +74,7 @@ std::string StateVocabulary::idArgument(const chart::Call& call, const std::stri
 }
 
 std::vector<std::string> StateVocabulary::values(const std::string& xpath) {
-    Operation q = op(OpKind::GetAttribute, xpath);
+    Operation q = detail::operation(OpKind::GetAttribute, xpath);
     net::Result r = state_.query(q);
     if (r.status == net::Status::NoMatch) return {};
     if (!r.ok()) throw ExecutionError("the shared state refused '" + xpath + "': " + r.message);
@@ -106,17 +86,18 @@ void StateVocabulary::command(const chart::Call& call) {
     const std::string& name = call.word.name;
     if (name.rfind("CLIENT_", 0) == 0) {
         const std::string seq = std::to_string(step_) + "." + std::to_string(++commandsThisStep_);
-        ops_.push_back(op(OpKind::AddElement, scope.xpath + "/Commands",
-                          "<Command seq=\"" + seq + "\" name=\"" + name + "\" args=\"" +
-                              escapedAttribute(call.args.dump()) + "\"/>"));
+        ops_.push_back(detail::operation(OpKind::AddElement, scope.xpath + "/Commands",
+                                         "<Command seq=\"" + seq + "\" name=\"" + name +
+                                             "\" args=\"" + detail::xmlAttribute(call.args.dump()) +
+                                             "\"/>"));
         return;
     }
     if (name == "DB_InventoryStore") {
         if (scope.team.empty())
             throw ExecutionError(call.where.text() + ": " + name +
                                  ": a venue controller has no inventory");
-        ops_.push_back(op(OpKind::AddElement, inventoryXPath(scope.team),
-                          "<Item id=\"" + idArgument(call, "item") + "\"/>"));
+        ops_.push_back(detail::operation(OpKind::AddElement, inventoryXPath(scope.team),
+                                         "<Item id=\"" + idArgument(call, "item") + "\"/>"));
     } else if (name == "DB_CloseContext") {
         std::string context =
             call.args.contains("context") ? idArgument(call, "context") : scope.hotspot;
@@ -127,8 +108,8 @@ void StateVocabulary::command(const chart::Call& call) {
         // controller: for every team.
         const std::string teams =
             scope.team.empty() ? std::string(kPlayXPath) + "/Team" : playTeamXPath(scope.team);
-        Operation update =
-            op(OpKind::UpdateAttribute, teams + "/Hotspot[@id='" + context + "']/@state", "closed");
+        Operation update = detail::operation(
+            OpKind::UpdateAttribute, teams + "/Hotspot[@id='" + context + "']/@state", "closed");
         ops_.push_back(std::move(update));
     } else if (name == "DB_ValueSet") {
         valueSet(call);
@@ -144,12 +125,14 @@ void StateVocabulary::valueSet(const chart::Call& call) {
                             valuesAddedThisStep_.end() ||
                         !values(valueXPath(name) + "/@value").empty();
     if (exists) {
-        ops_.push_back(op(OpKind::UpdateAttribute, valueXPath(name) + "/@value", value));
+        ops_.push_back(
+            detail::operation(OpKind::UpdateAttribute, valueXPath(name) + "/@value", value));
         return;
     }
     valuesAddedThisStep_.push_back(name);
-    ops_.push_back(op(OpKind::AddElement, "/Game/Values",
-                      "<Value name=\"" + name + "\" value=\"" + escapedAttribute(value) + "\"/>"));
+    ops_.push_back(detail::operation(
+        OpKind::AddElement, "/Game/Values",
+        "<Value name=\"" + name + "\" value=\"" + detail::xmlAttribute(value) + "\"/>"));
 }
 
 bool StateVocabulary::guard(const chart::Call& call) {
