@@ -61,7 +61,7 @@ declare -A files=(
             /lib/systemd/system/marq-exhibitd.service /usr/lib/sysusers.d/marq-exhibitd.conf
             /lib/udev/rules.d/60-marq-gpio.rules"
     [marq-gamed]="/usr/bin/marq-gamed /etc/marq/marq-gamed.yaml /lib/systemd/system/marq-gamed.service
-            /usr/share/man/man8/marq-gamed.8"
+            /usr/share/man/man8/marq-gamed.8.gz"
     [marq-consoled]="/usr/bin/marq-consoled /etc/marq/marq-consoled.yaml
             /lib/systemd/system/marq-consoled.service /usr/lib/sysusers.d/marq-consoled.conf
             /usr/share/marq/console/index.html /usr/share/marq/console/console.js"
