@@ -1074,7 +1074,7 @@ std::string Runtime::start(const Chart& chart, const std::string& name) {
 }
 
 std::string Runtime::restore(const Chart& chart, const std::string& name, const Json& snapshot) {
-    const std::string id =
+    std::string id =
         impl_->create(chart.shared(), name.empty() ? chart.name() : name, {}, {}, Json());
     try {
         impl_->find(id)->restore(snapshot);

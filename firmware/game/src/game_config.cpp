@@ -25,7 +25,7 @@ bool GameConfig::hasHotspot(const std::string& id) const {
 namespace {
 
 std::string idOf(const pugi::xml_node& node, const char* attribute, const std::string& origin) {
-    const std::string id = node.attribute(attribute).value();
+    std::string id = node.attribute(attribute).value();
     if (!isGameId(id))
         throw Error(origin + ": <" + node.name() + " " + attribute + "=\"" + id +
                     "\">: not a name (letters, digits, '_', '-', '.'; at most 64)");
