@@ -235,23 +235,30 @@ public:
         return ids;
     }
 
-    void start() {
+    /// The per-state flags and a data model with its system variables: what
+    /// a fresh start and a restore from a snapshot both begin with. A
+    /// restored session's data is bound already (`dataBound` = 1).
+    void prepare(char dataBound) {
         const std::size_t n = m_.states.size();
         active_.assign(n, 0);
         toInvoke_.assign(n, 0);
-        dataReady_.assign(n, 0);
+        dataReady_.assign(n, dataBound);
         dm_ = rt_.engineFor(m_.dataModel).create(*this);
         const std::string location = "#_scxml_" + id_;
         dm_->setSystemVariables(
             id_, name_,
             Json{{"scxml", {{"location", location}}}, {kScxmlProcessor, {{"location", location}}}});
+    }
+
+    void start() {
+        prepare(0);
         phase_ = Phase::Running;
         if (m_.lateBinding) {
             for (const auto& s : m_.states)
                 for (const auto& d : s.data) dm_->declare(d.id);
             initializeData(0);
         } else {
-            for (std::size_t s = 0; s < n; ++s) initializeData(static_cast<int>(s));
+            for (std::size_t s = 0; s < m_.states.size(); ++s) initializeData(static_cast<int>(s));
         }
         executeBlock(m_.script);
         enterStates({m_.states[0].initial});
@@ -323,15 +330,7 @@ public:
         if (phase == "new") return;
         if (phase != "running" && phase != "done")
             throw Error("session " + name_ + ": the snapshot has no phase");
-        const std::size_t n = m_.states.size();
-        active_.assign(n, 0);
-        toInvoke_.assign(n, 0);
-        dataReady_.assign(n, 1);
-        dm_ = rt_.engineFor(m_.dataModel).create(*this);
-        const std::string location = "#_scxml_" + id_;
-        dm_->setSystemVariables(
-            id_, name_,
-            Json{{"scxml", {{"location", location}}}, {kScxmlProcessor, {{"location", location}}}});
+        prepare(1);
         for (const auto& s : m_.states)
             for (const auto& d : s.data) dm_->declare(d.id);
         // The top-level <script> defines the chart's functions again; its
@@ -360,7 +359,7 @@ public:
         phase_ = Phase::Running;
         if (phase == "done") {
             finalConfiguration_ = std::move(active);
-            active_.assign(n, 0);
+            active_.assign(m_.states.size(), 0);
             phase_ = Phase::Done;
         }
     }
